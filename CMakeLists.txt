@@ -1,0 +1,77 @@
+cmake_minimum_required(VERSION 3.18)
+project(malha VERSION 0.1.0 LANGUAGES CXX)
+
+# Malha: Terzopoulos's simplified elastically deformable surfaces with the Unicamp paper's
+# fixed points, seam-correct operators and sampled-obstacle collisions.
+# One target per layer, a one-way chain: topology <- io, topology <- solver, apps use all.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MALHA_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MALHA_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(MALHA_WERROR "Treat warnings as errors" OFF)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# Debian 12 ships SuiteSparse without CMake package files: locate the two libraries by hand.
+find_path(SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_library(UMFPACK_LIBRARY umfpack REQUIRED)
+find_library(SUITESPARSE_CONFIG_LIBRARY suitesparseconfig REQUIRED)
+add_library(malha_suitesparse INTERFACE)
+target_include_directories(malha_suitesparse SYSTEM INTERFACE ${SUITESPARSE_INCLUDE_DIR})
+target_link_libraries(malha_suitesparse INTERFACE
+  ${CHOLMOD_LIBRARY} ${UMFPACK_LIBRARY} ${SUITESPARSE_CONFIG_LIBRARY})
+
+# Warnings as an interface target, so every layer builds with the same set.
+add_library(malha_warnings INTERFACE)
+target_compile_options(malha_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+  -Wnon-virtual-dtor -Wconversion -Wno-sign-conversion)
+if(MALHA_WERROR)
+  target_compile_options(malha_warnings INTERFACE -Werror)
+endif()
+
+# ---- topology: half-edge mesh, validation, welding, grid generators and walks --------------
+add_library(malha_topology
+  topology/halfedge_mesh.cpp
+  topology/soup_analysis.cpp
+  topology/mesh_report.cpp
+  topology/weld.cpp
+  topology/grid.cpp
+  topology/grid_walk.cpp)
+add_library(malha::topology ALIAS malha_topology)
+target_include_directories(malha_topology PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(malha_topology PUBLIC Eigen3::Eigen PRIVATE malha_warnings)
+
+# ---- io: OFF/OBJ meshes (scene files join with the solver) -------------------------------
+add_library(malha_io
+  io/mesh_io.cpp)
+add_library(malha::io ALIAS malha_io)
+target_link_libraries(malha_io PUBLIC malha::topology PRIVATE malha_warnings)
+
+# ---- apps ---------------------------------------------------------------------------------
+add_executable(malha
+  apps/malha/main.cpp
+  apps/malha/inspect_command.cpp)
+target_link_libraries(malha PRIVATE malha::io malha::topology nlohmann_json::nlohmann_json
+  CLI11::CLI11 malha_warnings)
+
+if(MALHA_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  find_package(CGAL REQUIRED)
+  add_executable(bench_mesh_build apps/bench/bench_mesh_build.cpp)
+  target_link_libraries(bench_mesh_build PRIVATE malha::io malha::topology CGAL::CGAL
+    benchmark::benchmark)
+endif()
+
+if(MALHA_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

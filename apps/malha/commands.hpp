@@ -1,0 +1,19 @@
+#pragma once
+// The subcommands of the `malha` program. Each registers itself and its options on the CLI11
+// app and returns the function that runs it once the command line is parsed.
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace malha::app {
+
+struct Command {
+  CLI::App* subcommand;
+  std::function<int()> run;  ///< exit code 0 on success; throws malha::Error on bad input
+};
+
+Command add_inspect_command(CLI::App& app);
+
+/// Exit code for bad input (malformed file, bad option value).
+constexpr int kExitBadInput = 2;
+
+}  // namespace malha::app

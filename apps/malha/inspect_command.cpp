@@ -1,0 +1,115 @@
+// `malha inspect FILE`: the topology report of a mesh file.
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "apps/malha/commands.hpp"
+#include "io/mesh_io.hpp"
+#include "topology/mesh_report.hpp"
+
+namespace malha::app {
+
+namespace {
+
+struct InspectOptions {
+  std::string file;
+  std::string weld;  // empty: no welding; "auto": relative default; else absolute tolerance
+  bool json = false;
+};
+
+nlohmann::json to_json(const TopologyReport& r) {
+  nlohmann::json j;
+  j["vertices"] = r.vertices;
+  j["edges"] = r.edges;
+  j["faces"] = r.faces;
+  j["boundary_loops"] = r.boundary_loops;
+  j["components"] = r.components;
+  j["euler_characteristic"] = r.euler_characteristic;
+  j["genus"] = r.genus ? nlohmann::json(*r.genus) : nlohmann::json(nullptr);
+  j["closed"] = r.closed;
+  j["manifold"] = r.manifold;
+  j["orientable"] = r.orientable;
+  j["welded_vertices"] = r.welded_vertices;
+  j["seam_edges"] = r.seam_edges;
+  j["seam_curves"] = r.seam_curves;
+  j["reoriented_faces"] = r.reoriented_faces;
+  j["degenerate_faces"] = r.degenerate_faces;
+  j["repeated_faces"] = r.repeated_faces;
+  j["unreferenced_vertices"] = r.unreferenced_vertices;
+  j["nonmanifold_edges"] = r.nonmanifold_edges;
+  j["nonmanifold_vertices"] = r.nonmanifold_vertices;
+  j["problems"] = r.problems;
+  return j;
+}
+
+void print_human(const std::string& file, const TopologyReport& r) {
+  auto yes = [](bool b) { return b ? "yes" : "no"; };
+  std::cout << file << "\n"
+            << "  vertices              " << r.vertices << "\n"
+            << "  edges                 " << r.edges << "\n"
+            << "  faces                 " << r.faces << "\n"
+            << "  boundary loops        " << r.boundary_loops << "\n"
+            << "  components            " << r.components << "\n"
+            << "  Euler characteristic  " << r.euler_characteristic << "\n"
+            << "  genus                 " << (r.genus ? std::to_string(*r.genus) : "undefined")
+            << "\n"
+            << "  closed                " << yes(r.closed) << "\n"
+            << "  manifold              " << yes(r.manifold) << "\n"
+            << "  orientable            " << yes(r.orientable) << "\n"
+            << "  welded vertices       " << r.welded_vertices << "\n";
+  if (r.problems.empty()) {
+    std::cout << "  no problems found\n";
+  } else {
+    std::cout << "  notes:\n";
+    for (const auto& p : r.problems) std::cout << "    - " << p << "\n";
+  }
+}
+
+BuildOptions build_options(const InspectOptions& o) {
+  BuildOptions b;
+  if (o.weld.empty()) return b;
+  if (o.weld == "auto") {
+    b.weld_tolerance = -1.0;
+    return b;
+  }
+  double tol = 0;
+  std::size_t used = 0;
+  try {
+    tol = std::stod(o.weld, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != o.weld.size() || !std::isfinite(tol) || tol < 0)
+    throw Error("--weld: '" + o.weld + "' is not 'auto' or a tolerance >= 0");
+  b.weld_tolerance = tol;
+  return b;
+}
+
+}  // namespace
+
+Command add_inspect_command(CLI::App& app) {
+  auto opts = std::make_shared<InspectOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "inspect", "Print the topology report of an OFF or OBJ mesh: counts, boundary loops,\n"
+                 "components, Euler characteristic, genus, and what import had to repair.");
+  sub->add_option("FILE", opts->file, "mesh file (.off or .obj)")->required();
+  sub->add_option("--weld", opts->weld,
+                  "merge vertices closer than TOLERANCE first (an absolute distance, or 'auto'\n"
+                  "for 1e-6 of the bounding-box diagonal); closes duplicated UV seams")
+      ->type_name("TOLERANCE");
+  sub->add_flag("--json", opts->json, "print one JSON object instead of the table");
+  sub->footer("Exit status: 0 on success, 2 for a malformed file or bad option (message on stderr).");
+  return {sub, [opts]() {
+            const BuildOptions b = build_options(*opts);
+            const PolygonSoup soup = io::read_mesh(opts->file);
+            const TopologyReport r = diagnose_surface(soup, b);
+            if (opts->json)
+              std::cout << to_json(r).dump(2) << "\n";
+            else
+              print_human(opts->file, r);
+            return 0;
+          }};
+}
+
+}  // namespace malha::app

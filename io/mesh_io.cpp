@@ -1,0 +1,324 @@
+#include "io/mesh_io.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string_view>
+#include <vector>
+
+namespace malha::io {
+
+namespace {
+
+/// Splits text into lines and lines into whitespace-separated tokens, dropping `#` comments.
+class LineReader {
+ public:
+  LineReader(const std::string& text, std::string name) : text_(text), name_(std::move(name)) {}
+
+  /// Advances to the next line with at least one token; false at the end of the text.
+  bool next() {
+    while (pos_ < text_.size()) {
+      std::size_t end = text_.find('\n', pos_);
+      if (end == std::string::npos) end = text_.size();
+      std::string_view line(text_.data() + pos_, end - pos_);
+      pos_ = end + 1;
+      ++line_no_;
+      const std::size_t hash = line.find('#');
+      if (hash != std::string_view::npos) line = line.substr(0, hash);
+      tokens_.clear();
+      std::size_t i = 0;
+      while (i < line.size()) {
+        while (i < line.size() && is_space(line[i])) ++i;
+        std::size_t j = i;
+        while (j < line.size() && !is_space(line[j])) ++j;
+        if (j > i) tokens_.push_back(line.substr(i, j - i));
+        i = j;
+      }
+      if (!tokens_.empty()) return true;
+    }
+    return false;
+  }
+  const std::vector<std::string_view>& tokens() const { return tokens_; }
+  long line() const { return line_no_; }
+  const std::string& name() const { return name_; }
+
+  [[noreturn]] void fail(const std::string& what) const { throw InputError(name_, line_no_, what); }
+
+  double number(std::string_view tok, const char* what) const {
+    double x = 0;
+    const char* first = tok.data();
+    const char* last = tok.data() + tok.size();
+    if (first != last && *first == '+') ++first;
+    auto [p, ec] = std::from_chars(first, last, x);
+    if (ec != std::errc() || p != last) fail("'" + std::string(tok) + "' is not a number (" + what + ")");
+    return x;
+  }
+  double coordinate(std::string_view tok) const {
+    const double x = number(tok, "vertex coordinate");
+    if (!std::isfinite(x)) fail("vertex coordinate '" + std::string(tok) + "' is not finite");
+    return x;
+  }
+  long integer(std::string_view tok, const char* what) const {
+    long x = 0;
+    const char* first = tok.data();
+    const char* last = tok.data() + tok.size();
+    if (first != last && *first == '+') ++first;
+    auto [p, ec] = std::from_chars(first, last, x);
+    if (ec == std::errc::result_out_of_range) fail("'" + std::string(tok) + "' is too large (" + what + ")");
+    if (ec != std::errc() || p != last)
+      fail("'" + std::string(tok) + "' is not an integer (" + what + ")");
+    return x;
+  }
+
+ private:
+  static bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+  const std::string& text_;
+  std::string name_;
+  std::size_t pos_ = 0;
+  long line_no_ = 0;
+  std::vector<std::string_view> tokens_;
+};
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+void finish_positions(PolygonSoup& soup, const std::vector<double>& xyz) {
+  soup.positions.resize(static_cast<Eigen::Index>(xyz.size() / 3), 3);
+  for (std::size_t i = 0; i < xyz.size() / 3; ++i)
+    for (int k = 0; k < 3; ++k)
+      soup.positions(static_cast<Eigen::Index>(i), k) = xyz[3 * i + static_cast<std::size_t>(k)];
+}
+
+}  // namespace
+
+MeshFormat format_from_path(const std::string& path) {
+  const std::string ext = lower(std::filesystem::path(path).extension().string());
+  if (ext == ".off") return MeshFormat::off;
+  if (ext == ".obj") return MeshFormat::obj;
+  throw InputError(path, 0, "unknown mesh format '" + ext + "' (expected .off or .obj)");
+}
+
+std::string read_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path, 0, "is a directory, not a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, std::string("cannot open: ") + std::strerror(errno));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(path, 0, "read error");
+  return ss.str();
+}
+
+PolygonSoup read_mesh(const std::string& path) {
+  const std::string text = read_file(path);  // a missing path or a directory says so first
+  return format_from_path(path) == MeshFormat::off ? parse_off(text, path) : parse_obj(text, path);
+}
+PolygonSoup read_off(const std::string& path) { return parse_off(read_file(path), path); }
+PolygonSoup read_obj(const std::string& path) { return parse_obj(read_file(path), path); }
+
+PolygonSoup parse_off(const std::string& text, const std::string& name) {
+  LineReader r(text, name);
+  if (!r.next()) throw InputError(name, 0, "file is empty");
+  // Header: OFF with optional prefixes (ST, C, N, 4 is refused), counts may follow on the line.
+  std::size_t t = 0;
+  const std::string head(r.tokens()[0]);
+  const bool has_keyword = head.size() >= 3 && head.compare(head.size() - 3, 3, "OFF") == 0;
+  if (has_keyword) {
+    const std::string prefix = head.substr(0, head.size() - 3);
+    if (prefix.find('4') != std::string::npos || prefix.find('n') != std::string::npos)
+      r.fail("'" + head + "': only 3D OFF files are supported");
+    for (char c : prefix)
+      if (c != 'S' && c != 'T' && c != 'C' && c != 'N') r.fail("bad OFF header '" + head + "'");
+    t = 1;
+  } else {
+    // Header keyword is optional in the format, but then the first line must be the counts.
+    if (r.tokens().size() != 3) r.fail("bad header: expected 'OFF' or 'VERTICES FACES EDGES'");
+  }
+  if (t == r.tokens().size()) {
+    if (!r.next()) r.fail("truncated: the counts line is missing");
+    t = 0;
+  }
+  std::vector<std::string_view> counts(r.tokens().begin() + static_cast<long>(t), r.tokens().end());
+  if (counts.size() < 2 || counts.size() > 3)
+    r.fail("bad counts line: expected 'VERTICES FACES EDGES'");
+  const long nv = r.integer(counts[0], "vertex count");
+  const long nf = r.integer(counts[1], "face count");
+  if (counts.size() == 3) (void)r.integer(counts[2], "edge count");
+  if (nv < 0 || nf < 0) r.fail("counts must not be negative");
+  if (nv > (1L << 31) || nf > (1L << 31)) r.fail("counts are too large");
+
+  PolygonSoup soup;
+  std::vector<double> xyz;
+  xyz.reserve(static_cast<std::size_t>(std::min(nv, 1L << 24)) * 3);
+  for (long i = 0; i < nv; ++i) {
+    if (!r.next())
+      throw InputError(name, r.line(), "truncated: expected " + std::to_string(nv) +
+                                           " vertices, the file ends after " + std::to_string(i));
+    const auto& tk = r.tokens();
+    if (tk.size() < 3) r.fail("a vertex needs 3 coordinates, this line has " + std::to_string(tk.size()));
+    for (int k = 0; k < 3; ++k) xyz.push_back(r.coordinate(tk[static_cast<std::size_t>(k)]));
+    for (std::size_t k = 3; k < tk.size(); ++k) (void)r.number(tk[k], "vertex attribute");
+  }
+  finish_positions(soup, xyz);
+  soup.face_start.reserve(static_cast<std::size_t>(std::min(nf, 1L << 24)) + 1);
+  soup.face_vertices.reserve(static_cast<std::size_t>(std::min(nf, 1L << 24)) * 4);
+  for (long f = 0; f < nf; ++f) {
+    if (!r.next())
+      throw InputError(name, r.line(), "truncated: expected " + std::to_string(nf) +
+                                           " faces, the file ends after " + std::to_string(f) +
+                                           " (does the header's vertex count match?)");
+    const auto& tk = r.tokens();
+    const long k = r.integer(tk[0], "face size");
+    if (k < 3) r.fail("a face needs at least 3 vertices, this one has " + std::to_string(k));
+    if (static_cast<long>(tk.size()) - 1 < k)
+      r.fail("face declares " + std::to_string(k) + " vertices but lists " + std::to_string(tk.size() - 1));
+    const long extra = static_cast<long>(tk.size()) - 1 - k;
+    if (extra > 4) r.fail("too many values after the face's " + std::to_string(k) + " vertex indices");
+    for (long j = 1; j <= k; ++j) {
+      const long v = r.integer(tk[static_cast<std::size_t>(j)], "vertex index");
+      if (v < 0 || v >= nv)
+        r.fail("vertex index " + std::to_string(v) + " out of range (the file has " +
+               std::to_string(nv) + " vertices)");
+      soup.face_vertices.push_back(static_cast<std::uint32_t>(v));
+    }
+    for (long j = k + 1; j < static_cast<long>(tk.size()); ++j)
+      (void)r.number(tk[static_cast<std::size_t>(j)], "face colour");  // colours are skipped
+    soup.face_start.push_back(static_cast<std::uint32_t>(soup.face_vertices.size()));
+  }
+  if (r.next())
+    r.fail("more data than the header's " + std::to_string(nv) + " vertices and " +
+           std::to_string(nf) + " faces");
+  if (nf == 0) throw InputError(name, 0, "the mesh has no faces");
+  return soup;
+}
+
+PolygonSoup parse_obj(const std::string& text, const std::string& name) {
+  LineReader r(text, name);
+  PolygonSoup soup;
+  std::vector<double> xyz;
+  struct PendingIndex {
+    long index;
+    long line;
+  };
+  std::vector<PendingIndex> pending;  // positive indices checked once all vertices are read
+  bool any_line = false;
+  static const char* skipped[] = {"vt", "vn", "vp", "g", "o", "s", "usemtl", "mtllib", "l", "p",
+                                  "cstype", "deg", "bmat", "step", "curv", "curv2", "surf",
+                                  "parm", "trim", "hole", "scrv", "sp", "end", "con", "mg",
+                                  "bevel", "c_interp", "d_interp", "lod", "shadow_obj",
+                                  "trace_obj", "ctech", "stech", "maplib", "usemap"};
+  while (r.next()) {
+    any_line = true;
+    const auto& tk = r.tokens();
+    const std::string_view kw = tk[0];
+    if (kw == "v") {
+      if (tk.size() < 4) r.fail("a vertex needs 3 coordinates, this line has " + std::to_string(tk.size() - 1));
+      for (int k = 1; k <= 3; ++k) xyz.push_back(r.coordinate(tk[static_cast<std::size_t>(k)]));
+      for (std::size_t k = 4; k < tk.size(); ++k) (void)r.number(tk[k], "vertex attribute");
+    } else if (kw == "f") {
+      if (tk.size() < 4)
+        r.fail("a face needs at least 3 vertices, this one has " + std::to_string(tk.size() - 1));
+      const long defined = static_cast<long>(xyz.size() / 3);
+      for (std::size_t j = 1; j < tk.size(); ++j) {
+        // v, v/vt, v//vn or v/vt/vn: only the position index matters here.
+        const std::string_view corner = tk[j];
+        const std::string_view vpart = corner.substr(0, corner.find('/'));
+        if (vpart.empty()) r.fail("face corner '" + std::string(corner) + "' has no vertex index");
+        const long v = r.integer(vpart, "vertex index");
+        long resolved;
+        if (v == 0) r.fail("vertex index 0 is not valid (OBJ indices start at 1)");
+        if (v < 0) {
+          resolved = defined + v;
+          if (resolved < 0)
+            r.fail("relative vertex index " + std::to_string(v) + " reaches before the first vertex (" +
+                   std::to_string(defined) + " defined so far)");
+        } else {
+          resolved = v - 1;
+          pending.push_back({v, r.line()});
+        }
+        soup.face_vertices.push_back(static_cast<std::uint32_t>(std::min(resolved, 0xfffffffeL)));
+      }
+      soup.face_start.push_back(static_cast<std::uint32_t>(soup.face_vertices.size()));
+    } else if (std::find(std::begin(skipped), std::end(skipped), kw) == std::end(skipped)) {
+      r.fail("unknown OBJ statement '" + std::string(kw) + "'");
+    }
+  }
+  if (!any_line) throw InputError(name, 0, "file is empty");
+  const long nv = static_cast<long>(xyz.size() / 3);
+  for (const auto& p : pending)
+    if (p.index > nv)
+      throw InputError(name, p.line, "vertex index " + std::to_string(p.index) +
+                                         " out of range (the file has " + std::to_string(nv) + " vertices)");
+  if (soup.num_faces() == 0) throw InputError(name, 0, "the mesh has no faces");
+  finish_positions(soup, xyz);
+  return soup;
+}
+
+std::string format_off(const PolygonSoup& soup) {
+  std::string out;
+  out.reserve(soup.num_vertices() * 40 + soup.face_vertices.size() * 8 + 64);
+  out += "OFF\n" + std::to_string(soup.num_vertices()) + " " + std::to_string(soup.num_faces()) + " 0\n";
+  char buf[96];
+  for (Eigen::Index i = 0; i < soup.positions.rows(); ++i) {
+    const int n = std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g\n", soup.positions(i, 0),
+                                soup.positions(i, 1), soup.positions(i, 2));
+    out.append(buf, static_cast<std::size_t>(n));
+  }
+  for (std::size_t f = 0; f < soup.num_faces(); ++f) {
+    out += std::to_string(soup.face_size(f));
+    for (auto it = soup.face_begin(f); it != soup.face_end(f); ++it) out += " " + std::to_string(*it);
+    out += '\n';
+  }
+  return out;
+}
+
+std::string format_obj(const PolygonSoup& soup) {
+  std::string out;
+  out.reserve(soup.num_vertices() * 40 + soup.face_vertices.size() * 8 + 64);
+  char buf[96];
+  for (Eigen::Index i = 0; i < soup.positions.rows(); ++i) {
+    const int n = std::snprintf(buf, sizeof buf, "v %.17g %.17g %.17g\n", soup.positions(i, 0),
+                                soup.positions(i, 1), soup.positions(i, 2));
+    out.append(buf, static_cast<std::size_t>(n));
+  }
+  for (std::size_t f = 0; f < soup.num_faces(); ++f) {
+    out += 'f';
+    for (auto it = soup.face_begin(f); it != soup.face_end(f); ++it) out += " " + std::to_string(*it + 1);
+    out += '\n';
+  }
+  return out;
+}
+
+void write_file_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp-malha";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw Error(path + ": cannot write: " + std::strerror(errno));
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    out.flush();
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw Error(path + ": write failed");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw Error(path + ": cannot replace: " + ec.message());
+  }
+}
+
+void write_mesh(const std::string& path, const PolygonSoup& soup) {
+  write_file_atomically(path, format_from_path(path) == MeshFormat::off ? format_off(soup) : format_obj(soup));
+}
+
+}  // namespace malha::io

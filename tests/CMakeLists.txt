@@ -1,0 +1,32 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per layer keeps link time down on two cores; CGAL only where the oracle needs it.
+add_executable(topology_tests
+  topology/halfedge_mesh_test.cpp
+  topology/validation_test.cpp
+  topology/weld_test.cpp
+  topology/grid_test.cpp
+  topology/grid_walk_test.cpp)
+target_link_libraries(topology_tests PRIVATE malha::topology malha::io GTest::gtest_main malha_warnings)
+target_compile_definitions(topology_tests PRIVATE MALHA_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+gtest_discover_tests(topology_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(io_tests
+  io/mesh_io_test.cpp)
+target_link_libraries(io_tests PRIVATE malha::io GTest::gtest_main malha_warnings)
+target_compile_definitions(io_tests PRIVATE MALHA_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+gtest_discover_tests(io_tests DISCOVERY_TIMEOUT 60)
+
+find_package(CGAL REQUIRED)
+add_executable(cgal_oracle_tests topology/cgal_oracle_test.cpp)
+target_link_libraries(cgal_oracle_tests PRIVATE malha::io CGAL::CGAL GTest::gtest_main)
+target_compile_definitions(cgal_oracle_tests PRIVATE MALHA_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+gtest_discover_tests(cgal_oracle_tests DISCOVERY_TIMEOUT 60)
+
+# The program itself: exit codes and messages on real files.
+add_test(NAME cli.inspect_json COMMAND malha inspect ${PROJECT_SOURCE_DIR}/data/cube.off --json)
+add_test(NAME cli.inspect_malformed_exits_2
+  COMMAND malha inspect ${PROJECT_SOURCE_DIR}/data/malformed/bad_header.off)
+set_tests_properties(cli.inspect_malformed_exits_2 PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.help COMMAND malha inspect --help)

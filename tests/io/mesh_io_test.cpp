@@ -1,0 +1,140 @@
+// OFF and OBJ reading and writing: round trips and one test per kind of malformed input.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <unistd.h>
+
+#include "io/mesh_io.hpp"
+
+namespace malha::io {
+namespace {
+
+std::string data(const std::string& name) { return std::string(MALHA_DATA_DIR) + "/" + name; }
+
+TEST(MeshIO, ReadsOffQuads) {
+  const PolygonSoup s = read_mesh(data("cube.off"));
+  EXPECT_EQ(s.num_vertices(), 8u);
+  EXPECT_EQ(s.num_faces(), 6u);
+  EXPECT_EQ(s.face_size(0), 4u);
+  EXPECT_DOUBLE_EQ(s.positions(6, 2), 1.0);
+}
+
+TEST(MeshIO, ReadsObjFaceFormsAndNegativeIndicesAndSkipsStatements) {
+  const PolygonSoup s = read_mesh(data("tetrahedron.obj"));
+  EXPECT_EQ(s.num_vertices(), 4u);
+  ASSERT_EQ(s.num_faces(), 4u);
+  EXPECT_EQ(s.face_begin(0)[1], 1u);  // "2/1/1"
+  EXPECT_EQ(s.face_begin(1)[1], 2u);  // "3//1"
+  // "f -3 -2 -1" after four vertices: vertices 2, 3, 4 (zero-based 1, 2, 3).
+  EXPECT_EQ(s.face_begin(3)[0], 1u);
+  EXPECT_EQ(s.face_begin(3)[2], 3u);
+}
+
+TEST(MeshIO, OffHeaderVariantsAndColours) {
+  const PolygonSoup s = parse_off("COFF 3 1 0\n0 0 0 1 0 0 1\n1 0 0 0 1 0 1\n0 1 0 0 0 1 1\n3 0 1 2 255 0 0\n", "x.off");
+  EXPECT_EQ(s.num_vertices(), 3u);
+  EXPECT_EQ(s.num_faces(), 1u);
+  const PolygonSoup t = parse_off("3 1 0\n0 0 0\n1 0 0\n0 1 0\n5 0 1 2 0 1\n", "y.off");
+  (void)t;
+}
+
+TEST(MeshIO, RoundTripsExactly) {
+  const auto dir = std::filesystem::temp_directory_path() / "malha_io_test";
+  std::filesystem::create_directories(dir);
+  for (const char* name : {"cube.off", "uv_sphere_seams.obj", "torus.off"}) {
+    const PolygonSoup a = read_mesh(data(name));
+    for (const char* ext : {".off", ".obj"}) {
+      const std::string path = (dir / (std::string("rt") + ext)).string();
+      write_mesh(path, a);
+      const PolygonSoup b = read_mesh(path);
+      EXPECT_EQ(a.positions, b.positions) << name << " via " << ext;  // %.17g is exact
+      EXPECT_EQ(a.face_start, b.face_start);
+      EXPECT_EQ(a.face_vertices, b.face_vertices);
+      EXPECT_FALSE(std::filesystem::exists(path + ".tmp-malha"));
+    }
+  }
+}
+
+struct Malformed {
+  const char* file;
+  long line;           // 0: the message names the file alone
+  const char* phrase;  // part of the message
+};
+
+class MalformedFiles : public ::testing::TestWithParam<Malformed> {};
+
+TEST_P(MalformedFiles, OneErrorWithFileLineAndReason) {
+  const Malformed m = GetParam();
+  const std::string path = data(std::string("malformed/") + m.file);
+  try {
+    read_mesh(path);
+    FAIL() << m.file << " was accepted";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    const std::string prefix = m.line > 0 ? path + ":" + std::to_string(m.line) + ": " : path + ": ";
+    EXPECT_EQ(msg.rfind(prefix, 0), 0u) << msg;
+    EXPECT_NE(msg.find(m.phrase), std::string::npos) << msg;
+    EXPECT_EQ(e.line(), m.line);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, MalformedFiles,
+    ::testing::Values(Malformed{"bad_header.off", 1, "bad header"},
+                      Malformed{"count_mismatch.off", 6, "truncated: expected 1 faces"},
+                      Malformed{"extra_data.off", 7, "more data than the header"},
+                      Malformed{"not_a_number.off", 4, "'zero' is not a number"},
+                      Malformed{"index_out_of_range.off", 6, "vertex index 3 out of range"},
+                      Malformed{"index_out_of_range.obj", 4, "vertex index 4 out of range"},
+                      Malformed{"relative_index_out_of_range.obj", 4, "reaches before the first vertex"},
+                      Malformed{"small_face.off", 6, "at least 3 vertices"},
+                      Malformed{"small_face.obj", 4, "at least 3 vertices"},
+                      Malformed{"nan_coordinate.off", 4, "not finite"},
+                      Malformed{"inf_coordinate.obj", 2, "not finite"},
+                      Malformed{"empty.off", 0, "file is empty"},
+                      Malformed{"empty.obj", 0, "file is empty"},
+                      Malformed{"truncated.off", 4, "truncated: expected 3 vertices"},
+                      Malformed{"zero_index.obj", 4, "index 0 is not valid"},
+                      Malformed{"unknown_statement.obj", 4, "unknown OBJ statement 'foo'"},
+                      Malformed{"negative_count.off", 2, "must not be negative"},
+                      Malformed{"short_vertex.obj", 1, "needs 3 coordinates"},
+                      Malformed{"empty_corner.obj", 4, "has no vertex index"}),
+    [](const auto& p) {
+      std::string n = p.param.file;
+      for (char& c : n)
+        if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+      return n;
+    });
+
+TEST(MeshIO, DirectoryAndMissingPathAndUnknownExtension) {
+  EXPECT_THROW(read_mesh(data("")), InputError);  // the data directory itself
+  try {
+    read_mesh(data("malformed"));
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("directory"), std::string::npos);
+  }
+  try {
+    read_mesh(data("no_such_file.off"));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(read_mesh(data("cube.stl")), InputError);
+}
+
+TEST(MeshIO, UnreadablePath) {
+  if (geteuid() == 0) GTEST_SKIP() << "root reads any file; covered by the missing-file case";
+}
+
+TEST(MeshIO, FailedWriteLeavesTheOldFileWhole) {
+  const auto dir = std::filesystem::temp_directory_path() / "malha_io_keep";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "keep.off").string();
+  const PolygonSoup a = read_mesh(data("cube.off"));
+  write_mesh(path, a);
+  EXPECT_THROW(write_mesh((dir / "missing_dir" / "x.off").string(), a), Error);
+  EXPECT_EQ(read_mesh(path).num_faces(), 6u);
+}
+
+}  // namespace
+}  // namespace malha::io

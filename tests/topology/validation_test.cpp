@@ -1,0 +1,128 @@
+// Validation and the topology report on the shared meshes in data/.
+#include <gtest/gtest.h>
+
+#include "io/mesh_io.hpp"
+#include "tests/topology/mesh_invariants.hpp"
+#include "topology/error.hpp"
+#include "topology/mesh_report.hpp"
+
+namespace malha {
+namespace {
+
+std::string data(const std::string& name) { return std::string(MALHA_DATA_DIR) + "/" + name; }
+
+TEST(Validation, CubeIsClosedGenusZero) {
+  const Surface s = build_surface(io::read_mesh(data("cube.off")));
+  testing::expect_halfedge_invariants(s.mesh);
+  const TopologyReport& r = s.report;
+  EXPECT_EQ(r.vertices, 8u);
+  EXPECT_EQ(r.edges, 12u);
+  EXPECT_EQ(r.faces, 6u);
+  EXPECT_EQ(r.euler_characteristic, 2);
+  ASSERT_TRUE(r.genus.has_value());
+  EXPECT_EQ(*r.genus, 0);
+  EXPECT_TRUE(r.closed);
+  EXPECT_TRUE(r.manifold);
+  EXPECT_TRUE(r.orientable);
+  EXPECT_EQ(r.reoriented_faces, 0u);
+  EXPECT_TRUE(r.problems.empty());
+}
+
+TEST(Validation, TorusHasGenusOne) {
+  const Surface s = build_surface(io::read_mesh(data("torus.off")));
+  testing::expect_halfedge_invariants(s.mesh);
+  EXPECT_EQ(s.report.euler_characteristic, 0);
+  ASSERT_TRUE(s.report.genus.has_value());
+  EXPECT_EQ(*s.report.genus, 1);
+  EXPECT_TRUE(s.report.closed);
+}
+
+TEST(Validation, OpenSheetHasOneBoundaryLoop) {
+  const Surface s = build_surface(io::read_mesh(data("sheet.obj")));
+  testing::expect_halfedge_invariants(s.mesh);
+  EXPECT_EQ(s.report.boundary_loops, 1u);
+  EXPECT_EQ(s.report.euler_characteristic, 1);
+  EXPECT_FALSE(s.report.closed);
+  EXPECT_FALSE(s.report.genus.has_value());
+}
+
+TEST(Validation, FlippedFaceIsReoriented) {
+  const Surface s = build_surface(io::read_mesh(data("flipped_face.off")));
+  testing::expect_halfedge_invariants(s.mesh);
+  EXPECT_EQ(s.report.reoriented_faces, 1u);
+  EXPECT_TRUE(s.report.closed);
+  ASSERT_FALSE(s.report.problems.empty());
+  // The flipped face now agrees with the cube as written correctly: the same directed edges.
+  const Surface good = build_surface(io::read_mesh(data("cube.off")));
+  for (Halfedge h : good.mesh.halfedges()) {
+    if (good.mesh.is_boundary(h)) continue;
+    const Halfedge g = s.mesh.find_halfedge(good.mesh.tail(h), good.mesh.tip(h));
+    ASSERT_TRUE(g.valid());
+    EXPECT_FALSE(s.mesh.is_boundary(g));
+  }
+}
+
+TEST(Validation, MoebiusStripIsRefusedButDiagnosed) {
+  const PolygonSoup soup = io::read_mesh(data("mobius.off"));
+  try {
+    build_surface(soup);
+    FAIL() << "a non-orientable surface must be refused";
+  } catch (const TopologyError& e) {
+    EXPECT_NE(std::string(e.what()).find("not orientable"), std::string::npos) << e.what();
+  }
+  const TopologyReport r = diagnose_surface(soup);
+  EXPECT_FALSE(r.orientable);
+  EXPECT_EQ(r.boundary_loops, 1u);  // a Moebius strip has a single boundary curve
+  EXPECT_EQ(r.euler_characteristic, 0);
+  EXPECT_FALSE(r.genus.has_value());
+}
+
+TEST(Validation, NonManifoldEdgeIsReported) {
+  const TopologyReport r = diagnose_surface(io::read_mesh(data("nonmanifold_edge.off")));
+  EXPECT_FALSE(r.manifold);
+  EXPECT_EQ(r.nonmanifold_edges, 1u);
+  EXPECT_EQ(r.edges, 7u);
+}
+
+TEST(Validation, NonManifoldVertexIsReported) {
+  const Surface s = build_surface(io::read_mesh(data("bowtie.off")));
+  EXPECT_FALSE(s.report.manifold);
+  EXPECT_EQ(s.report.nonmanifold_vertices, 1u);
+  EXPECT_EQ(s.report.vertices, 5u);
+  // The split copy sits where the original vertex is.
+  ASSERT_EQ(s.positions.rows(), 6);
+  EXPECT_EQ(s.positions.row(5), s.positions.row(0));
+  testing::expect_halfedge_invariants(s.mesh);
+}
+
+TEST(Validation, DegenerateRepeatedAndUnreferenced) {
+  PolygonSoup soup;
+  soup.positions.resize(6, 3);
+  soup.positions << 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 3, 3, 3, 2, 2, 2;
+  soup.add_face({0, 1, 2});
+  soup.add_face({2, 1, 0});     // same vertex set: repeated
+  soup.add_face({1, 3, 3, 2});  // consecutive repeat: collapsed to a triangle
+  soup.add_face({0, 1, 0});     // degenerate
+  const Surface s = build_surface(soup);
+  EXPECT_EQ(s.report.repeated_faces, 1u);
+  EXPECT_EQ(s.report.degenerate_faces, 1u);
+  EXPECT_EQ(s.report.collapsed_corners, 1u);
+  EXPECT_EQ(s.report.unreferenced_vertices, 2u);
+  EXPECT_EQ(s.report.faces, 2u);
+  testing::expect_halfedge_invariants(s.mesh);
+}
+
+TEST(Validation, IndexOutOfRangeThrows) {
+  PolygonSoup soup;
+  soup.positions.resize(3, 3);
+  soup.positions.setZero();
+  soup.add_face({0, 1, 7});
+  EXPECT_THROW(build_surface(soup), TopologyError);
+  PolygonSoup small;
+  small.positions.resize(3, 3);
+  small.add_face({0, 1});
+  EXPECT_THROW(build_surface(small), TopologyError);
+}
+
+}  // namespace
+}  // namespace malha

@@ -1,0 +1,74 @@
+// Welding coincident vertices: UV seams close, the file-to-vertex map is kept.
+#include <gtest/gtest.h>
+
+#include "io/mesh_io.hpp"
+#include "tests/topology/mesh_invariants.hpp"
+#include "topology/error.hpp"
+#include "topology/mesh_report.hpp"
+#include "topology/weld.hpp"
+
+namespace malha {
+namespace {
+
+std::string data(const std::string& name) { return std::string(MALHA_DATA_DIR) + "/" + name; }
+
+TEST(Weld, UvSphereWithDuplicatedSeamsBecomesClosedGenusZero) {
+  const PolygonSoup soup = io::read_mesh(data("uv_sphere_seams.obj"));
+  // Unwelded it is a disc: the seam column and the pole rows are separate vertices.
+  const TopologyReport open = diagnose_surface(soup);
+  EXPECT_FALSE(open.closed);
+  EXPECT_EQ(open.euler_characteristic, 1);
+
+  BuildOptions o;
+  o.weld_tolerance = -1.0;  // default relative tolerance
+  const Surface s = build_surface(soup, o);
+  testing::expect_halfedge_invariants(s.mesh);
+  EXPECT_TRUE(s.report.closed);
+  EXPECT_TRUE(s.report.manifold);
+  ASSERT_TRUE(s.report.genus.has_value());
+  EXPECT_EQ(*s.report.genus, 0);
+  EXPECT_EQ(s.report.euler_characteristic, 2);
+  // 9 rows x 13 columns in the file; welded: 7 rings of 12 plus two poles.
+  EXPECT_EQ(s.report.vertices, 7u * 12u + 2u);
+  EXPECT_EQ(s.report.welded_vertices, 9u * 13u - (7u * 12u + 2u));
+  // The seam meridian is one curve from pole to pole (8 edges).
+  EXPECT_EQ(s.report.seam_curves, 1u);
+  EXPECT_EQ(s.report.seam_edges, 8u);
+  // Every file vertex maps onto a welded vertex at the same place.
+  ASSERT_EQ(s.file_to_vertex.size(), soup.num_vertices());
+  for (std::size_t i = 0; i < soup.num_vertices(); ++i)
+    EXPECT_LT((s.positions.row(s.file_to_vertex[i]) - soup.positions.row(static_cast<Eigen::Index>(i))).norm(), 1e-12);
+}
+
+TEST(Weld, ToleranceSeparatesNearFromFar) {
+  PolygonSoup soup;
+  soup.positions.resize(4, 3);
+  soup.positions << 0, 0, 0, 1e-4, 0, 0, 1, 0, 0, 0, 1, 0;
+  soup.add_face({0, 2, 3});
+  EXPECT_EQ(weld_vertices(soup, 1e-5).merged, 0u);
+  const WeldResult w = weld_vertices(soup, 1e-3);
+  EXPECT_EQ(w.merged, 1u);
+  EXPECT_EQ(w.file_to_vertex[0], w.file_to_vertex[1]);
+  EXPECT_NE(w.file_to_vertex[0], w.file_to_vertex[2]);
+  EXPECT_EQ(weld_vertices(soup, 0.0).merged, 0u);
+  EXPECT_THROW(weld_vertices(soup, -1.0), Error);
+}
+
+TEST(Weld, ExactDuplicatesMergeAtZeroTolerance) {
+  PolygonSoup soup;
+  soup.positions.resize(4, 3);
+  soup.positions << 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 0, 0;
+  soup.add_face({0, 1, 2});
+  const WeldResult w = weld_vertices(soup, 0.0);
+  EXPECT_EQ(w.merged, 1u);
+  EXPECT_EQ(w.file_to_vertex[3], w.file_to_vertex[1]);
+}
+
+TEST(Weld, DefaultToleranceIsRelativeToTheBoundingBox) {
+  Eigen::MatrixX3d p(2, 3);
+  p << 0, 0, 0, 3, 4, 0;
+  EXPECT_DOUBLE_EQ(default_weld_tolerance(p), 5e-6);
+}
+
+}  // namespace
+}  // namespace malha

@@ -1,0 +1,173 @@
+#include "topology/mesh_report.hpp"
+
+#include <numeric>
+
+#include "topology/error.hpp"
+
+namespace malha {
+
+namespace {
+
+struct Prepared {
+  PolygonSoup soup;  // welded, cleaned, oriented
+  EdgeTable edges;
+  Orientation orientation;
+  std::vector<std::uint32_t> file_to_vertex;
+  TopologyReport report;
+};
+
+Prepared prepare(const PolygonSoup& file_soup, const BuildOptions& options) {
+  check_soup_indices(file_soup);
+  Prepared p;
+  TopologyReport& r = p.report;
+  const PolygonSoup* source = &file_soup;
+  WeldResult weld;
+  if (options.weld_tolerance) {
+    const double tol = *options.weld_tolerance < 0 ? default_weld_tolerance(file_soup.positions)
+                                                   : *options.weld_tolerance;
+    weld = weld_vertices(file_soup, tol);
+    r.welded_vertices = weld.merged;
+    if (weld.merged > 0) {
+      const SeamReport seams = find_seams(file_soup, weld.soup);
+      r.seam_edges = seams.edges;
+      r.seam_curves = seams.curves;
+    }
+    p.file_to_vertex = std::move(weld.file_to_vertex);
+    source = &weld.soup;
+  } else {
+    p.file_to_vertex.resize(file_soup.num_vertices());
+    std::iota(p.file_to_vertex.begin(), p.file_to_vertex.end(), 0u);
+  }
+  SoupRepair repair;
+  p.soup = clean_soup(*source, repair);
+  r.degenerate_faces = repair.degenerate_faces;
+  r.repeated_faces = repair.repeated_faces;
+  r.collapsed_corners = repair.collapsed_corners;
+  p.edges = build_edge_table(p.soup);
+  p.orientation = orient_faces(p.soup, p.edges);
+  p.edges = build_edge_table(p.soup);  // corners changed direction where faces flipped
+  r.orientable = p.orientation.orientable;
+  r.reoriented_faces = p.orientation.flipped_faces;
+
+  r.vertices = p.soup.num_vertices();
+  r.edges = p.edges.num_edges();
+  r.faces = p.soup.num_faces();
+  r.euler_characteristic = static_cast<long>(r.vertices) - static_cast<long>(r.edges) +
+                           static_cast<long>(r.faces);
+  std::vector<char> used(r.vertices, 0);
+  for (auto v : p.soup.face_vertices) used[v] = 1;
+  r.unreferenced_vertices = static_cast<std::size_t>(std::count(used.begin(), used.end(), 0));
+  for (std::size_t e = 0; e < p.edges.num_edges(); ++e)
+    if (p.edges.valence(e) > 2) ++r.nonmanifold_edges;
+
+  auto say = [&](std::size_t n, const std::string& what) {
+    if (n) r.problems.push_back(std::to_string(n) + " " + what);
+  };
+  if (r.welded_vertices)
+    r.problems.push_back("welded " + std::to_string(r.welded_vertices) + " coincident vertices; " +
+                         std::to_string(r.seam_edges) + " seam edges in " +
+                         std::to_string(r.seam_curves) + " seam curves closed");
+  say(r.collapsed_corners, "repeated consecutive face corners collapsed");
+  say(r.degenerate_faces, "degenerate faces dropped (fewer than 3 distinct vertices)");
+  say(r.repeated_faces, "repeated faces dropped");
+  say(r.unreferenced_vertices, "vertices used by no face");
+  if (r.orientable) say(r.reoriented_faces, "faces re-oriented to agree with their neighbours");
+  say(r.nonmanifold_edges, "non-manifold edges (more than two faces)");
+  if (!r.orientable)
+    r.problems.push_back("surface is not orientable: face " +
+                         std::to_string(p.orientation.conflict_face) +
+                         " meets its neighbours with both orientations across edge (" +
+                         std::to_string(p.orientation.conflict_edge_a) + ", " +
+                         std::to_string(p.orientation.conflict_edge_b) + ")");
+  return p;
+}
+
+// Counts that need connectivity: components, boundary loops, genus. On the half-edge mesh when
+// there is one; from the soup alone for non-orientable surfaces.
+void count_from_mesh(const HalfedgeMesh& mesh, std::size_t soup_vertices, TopologyReport& r) {
+  VertexData<std::uint32_t> comp;
+  // Split copies of non-manifold vertices would count as separate vertices; report on the
+  // soup's vertices, which is what the user's file has.
+  r.components = mesh.connected_components(comp);
+  r.boundary_loops = mesh.boundary_loops().size();
+  r.closed = r.boundary_loops == 0 && r.faces > 0;
+  r.manifold = r.nonmanifold_edges == 0 && r.nonmanifold_vertices == 0;
+  if (!r.manifold || !r.orientable || !r.closed || r.unreferenced_vertices) return;
+  // Genus per closed orientable component: chi_c = 2 - 2 g_c.
+  std::vector<long> chi(r.components, 0);
+  for (Vertex v : mesh.vertices())
+    if (v.idx() < soup_vertices) chi[comp[v]] += 1;
+  for (Edge e : mesh.edges()) chi[comp[mesh.tail(mesh.halfedge(e))]] -= 1;
+  for (Face f : mesh.faces()) chi[comp[mesh.tail(mesh.halfedge(f))]] += 1;
+  long g = 0;
+  for (long c : chi) g += (2 - c) / 2;
+  r.genus = g;
+}
+
+void count_from_soup(const Prepared& p, TopologyReport& r) {
+  std::vector<std::uint32_t> parent(r.vertices);
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (std::size_t e = 0; e < p.edges.num_edges(); ++e)
+    parent[find(p.edges.a[e])] = find(p.edges.b[e]);
+  r.components = 0;
+  for (std::uint32_t v = 0; v < r.vertices; ++v) r.components += find(v) == v;
+  // Boundary loops: components of the graph of one-face edges.
+  std::iota(parent.begin(), parent.end(), 0u);
+  std::vector<char> on_boundary(r.vertices, 0);
+  for (std::size_t e = 0; e < p.edges.num_edges(); ++e)
+    if (p.edges.valence(e) == 1) {
+      parent[find(p.edges.a[e])] = find(p.edges.b[e]);
+      on_boundary[p.edges.a[e]] = on_boundary[p.edges.b[e]] = 1;
+    }
+  r.boundary_loops = 0;
+  for (std::uint32_t v = 0; v < r.vertices; ++v) r.boundary_loops += on_boundary[v] && find(v) == v;
+  r.closed = r.boundary_loops == 0 && r.faces > 0;
+  r.manifold = r.nonmanifold_edges == 0;
+  r.genus.reset();
+}
+
+void note_build(const BuildLog& log, TopologyReport& r) {
+  r.nonmanifold_vertices = log.nonmanifold_vertices;
+  if (log.nonmanifold_vertices)
+    r.problems.push_back(std::to_string(log.nonmanifold_vertices) +
+                         " non-manifold vertices (several face fans) split");
+}
+
+}  // namespace
+
+Surface build_surface(const PolygonSoup& soup, const BuildOptions& options) {
+  Prepared p = prepare(soup, options);
+  if (!p.orientation.orientable) throw TopologyError(p.report.problems.back());
+  Surface s;
+  BuildLog log;
+  s.mesh = HalfedgeMesh::from_soup(p.soup, p.edges, &log);
+  s.positions.resize(static_cast<Eigen::Index>(s.mesh.num_vertices()), 3);
+  s.positions.topRows(p.soup.positions.rows()) = p.soup.positions;
+  for (std::size_t i = 0; i < log.split_vertex_source.size(); ++i)
+    s.positions.row(static_cast<Eigen::Index>(p.soup.num_vertices() + i)) =
+        p.soup.positions.row(log.split_vertex_source[i]);
+  s.file_to_vertex = std::move(p.file_to_vertex);
+  s.report = std::move(p.report);
+  note_build(log, s.report);
+  count_from_mesh(s.mesh, p.soup.num_vertices(), s.report);
+  return s;
+}
+
+TopologyReport diagnose_surface(const PolygonSoup& soup, const BuildOptions& options) {
+  Prepared p = prepare(soup, options);
+  if (!p.orientation.orientable) {
+    count_from_soup(p, p.report);
+    return p.report;
+  }
+  BuildLog log;
+  const HalfedgeMesh mesh = HalfedgeMesh::from_soup(p.soup, p.edges, &log);
+  note_build(log, p.report);
+  count_from_mesh(mesh, p.soup.num_vertices(), p.report);
+  return p.report;
+}
+
+}  // namespace malha

@@ -1,0 +1,52 @@
+#pragma once
+// From a polygon soup to a validated half-edge mesh, and the topology report that says what
+// the soup is (counts, Euler characteristic, genus) and what had to be repaired on the way.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "topology/halfedge_mesh.hpp"
+#include "topology/weld.hpp"
+
+namespace malha {
+
+struct TopologyReport {
+  std::size_t vertices = 0, edges = 0, faces = 0;
+  std::size_t boundary_loops = 0, components = 0;
+  long euler_characteristic = 0;
+  /// Sum of the genera of the components, when every component is closed and orientable.
+  std::optional<long> genus;
+  bool closed = false, manifold = true, orientable = true;
+
+  // What was repaired or found on the way (all zero for a clean closed mesh).
+  std::size_t welded_vertices = 0, seam_edges = 0, seam_curves = 0;
+  std::size_t reoriented_faces = 0;
+  std::size_t degenerate_faces = 0, repeated_faces = 0, collapsed_corners = 0;
+  std::size_t unreferenced_vertices = 0;
+  std::size_t nonmanifold_edges = 0, nonmanifold_vertices = 0;
+  /// One sentence per problem, for people.
+  std::vector<std::string> problems;
+};
+
+struct BuildOptions {
+  /// Weld vertices closer than this; nullopt: no welding; a negative value: the default
+  /// relative tolerance (default_weld_tolerance).
+  std::optional<double> weld_tolerance;
+};
+
+/// A soup turned into a mesh, with the map back to the file's vertex layout.
+struct Surface {
+  HalfedgeMesh mesh;
+  Eigen::MatrixX3d positions;                 ///< one row per mesh vertex
+  std::vector<std::uint32_t> file_to_vertex;  ///< file vertex -> mesh vertex
+  TopologyReport report;
+};
+
+/// Welds (if asked), cleans, orients and builds. Throws TopologyError for indices out of range
+/// and for a non-orientable surface (the message names the face where orientation conflicts).
+Surface build_surface(const PolygonSoup& soup, const BuildOptions& options = {});
+
+/// The report alone; unlike build_surface it also describes non-orientable soups.
+TopologyReport diagnose_surface(const PolygonSoup& soup, const BuildOptions& options = {});
+
+}  // namespace malha

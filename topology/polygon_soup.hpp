@@ -1,0 +1,35 @@
+#pragma once
+// A polygon soup: positions plus faces as vertex-index lists, the first stage of the
+// two-stage import (parse and check every token, then validate and build).
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+namespace malha {
+
+/// Positions (one row per vertex) and faces in compressed rows: face f uses
+/// `face_vertices[face_start[f] .. face_start[f+1])`, counter-clockwise seen from outside.
+struct PolygonSoup {
+  Eigen::MatrixX3d positions;
+  std::vector<std::uint32_t> face_start{0};
+  std::vector<std::uint32_t> face_vertices;
+
+  std::size_t num_vertices() const { return static_cast<std::size_t>(positions.rows()); }
+  std::size_t num_faces() const { return face_start.size() - 1; }
+  std::size_t face_size(std::size_t f) const { return face_start[f + 1] - face_start[f]; }
+  const std::uint32_t* face_begin(std::size_t f) const { return face_vertices.data() + face_start[f]; }
+  const std::uint32_t* face_end(std::size_t f) const { return face_vertices.data() + face_start[f + 1]; }
+
+  /// Appends one face; indices are not checked here (see analyze_soup).
+  template <class Range>
+  void add_face(const Range& vertices) {
+    for (auto v : vertices) face_vertices.push_back(static_cast<std::uint32_t>(v));
+    face_start.push_back(static_cast<std::uint32_t>(face_vertices.size()));
+  }
+  void add_face(std::initializer_list<std::uint32_t> vertices) {
+    face_vertices.insert(face_vertices.end(), vertices.begin(), vertices.end());
+    face_start.push_back(static_cast<std::uint32_t>(face_vertices.size()));
+  }
+};
+
+}  // namespace malha
