@@ -25,8 +25,19 @@ target_compile_definitions(cgal_oracle_tests PRIVATE MALHA_DATA_DIR="${PROJECT_S
 gtest_discover_tests(cgal_oracle_tests DISCOVERY_TIMEOUT 60)
 
 # The program itself: exit codes and messages on real files.
-add_test(NAME cli.inspect_json COMMAND malha inspect ${PROJECT_SOURCE_DIR}/data/cube.off --json)
-add_test(NAME cli.inspect_malformed_exits_2
-  COMMAND malha inspect ${PROJECT_SOURCE_DIR}/data/malformed/bad_header.off)
-set_tests_properties(cli.inspect_malformed_exits_2 PROPERTIES WILL_FAIL TRUE)
-add_test(NAME cli.help COMMAND malha inspect --help)
+set(EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh)
+set(DATA ${PROJECT_SOURCE_DIR}/data)
+add_test(NAME cli.inspect_json COMMAND ${EXPECT} 0 "\"euler_characteristic\": 2"
+  $<TARGET_FILE:malha> inspect ${DATA}/cube.off --json)
+add_test(NAME cli.inspect_weld_closes_uv_sphere COMMAND ${EXPECT} 0 "closed +yes"
+  $<TARGET_FILE:malha> inspect ${DATA}/uv_sphere_seams.obj --weld auto)
+add_test(NAME cli.inspect_malformed_exits_2 COMMAND ${EXPECT} 2 "bad_header.off:1: bad header"
+  $<TARGET_FILE:malha> inspect ${DATA}/malformed/bad_header.off)
+add_test(NAME cli.inspect_missing_file_exits_2 COMMAND ${EXPECT} 2 "cannot open"
+  $<TARGET_FILE:malha> inspect ${DATA}/no_such.off)
+add_test(NAME cli.inspect_bad_weld_exits_2 COMMAND ${EXPECT} 2 "--weld"
+  $<TARGET_FILE:malha> inspect ${DATA}/cube.off --weld nope)
+add_test(NAME cli.inspect_help COMMAND ${EXPECT} 0 "--weld"
+  $<TARGET_FILE:malha> inspect --help)
+add_test(NAME cli.help COMMAND ${EXPECT} 0 "inspect" $<TARGET_FILE:malha> --help)
+add_test(NAME cli.no_command_exits_2 COMMAND ${EXPECT} 2 "subcommand" $<TARGET_FILE:malha>)

@@ -45,7 +45,6 @@ Prepared prepare(const PolygonSoup& file_soup, const BuildOptions& options) {
   r.collapsed_corners = repair.collapsed_corners;
   p.edges = build_edge_table(p.soup);
   p.orientation = orient_faces(p.soup, p.edges);
-  p.edges = build_edge_table(p.soup);  // corners changed direction where faces flipped
   r.orientable = p.orientation.orientable;
   r.reoriented_faces = p.orientation.flipped_faces;
 

@@ -1,9 +1,8 @@
 #include "topology/soup_analysis.hpp"
 
 #include <algorithm>
-#include <deque>
+#include <vector>
 #include <numeric>
-#include <unordered_set>
 
 #include "topology/error.hpp"
 
@@ -88,9 +87,6 @@ PolygonSoup clean_soup(const PolygonSoup& soup, SoupRepair& repair) {
   out.face_start.reserve(soup.face_start.size());
   repair.kept_faces.clear();
   repair.kept_faces.reserve(soup.num_faces());
-
-  // Repeated faces: same vertex set regardless of rotation or orientation.
-  std::unordered_set<std::string> seen;
   std::vector<std::uint32_t> face, key;
   for (std::size_t f = 0; f < soup.num_faces(); ++f) {
     face.clear();
@@ -99,21 +95,66 @@ PolygonSoup clean_soup(const PolygonSoup& soup, SoupRepair& repair) {
     while (face.size() > 1 && face.front() == face.back()) face.pop_back();
     key = face;
     std::sort(key.begin(), key.end());
-    const bool repeats_vertex = std::adjacent_find(key.begin(), key.end()) != key.end();
-    if (face.size() < 3 || repeats_vertex) {
+    if (face.size() < 3 || std::adjacent_find(key.begin(), key.end()) != key.end()) {
       ++repair.degenerate_faces;
-      continue;
-    }
-    std::string k(reinterpret_cast<const char*>(key.data()), key.size() * sizeof(std::uint32_t));
-    if (!seen.insert(std::move(k)).second) {
-      ++repair.repeated_faces;
       continue;
     }
     repair.collapsed_corners += soup.face_size(f) - face.size();
     out.add_face(face);
     repair.kept_faces.push_back(static_cast<std::uint32_t>(f));
   }
-  return out;
+  // Repeated faces (same vertex set, either orientation) share every edge, in particular the
+  // edge from the face's smallest vertex to the smaller of that vertex's two face neighbours;
+  // comparing only faces that meet at that key edge finds them all in one pass.
+  const EdgeTable t = build_edge_table(out);
+  auto key_edge = [&](std::size_t f) {
+    const std::uint32_t* v = out.face_begin(f);
+    const std::size_t n = out.face_size(f);
+    std::size_t i = static_cast<std::size_t>(std::min_element(v, v + n) - v);
+    const std::uint32_t before = v[(i + n - 1) % n], after = v[(i + 1) % n];
+    // The corner leaving v[i] is edge (v[i], after); the one arriving is (before, v[i]).
+    const std::uint32_t c = after < before ? out.face_start[f] + static_cast<std::uint32_t>(i)
+                                           : out.face_start[f] + static_cast<std::uint32_t>((i + n - 1) % n);
+    return t.corner_edge[c];
+  };
+  auto same_vertex_set = [&](std::size_t f, std::size_t g) {
+    if (out.face_size(f) != out.face_size(g)) return false;
+    std::vector<std::uint32_t> a(out.face_begin(f), out.face_end(f)), b(out.face_begin(g), out.face_end(g));
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    return a == b;
+  };
+  std::vector<char> repeated(out.num_faces(), 0);
+  std::size_t n_repeated = 0;
+  for (std::size_t e = 0; e < t.num_edges(); ++e) {
+    const std::size_t k = t.valence(e);
+    if (k < 2) continue;
+    const std::uint32_t* cs = t.corners.data() + t.corner_start[e];
+    for (std::size_t i = 0; i < k; ++i) {
+      const std::uint32_t f = t.corner_face[cs[i]];
+      if (repeated[f] || key_edge(f) != e) continue;
+      for (std::size_t j = i + 1; j < k; ++j) {
+        const std::uint32_t g = t.corner_face[cs[j]];
+        if (!repeated[g] && g != f && same_vertex_set(f, g)) {
+          repeated[std::max(f, g)] = 1;  // keep the face listed first
+          ++n_repeated;
+        }
+      }
+    }
+  }
+  repair.repeated_faces = n_repeated;
+  if (n_repeated == 0) return out;
+  PolygonSoup kept;
+  kept.positions = std::move(out.positions);
+  std::vector<std::uint32_t> kept_faces;
+  for (std::size_t f = 0; f < out.num_faces(); ++f) {
+    if (repeated[f]) continue;
+    kept.face_vertices.insert(kept.face_vertices.end(), out.face_begin(f), out.face_end(f));
+    kept.face_start.push_back(static_cast<std::uint32_t>(kept.face_vertices.size()));
+    kept_faces.push_back(repair.kept_faces[f]);
+  }
+  repair.kept_faces = std::move(kept_faces);
+  return kept;
 }
 
 namespace {
@@ -148,19 +189,18 @@ void flip_face(PolygonSoup& soup, EdgeTable& t, std::size_t f) {
 }
 }  // namespace
 
-Orientation orient_faces(PolygonSoup& soup, const EdgeTable& edges) {
+Orientation orient_faces(PolygonSoup& soup, EdgeTable& t) {
   Orientation result;
-  EdgeTable t = edges;  // corner records change as faces flip
   const std::size_t nf = soup.num_faces();
   std::vector<signed char> state(nf, 0);  // 0 unvisited, 1 visited
-  std::deque<std::uint32_t> queue;
+  std::vector<std::uint32_t> queue;  // used as a stack: any visiting order works
   for (std::size_t seed = 0; seed < nf; ++seed) {
     if (state[seed]) continue;
     state[seed] = 1;
     queue.push_back(static_cast<std::uint32_t>(seed));
     while (!queue.empty()) {
-      const std::uint32_t f = queue.front();
-      queue.pop_front();
+      const std::uint32_t f = queue.back();
+      queue.pop_back();
       for (std::uint32_t c = soup.face_start[f]; c < soup.face_start[f + 1]; ++c) {
         const std::uint32_t e = t.corner_edge[c];
         if (t.valence(e) != 2) continue;

@@ -48,7 +48,8 @@ struct Orientation {
 
 /// Flips faces of `soup` in place, component by component, so that every edge shared by two
 /// faces is traversed in opposite directions. The first face of each component keeps its
-/// orientation. Edges with more than two faces do not constrain orientation.
-Orientation orient_faces(PolygonSoup& soup, const EdgeTable& edges);
+/// orientation. Edges with more than two faces do not constrain orientation. The edge table's
+/// corner records are updated to the flipped faces.
+Orientation orient_faces(PolygonSoup& soup, EdgeTable& edges);
 
 }  // namespace malha

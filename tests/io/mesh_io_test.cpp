@@ -2,7 +2,6 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <unistd.h>
 
 #include "io/mesh_io.hpp"
 
@@ -123,7 +122,14 @@ TEST(MeshIO, DirectoryAndMissingPathAndUnknownExtension) {
 }
 
 TEST(MeshIO, UnreadablePath) {
-  if (geteuid() == 0) GTEST_SKIP() << "root reads any file; covered by the missing-file case";
+  // A path that runs through a regular file cannot be opened by anyone, root included.
+  const std::string path = data("cube.off") + "/inner.off";
+  try {
+    read_mesh(path);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(path + ": cannot open", 0), 0u) << e.what();
+  }
 }
 
 TEST(MeshIO, FailedWriteLeavesTheOldFileWhole) {
