@@ -52,16 +52,33 @@ target_link_libraries(malha_topology PUBLIC Eigen3::Eigen PRIVATE malha_warnings
 
 # ---- io: OFF/OBJ meshes (scene files join with the solver) -------------------------------
 add_library(malha_io
-  io/mesh_io.cpp)
+  io/mesh_io.cpp
+  io/scene.cpp)
 add_library(malha::io ALIAS malha_io)
-target_link_libraries(malha_io PUBLIC malha::topology PRIVATE malha_warnings)
+target_link_libraries(malha_io PUBLIC malha::topology PRIVATE nlohmann_json::nlohmann_json malha_warnings)
+
+# ---- solver: operators, elastic model, time stepping, constraints, linear solvers ---------
+add_library(malha_solver
+  solver/operators.cpp
+  solver/geometry.cpp
+  solver/elastic_model.cpp
+  solver/forces.cpp
+  solver/constraints.cpp
+  solver/stepper.cpp
+  solver/linear_solver.cpp)
+add_library(malha::solver ALIAS malha_solver)
+target_link_libraries(malha_solver PUBLIC malha::topology PRIVATE malha_suitesparse malha_warnings)
 
 # ---- apps ---------------------------------------------------------------------------------
+# Scene set-up is a library so the tests can build the same simulations the program runs.
+add_library(malha_app apps/malha/scene_setup.cpp)
+target_link_libraries(malha_app PUBLIC malha::io malha::solver PRIVATE malha_warnings)
+
 add_executable(malha
   apps/malha/main.cpp
-  apps/malha/inspect_command.cpp)
-target_link_libraries(malha PRIVATE malha::io malha::topology nlohmann_json::nlohmann_json
-  CLI11::CLI11 malha_warnings)
+  apps/malha/inspect_command.cpp
+  apps/malha/simulate_command.cpp)
+target_link_libraries(malha PRIVATE malha_app nlohmann_json::nlohmann_json CLI11::CLI11 malha_warnings)
 
 if(MALHA_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

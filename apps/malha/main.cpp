@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   const std::vector<malha::app::Command> commands = {
       malha::app::add_inspect_command(app),
+      malha::app::add_simulate_command(app),
   };
   try {
     app.parse(argc, argv);

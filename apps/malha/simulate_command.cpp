@@ -1,0 +1,150 @@
+// `malha simulate SCENE.json --out DIR`: run a scene, write frames and summary.json.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "apps/malha/commands.hpp"
+#include "apps/malha/scene_setup.hpp"
+#include "io/mesh_io.hpp"
+
+namespace malha::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SimulateOptions {
+  std::string scene, out;
+  long steps = -1, every = -1;
+  double dt = -1;
+  bool overwrite = false, quiet = false;
+};
+
+// Output a user already has is never lost by accident: a non-empty DIR needs --overwrite, and
+// then only Malha's own files (frames, summary) are replaced.
+void prepare_output(const SimulateOptions& o) {
+  std::error_code ec;
+  if (fs::exists(o.out, ec) && !fs::is_directory(o.out, ec)) throw Error(o.out + ": exists and is not a directory");
+  if (fs::is_directory(o.out, ec) && !fs::is_empty(o.out, ec)) {
+    if (!o.overwrite) throw Error(o.out + ": directory is not empty (pass --overwrite to replace an earlier run)");
+    for (const auto& e : fs::directory_iterator(o.out)) {
+      const std::string name = e.path().filename().string();
+      if ((name.rfind("frame_", 0) == 0 && (e.path().extension() == ".obj" || e.path().extension() == ".off")) ||
+          name == "summary.json")
+        fs::remove(e.path());
+    }
+  }
+  fs::create_directories(o.out, ec);
+  if (ec) throw Error(o.out + ": cannot create directory: " + ec.message());
+}
+
+void write_frame(const SimulationSetup& s, const std::string& dir, long index, const Points& R) {
+  char name[32];
+  std::snprintf(name, sizeof name, "frame_%05ld", index);
+  const PolygonSoup frame = output_frame(s, R);
+  for (const std::string& fmt : s.scene.formats)
+    io::write_mesh((fs::path(dir) / (std::string(name) + "." + fmt)).string(), frame);
+}
+
+double kinetic_energy(const Eigen::VectorXd& mass, const Points& V) {
+  return 0.5 * (mass.array() * V.rowwise().squaredNorm().array()).sum();
+}
+
+int run(const SimulateOptions& o) {
+  io::Scene scene = io::read_scene(o.scene);
+  if (o.steps >= 0) scene.steps = o.steps;
+  if (o.dt > 0) scene.dt = o.dt;
+  if (o.every > 0) scene.output_every = o.every;
+  SimulationSetup s = build_simulation(scene);
+  prepare_output(o);
+  SemiImplicitStepper stepper(*s.model, s.mass, s.damping, s.fixed, s.options);
+  State st{s.rest, Points::Zero(s.rest.rows(), 3), 0.0};
+  // Fixed points start where their paths start.
+  for (const FixedPoint& p : s.fixed.points()) st.R.row(p.dof) = p.path.at(0.0);
+  const auto t0 = std::chrono::steady_clock::now();
+  long frames = 0;
+  write_frame(s, o.out, frames++, st.R);
+  double max_drift = 0, max_gap = max_seam_gap(s, st.R);
+  std::string error;
+  long done = 0;
+  for (long k = 1; k <= scene.steps; ++k) {
+    try {
+      stepper.step(st, s.forces.evaluate(st.R, s.mass, s.faces));
+    } catch (const SolverError& e) {
+      error = e.what();
+      break;
+    }
+    done = k;
+    max_drift = std::max(max_drift, s.fixed.max_drift(st.R, st.t));
+    max_gap = std::max(max_gap, max_seam_gap(s, st.R));
+    if (k % scene.output_every == 0 || k == scene.steps) write_frame(s, o.out, frames++, st.R);
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const StepTimings& tm = stepper.timings();
+  nlohmann::json j;
+  j["scene"] = o.scene;
+  j["surface"] = s.surface_description;
+  j["dofs"] = s.mesh.num_vertices();
+  j["quadrature_points"] = s.model->operators().num_rows();
+  j["bending"] = s.model->has_bending();
+  j["steps"] = done;
+  j["steps_requested"] = scene.steps;
+  j["dt"] = scene.dt;
+  j["simulated_seconds"] = st.t;
+  j["wall_seconds"] = wall;
+  j["seconds_per_step"] = done ? wall / static_cast<double>(done) : 0.0;
+  j["assembly_seconds"] = tm.assembly;
+  j["factorization_seconds"] = tm.factorization;
+  j["solve_seconds"] = tm.solve;
+  j["symbolic_analyses"] = stepper.symbolic_analyses();
+  j["constraints"] = to_string(s.options.constraints);
+  j["solver_requested"] = to_string(s.options.solver);
+  j["solver"] = to_string(stepper.active_solver());
+  j["solver_fallback_step"] = stepper.fallback_step() >= 0 ? nlohmann::json(stepper.fallback_step()) : nlohmann::json(nullptr);
+  j["mass_lumping"] = scene.mass_lumping;
+  j["total_mass"] = s.mass.sum();
+  j["fixed_points"] = s.fixed.size();
+  j["max_fixed_point_drift"] = max_drift;
+  j["max_seam_gap"] = max_gap;
+  j["seam_pairs"] = s.seam_pairs.size();
+  j["kinetic_energy"] = kinetic_energy(s.mass, st.V);
+  j["elastic_energy"] = s.model->stretch_energy(st.R) + s.model->bending_energy(st.R);
+  j["finite"] = error.empty();
+  j["error"] = error.empty() ? nlohmann::json(nullptr) : nlohmann::json(error);
+  j["frames"] = frames;
+  j["frame_formats"] = scene.formats;
+  io::write_file_atomically((fs::path(o.out) / "summary.json").string(), j.dump(2) + "\n");
+  if (!o.quiet)
+    std::cout << s.surface_description << ": " << done << " steps of " << scene.dt << " s in " << wall << " s ("
+              << (done ? 1e3 * wall / static_cast<double>(done) : 0.0) << " ms/step), " << frames << " frames in " << o.out
+              << "\n  max fixed-point drift " << max_drift << ", max seam gap " << max_gap << "\n";
+  if (!error.empty()) {
+    std::cerr << "malha: " << o.scene << ": " << error << " (summary.json says how far it got)\n";
+    return 3;
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command add_simulate_command(CLI::App& app) {
+  auto o = std::make_shared<SimulateOptions>();
+  CLI::App* sub = app.add_subcommand("simulate",
+                                     "Run a scene (JSON): write frames (OBJ/OFF, every k steps, in the surface's\n"
+                                     "vertex layout) and DIR/summary.json.");
+  sub->add_option("SCENE", o->scene, "scene file (.json); see data/scenes/")->required();
+  sub->add_option("--out", o->out, "output directory (created; must be empty unless --overwrite)")->required();
+  sub->add_option("--steps", o->steps, "number of time steps (overrides the scene)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--dt", o->dt, "time step in seconds (overrides the scene)")->check(CLI::PositiveNumber);
+  sub->add_option("--every", o->every, "write a frame every K steps (overrides the scene)")->check(CLI::PositiveNumber);
+  sub->add_flag("--overwrite", o->overwrite, "replace the frames and summary of an earlier run in DIR");
+  sub->add_flag("--quiet", o->quiet, "print nothing on success");
+  sub->footer("Exit status: 0 on success; 2 for a bad scene, mesh or option; 3 when the run became\n"
+              "singular or non-finite (summary.json is still written and says where).");
+  return {sub, [o]() { return run(*o); }};
+}
+
+}  // namespace malha::app

@@ -1,0 +1,281 @@
+#include "io/scene.hpp"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "io/mesh_io.hpp"
+
+namespace malha::io {
+
+namespace {
+
+using json = nlohmann::json;
+
+// Reads one JSON object, remembering which keys it used so that the rest can be reported as
+// unknown. Every error names the key's full path.
+class ObjectReader {
+ public:
+  ObjectReader(const json& j, std::string path, const std::string& file) : j_(j), path_(std::move(path)), file_(file) {
+    if (!j_.is_object()) fail(path_.empty() ? "the scene must be a JSON object" : "must be an object");
+  }
+  [[noreturn]] void fail(const std::string& what, const std::string& key = "") const {
+    const std::string p = key.empty() ? path_ : join(key);
+    throw InputError(file_, 0, (p.empty() ? "" : p + ": ") + what);
+  }
+  std::string join(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  bool has(const std::string& key) const { return j_.contains(key); }
+  const json& get(const std::string& key) {
+    used_.insert(key);
+    return j_.at(key);
+  }
+  double number(const std::string& key, double def, double lo = -HUGE_VAL, double hi = HUGE_VAL, bool open_lo = false) {
+    if (!has(key)) return def;
+    const json& v = get(key);
+    if (!v.is_number()) fail("expected a number", key);
+    const double x = v.get<double>();
+    if (!std::isfinite(x) || x < lo || x > hi || (open_lo && x == lo))
+      fail("value " + v.dump() + " out of range " + range(lo, hi, open_lo), key);
+    return x;
+  }
+  long integer(const std::string& key, long def, long lo, long hi) {
+    if (!has(key)) return def;
+    const json& v = get(key);
+    if (!v.is_number_integer()) fail("expected an integer", key);
+    const long x = v.get<long>();
+    if (x < lo || x > hi) fail("value " + std::to_string(x) + " out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", key);
+    return x;
+  }
+  std::string choice(const std::string& key, const std::string& def, const std::vector<std::string>& allowed) {
+    if (!has(key)) return def;
+    const json& v = get(key);
+    if (!v.is_string()) fail("expected a string", key);
+    const std::string s = v.get<std::string>();
+    for (const auto& a : allowed)
+      if (a == s) return s;
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    fail("'" + s + "' is not one of: " + list, key);
+  }
+  std::array<double, 3> vec3(const std::string& key, std::array<double, 3> def) {
+    if (!has(key)) return def;
+    return to_vec3(get(key), join(key));
+  }
+  std::array<double, 3> to_vec3(const json& v, const std::string& where) const {
+    if (!v.is_array() || v.size() != 3) throw InputError(file_, 0, where + ": expected [x, y, z]");
+    std::array<double, 3> out{};
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (!v[i].is_number() || !std::isfinite(v[i].get<double>()))
+        throw InputError(file_, 0, where + ": expected [x, y, z] of finite numbers");
+      out[i] = v[i].get<double>();
+    }
+    return out;
+  }
+  void finish() const {
+    for (auto it = j_.begin(); it != j_.end(); ++it)
+      if (!used_.count(it.key())) fail("unknown key", it.key());
+  }
+  const std::string& path() const { return path_; }
+  const std::string& file() const { return file_; }
+
+ private:
+  static std::string range(double lo, double hi, bool open_lo) {
+    auto s = [](double x) {
+      if (std::isinf(x)) return std::string(x < 0 ? "-inf" : "inf");
+      std::string r = std::to_string(x);
+      r.erase(r.find_last_not_of('0') + 1);
+      if (r.back() == '.') r.pop_back();
+      return r;
+    };
+    return std::string(open_lo ? "(" : "[") + s(lo) + ", " + s(hi) + "]";
+  }
+  const json& j_;
+  std::string path_;
+  const std::string& file_;
+  std::set<std::string> used_;
+};
+
+std::array<double, 3> tensor3(ObjectReader& r, const std::string& key, std::array<double, 3> def) {
+  if (!r.has(key)) return def;
+  const json& v = r.get(key);
+  if (v.is_number()) {
+    const double x = v.get<double>();
+    if (!(x >= 0) || !std::isfinite(x)) r.fail("must be >= 0", key);
+    return {x, x, x};
+  }
+  if (v.is_array() && v.size() == 3) {
+    std::array<double, 3> out = r.to_vec3(v, r.join(key));
+    for (double x : out)
+      if (x < 0) r.fail("components must be >= 0", key);
+    return out;
+  }
+  r.fail("expected a number or [" + key + "11, " + key + "12, " + key + "22]", key);
+}
+
+NodeRef node_ref(ObjectReader& r, const std::string& where) {
+  NodeRef ref;
+  ref.key_path = where;
+  const int given = r.has("node") + r.has("vertex") + r.has("nearest");
+  if (given != 1) r.fail("give exactly one of 'node': [m, n], 'vertex': i or 'nearest': [x, y, z]");
+  if (r.has("node")) {
+    const json& v = r.get("node");
+    if (!v.is_array() || v.size() != 2 || !v[0].is_number_integer() || !v[1].is_number_integer())
+      r.fail("expected [m, n] grid indices", "node");
+    ref.by = NodeRef::By::node;
+    ref.m = v[0].get<int>();
+    ref.n = v[1].get<int>();
+  } else if (r.has("vertex")) {
+    ref.by = NodeRef::By::vertex;
+    ref.vertex = r.integer("vertex", 0, 0, 1L << 31);
+  } else {
+    ref.by = NodeRef::By::nearest;
+    ref.near = r.vec3("nearest", {});
+  }
+  return ref;
+}
+
+void read_surface(ObjectReader r, Scene& s) {
+  if (r.has("mesh")) {
+    const json& m = r.get("mesh");
+    if (!m.is_string() || m.get<std::string>().empty()) r.fail("expected a file path", "mesh");
+    s.mesh_path = m.get<std::string>();
+    if (r.has("weld")) {
+      const json& w = r.get("weld");
+      if (w.is_string() && w.get<std::string>() == "auto") s.mesh_weld = -1.0;
+      else if (w.is_boolean() && !w.get<bool>()) s.mesh_weld.reset();
+      else if (w.is_number() && w.get<double>() >= 0) s.mesh_weld = w.get<double>();
+      else r.fail("expected 'auto', false, or a tolerance >= 0", "weld");
+    } else {
+      s.mesh_weld = -1.0;  // imported closed meshes usually carry duplicated UV seams
+    }
+    r.finish();
+    return;
+  }
+  GridSpec g;
+  const std::string kind = r.choice("kind", "plane", {"plane", "cylinder", "sphere", "torus"});
+  g.kind = kind == "plane" ? GridKind::plane : kind == "cylinder" ? GridKind::cylinder
+           : kind == "sphere" ? GridKind::sphere : GridKind::torus;
+  g.rows = static_cast<int>(r.integer("rows", 16, 2, 4096));
+  g.cols = static_cast<int>(r.integer("cols", 16, 2, 4096));
+  g.width = r.number("width", 1.0, 0, HUGE_VAL, true);
+  g.length = r.number("length", 1.0, 0, HUGE_VAL, true);
+  g.radius = r.number("radius", 0.5, 0, HUGE_VAL, true);
+  g.height = r.number("height", 1.0, 0, HUGE_VAL, true);
+  g.tube = r.number("tube", 0.2, 0, HUGE_VAL, true);
+  g.seams = r.choice("seams", "welded", {"welded", "terzopoulos"}) == "welded" ? SeamTreatment::welded
+                                                                               : SeamTreatment::terzopoulos;
+  r.finish();
+  s.grid = g;
+}
+
+void read_material(ObjectReader r, Scene& s) {
+  s.eta = tensor3(r, "eta", s.eta);
+  s.xi = tensor3(r, "xi", s.xi);
+  if (r.has("constant_beta")) {
+    const json& b = r.get("constant_beta");
+    if (!b.is_null()) {
+      if (!b.is_number() || !std::isfinite(b.get<double>()) || b.get<double>() < 0)
+        r.fail("expected a number >= 0 or null", "constant_beta");
+      s.constant_beta = b.get<double>();
+    }
+  }
+  s.compression = r.choice("compression", s.compression, {"paper", "tension_field"});
+  s.density = r.number("density", s.density, 0, HUGE_VAL, true);
+  s.damping = r.number("damping", s.damping, 0);
+  s.mass_lumping = r.choice("mass_lumping", s.mass_lumping, {"area", "parameter"});
+  r.finish();
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const std::string& name) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    long line = 1;
+    for (std::size_t i = 0; i < std::min<std::size_t>(e.byte ? e.byte - 1 : 0, text.size()); ++i) line += text[i] == '\n';
+    std::string what = e.what();
+    const auto colon = what.find("syntax error");
+    throw InputError(name, line, "JSON " + (colon != std::string::npos ? what.substr(colon) : what));
+  }
+  Scene s;
+  s.file = name;
+  ObjectReader top(j, "", name);
+  if (!top.has("surface")) top.fail("missing key 'surface'");
+  read_surface(ObjectReader(top.get("surface"), "surface", name), s);
+  if (top.has("material")) read_material(ObjectReader(top.get("material"), "material", name), s);
+  s.dt = top.number("dt", s.dt, 0, HUGE_VAL, true);
+  if (top.has("steps") && top.has("duration")) top.fail("give 'steps' or 'duration', not both");
+  s.steps = top.integer("steps", s.steps, 0, 100000000);
+  if (top.has("duration")) {
+    const double d = top.number("duration", 0, 0);
+    s.steps = std::lround(d / s.dt);
+  }
+  s.gravity = top.vec3("gravity", s.gravity);
+  s.pressure = top.number("pressure", 0);
+  s.constraints = top.choice("constraints", s.constraints, {"elimination", "paper_rows"});
+  s.solver = top.choice("solver", s.solver, {"auto", "cholmod-supernodal", "cholmod-simplicial", "umfpack", "eigen-ldlt", "eigen-lu"});
+  if (top.has("fixed")) {
+    const json& f = top.get("fixed");
+    if (!f.is_array()) top.fail("expected an array", "fixed");
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      const std::string where = "fixed[" + std::to_string(i) + "]";
+      ObjectReader r(f[i], where, name);
+      FixedSpec spec;
+      spec.at = node_ref(r, where);
+      if (r.has("path")) {
+        const json& p = r.get("path");
+        if (!p.is_array() || p.empty()) r.fail("expected [[t, dx, dy, dz], ...]", "path");
+        for (std::size_t k = 0; k < p.size(); ++k) {
+          const std::string kw = where + ".path[" + std::to_string(k) + "]";
+          if (!p[k].is_array() || p[k].size() != 4) throw InputError(name, 0, kw + ": expected [t, dx, dy, dz]");
+          for (const auto& x : p[k])
+            if (!x.is_number() || !std::isfinite(x.get<double>())) throw InputError(name, 0, kw + ": expected finite numbers");
+          const double t = p[k][0].get<double>();
+          if (!spec.times.empty() && !(t > spec.times.back()))
+            throw InputError(name, 0, kw + ": keyframe times must increase");
+          spec.times.push_back(t);
+          spec.offsets.push_back({p[k][1].get<double>(), p[k][2].get<double>(), p[k][3].get<double>()});
+        }
+      }
+      r.finish();
+      s.fixed.push_back(spec);
+    }
+  }
+  if (top.has("forces")) {
+    const json& f = top.get("forces");
+    if (!f.is_array()) top.fail("expected an array", "forces");
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      const std::string where = "forces[" + std::to_string(i) + "]";
+      ObjectReader r(f[i], where, name);
+      ForceSpec spec;
+      spec.at = node_ref(r, where);
+      if (!r.has("force")) r.fail("missing key 'force'");
+      spec.force = r.vec3("force", {});
+      r.finish();
+      s.forces.push_back(spec);
+    }
+  }
+  if (top.has("output")) {
+    ObjectReader r(top.get("output"), "output", name);
+    s.output_every = r.integer("every", s.output_every, 1, 100000000);
+    if (r.has("formats")) {
+      const json& f = r.get("formats");
+      if (!f.is_array() || f.empty()) r.fail("expected a non-empty array of \"obj\" / \"off\"", "formats");
+      s.formats.clear();
+      for (const auto& x : f) {
+        if (!x.is_string() || (x.get<std::string>() != "obj" && x.get<std::string>() != "off"))
+          r.fail("each format must be \"obj\" or \"off\"", "formats");
+        s.formats.push_back(x.get<std::string>());
+      }
+    }
+    r.finish();
+  }
+  top.finish();
+  return s;
+}
+
+Scene read_scene(const std::string& path) { return parse_scene(read_file(path), path); }
+
+}  // namespace malha::io

@@ -1,0 +1,185 @@
+#include "solver/elastic_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "topology/error.hpp"
+
+namespace malha {
+
+Material Material::uniform(std::size_t rows, double eta, double xi) {
+  Material m;
+  m.eta = Eigen::MatrixX3d::Constant(static_cast<Eigen::Index>(rows), 3, eta);
+  m.xi = Eigen::MatrixX3d::Constant(static_cast<Eigen::Index>(rows), 3, xi);
+  return m;
+}
+
+namespace {
+// Row-wise dot products of two (rows x 3) matrices.
+Eigen::VectorXd rowdot(const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b) {
+  return (a.array() * b.array()).rowwise().sum();
+}
+}  // namespace
+
+ElasticModel::ElasticModel(DifferenceOperators ops, Material material, const Points& rest, FaceList faces)
+    : ops_(std::move(ops)), material_(std::move(material)), faces_(std::move(faces)) {
+  const auto rows = static_cast<Eigen::Index>(ops_.num_rows());
+  if (material_.eta.rows() != rows)
+    throw Error("material has " + std::to_string(material_.eta.rows()) + " stretch values for " +
+                std::to_string(rows) + " quadrature points");
+  if (material_.xi.size() == 0) material_.xi = Eigen::MatrixX3d::Zero(rows, 3);
+  if (material_.xi.rows() != rows) throw Error("material's bending values do not match the quadrature points");
+  if (rest.rows() != static_cast<Eigen::Index>(ops_.num_dofs)) throw Error("rest shape size does not match the DOFs");
+  bending_ = material_.needs_bending();
+  if (bending_ && !ops_.has_bending) throw Error("bending requested but the operators were built without it");
+  rest_ = rest;
+  G0_ = metric(rest);
+  B0_ = curvature(rest);
+  build_pattern();
+}
+
+Eigen::MatrixX3d ElasticModel::metric(const Points& R) const {
+  const Eigen::MatrixX3d d1 = ops_.D[0] * R, d2 = ops_.D[1] * R;
+  Eigen::MatrixX3d G(d1.rows(), 3);
+  G.col(0) = rowdot(d1, d1);
+  G.col(1) = rowdot(d1, d2);
+  G.col(2) = rowdot(d2, d2);
+  return G;
+}
+
+Eigen::MatrixX3d ElasticModel::curvature(const Points& R) const {
+  const auto rows = static_cast<Eigen::Index>(ops_.num_rows());
+  Eigen::MatrixX3d B = Eigen::MatrixX3d::Zero(rows, 3);
+  if (!ops_.has_bending) return B;
+  const Points vn = vertex_normals(faces_, R);
+  Eigen::MatrixX3d n(rows, 3);
+  for (Eigen::Index q = 0; q < rows; ++q) n.row(q) = vn.row(ops_.row_dof[static_cast<std::size_t>(q)]);
+  B.col(0) = rowdot(n, ops_.H11 * R);
+  B.col(1) = rowdot(n, ops_.H12 * R);
+  B.col(2) = rowdot(n, ops_.H22 * R);
+  return B;
+}
+
+ElasticWeights ElasticModel::weights(const Points& R) const {
+  ElasticWeights w;
+  w.alpha = material_.eta.cwiseProduct(metric(R) - G0_);
+  if (material_.tension_field)
+    for (Eigen::Index q = 0; q < w.alpha.rows(); ++q) {
+      // Eigen-decomposition of the symmetric 2x2 [a b; b c], negative eigenvalues set to 0.
+      const double a = w.alpha(q, 0), b = w.alpha(q, 1), c = w.alpha(q, 2);
+      const double mean = 0.5 * (a + c), radius = std::hypot(0.5 * (a - c), b);
+      const double l1 = mean + radius, l2 = mean - radius;
+      if (l2 >= 0) continue;
+      if (l1 <= 0) {
+        w.alpha.row(q).setZero();
+        continue;
+      }
+      // Keep only the l1 part: l1 u u^T with u the unit eigenvector of l1.
+      Eigen::Vector2d u = std::abs(b) > 1e-300 ? Eigen::Vector2d(b, l1 - a) : (a >= c ? Eigen::Vector2d(1, 0) : Eigen::Vector2d(0, 1));
+      u.normalize();
+      w.alpha(q, 0) = l1 * u.x() * u.x();
+      w.alpha(q, 1) = l1 * u.x() * u.y();
+      w.alpha(q, 2) = l1 * u.y() * u.y();
+    }
+  if (!bending_) return w;
+  if (material_.constant_beta)
+    w.beta = Eigen::MatrixX3d::Constant(static_cast<Eigen::Index>(ops_.num_rows()), 3, *material_.constant_beta);
+  else
+    w.beta = material_.xi.cwiseProduct(curvature(R) - B0_);
+  return w;
+}
+
+void ElasticModel::build_pattern() {
+  // Every product term of K: (left operator, right operator, term slot, multiplicity).
+  struct Term {
+    const RowSparseMatrix* left;
+    const RowSparseMatrix* right;
+    std::uint8_t slot;
+    double scale;
+  };
+  std::vector<Term> terms = {{&ops_.D[0], &ops_.D[0], 0, 1.0},
+                             {&ops_.D[0], &ops_.D[1], 1, 1.0},
+                             {&ops_.D[1], &ops_.D[0], 1, 1.0},  // D2^T alpha21 D1, alpha21 = alpha12
+                             {&ops_.D[1], &ops_.D[1], 2, 1.0}};
+  if (bending_) {
+    terms.push_back({&ops_.H11, &ops_.H11, 3, 1.0});
+    terms.push_back({&ops_.H12, &ops_.H12, 4, 2.0});  // H12 and H21 are the same operator
+    terms.push_back({&ops_.H22, &ops_.H22, 5, 1.0});
+  }
+  const int n = static_cast<int>(ops_.num_dofs);
+  std::vector<Eigen::Triplet<double, int>> trip;
+  for (int i = 0; i < n; ++i) trip.emplace_back(i, i, 1.0);  // the mass and damping diagonal
+  struct Raw {
+    std::uint32_t row;
+    std::uint8_t slot;
+    int a, b;
+    double factor;
+  };
+  std::vector<Raw> raw;
+  for (const Term& t : terms)
+    for (int q = 0; q < t.left->outerSize(); ++q)
+      for (RowSparseMatrix::InnerIterator l(*t.left, q); l; ++l)
+        for (RowSparseMatrix::InnerIterator r(*t.right, q); r; ++r) {
+          raw.push_back({static_cast<std::uint32_t>(q), t.slot, static_cast<int>(l.col()),
+                         static_cast<int>(r.col()), t.scale * l.value() * r.value()});
+          trip.emplace_back(static_cast<int>(l.col()), static_cast<int>(r.col()), 1.0);
+        }
+  pattern_.resize(n, n);
+  pattern_.setFromTriplets(trip.begin(), trip.end());
+  pattern_.makeCompressed();
+  pattern_.coeffs().setZero();
+  auto index_of = [&](int a, int b) {
+    const int* begin = pattern_.innerIndexPtr() + pattern_.outerIndexPtr()[b];
+    const int* end = pattern_.innerIndexPtr() + pattern_.outerIndexPtr()[b + 1];
+    return static_cast<int>(std::lower_bound(begin, end, a) - pattern_.innerIndexPtr());
+  };
+  diag_.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) diag_[static_cast<std::size_t>(i)] = index_of(i, i);
+  // Group contributions by (slot, row) so each step reads a coefficient once per group.
+  std::stable_sort(raw.begin(), raw.end(), [](const Raw& x, const Raw& y) {
+    return x.row != y.row ? x.row < y.row : x.slot < y.slot;
+  });
+  for (std::size_t k = 0; k < raw.size();) {
+    Group g{raw[k].row, raw[k].slot, static_cast<std::uint32_t>(target_.size()), 0};
+    for (; k < raw.size() && raw[k].row == g.row && raw[k].slot == g.term; ++k) {
+      target_.push_back(index_of(raw[k].a, raw[k].b));
+      factor_.push_back(raw[k].factor);
+    }
+    g.last = static_cast<std::uint32_t>(target_.size());
+    groups_.push_back(g);
+  }
+}
+
+void ElasticModel::assemble(const ElasticWeights& w, SparseMatrix& K) const {
+  double* value = K.valuePtr();
+  std::fill(value, value + K.nonZeros(), 0.0);
+  const Eigen::VectorXd& wq = ops_.weight;
+  for (const Group& g : groups_) {
+    const double c = wq[g.row] * (g.term < 3 ? w.alpha(g.row, g.term) : w.beta(g.row, g.term - 3));
+    if (c == 0.0) continue;
+    for (std::uint32_t k = g.first; k < g.last; ++k) value[target_[k]] += c * factor_[k];
+  }
+}
+
+SparseMatrix ElasticModel::stiffness(const Points& R) const {
+  SparseMatrix K = pattern_;
+  assemble(weights(R), K);
+  return K;
+}
+
+Points ElasticModel::elastic_force(const Points& R) const { return stiffness(R) * R; }
+
+double ElasticModel::stretch_energy(const Points& R) const {
+  const Eigen::MatrixX3d d = metric(R) - G0_;
+  const Eigen::MatrixX3d e = material_.eta.cwiseProduct(d.cwiseProduct(d));
+  return 0.25 * (ops_.weight.array() * (e.col(0) + 2 * e.col(1) + e.col(2)).array()).sum();
+}
+
+double ElasticModel::bending_energy(const Points& R) const {
+  if (!bending_ || material_.constant_beta) return 0.0;
+  const Eigen::MatrixX3d d = curvature(R) - B0_;
+  const Eigen::MatrixX3d e = material_.xi.cwiseProduct(d.cwiseProduct(d));
+  return 0.25 * (ops_.weight.array() * (e.col(0) + 2 * e.col(1) + e.col(2)).array()).sum();
+}
+
+}  // namespace malha

@@ -1,0 +1,87 @@
+#include "solver/linear_solver.hpp"
+
+#include <Eigen/CholmodSupport>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseLU>
+#include <Eigen/UmfPackSupport>
+
+#include "topology/error.hpp"
+
+namespace malha {
+
+std::string to_string(LinearSolverKind k) {
+  switch (k) {
+    case LinearSolverKind::cholmod_supernodal: return "cholmod-supernodal";
+    case LinearSolverKind::cholmod_simplicial: return "cholmod-simplicial";
+    case LinearSolverKind::umfpack: return "umfpack";
+    case LinearSolverKind::eigen_ldlt: return "eigen-ldlt";
+    case LinearSolverKind::eigen_lu: return "eigen-lu";
+  }
+  return "?";
+}
+
+LinearSolverKind linear_solver_from_string(const std::string& name) {
+  for (auto k : {LinearSolverKind::cholmod_supernodal, LinearSolverKind::cholmod_simplicial,
+                 LinearSolverKind::umfpack, LinearSolverKind::eigen_ldlt, LinearSolverKind::eigen_lu})
+    if (to_string(k) == name) return k;
+  throw Error("unknown linear solver '" + name +
+              "' (cholmod-supernodal, cholmod-simplicial, umfpack, eigen-ldlt, eigen-lu)");
+}
+
+bool requires_symmetric(LinearSolverKind k) {
+  return k != LinearSolverKind::umfpack && k != LinearSolverKind::eigen_lu;
+}
+
+namespace {
+
+// One adapter for every Eigen-style solver: they share analyzePattern/factorize/solve.
+template <class Impl, LinearSolverKind Kind, bool Cholesky>
+class EigenStyleSolver final : public LinearSolver {
+ public:
+  EigenStyleSolver() {
+    // CHOLMOD prints "not positive definite" itself; that outcome is a status here.
+    if constexpr (Kind == LinearSolverKind::cholmod_supernodal || Kind == LinearSolverKind::cholmod_simplicial)
+      impl_.cholmod().print = 0;
+  }
+  LinearSolverKind kind() const override { return Kind; }
+  void analyze(const SparseMatrix& A) override {
+    impl_.analyzePattern(A);
+    ++analyses_;
+  }
+  FactorStatus factorize(const SparseMatrix& A) override {
+    impl_.factorize(A);
+    if (impl_.info() == Eigen::Success) return FactorStatus::ok;
+    return Cholesky ? FactorStatus::not_positive_definite : FactorStatus::singular;
+  }
+  bool solve(const Eigen::MatrixXd& B, Eigen::MatrixXd& X) override {
+    X = impl_.solve(B);
+    return impl_.info() == Eigen::Success && X.allFinite();
+  }
+
+ private:
+  Impl impl_;
+};
+
+// CHOLMOD supernodal with an LL^T final factor; simplicial kept as LDL^T (no square roots).
+using CholSuper = EigenStyleSolver<Eigen::CholmodSupernodalLLT<SparseMatrix>,
+                                   LinearSolverKind::cholmod_supernodal, true>;
+using CholSimp = EigenStyleSolver<Eigen::CholmodSimplicialLDLT<SparseMatrix>,
+                                  LinearSolverKind::cholmod_simplicial, true>;
+using Umf = EigenStyleSolver<Eigen::UmfPackLU<SparseMatrix>, LinearSolverKind::umfpack, false>;
+using EigLdlt = EigenStyleSolver<Eigen::SimplicialLDLT<SparseMatrix>, LinearSolverKind::eigen_ldlt, true>;
+using EigLu = EigenStyleSolver<Eigen::SparseLU<SparseMatrix>, LinearSolverKind::eigen_lu, false>;
+
+}  // namespace
+
+std::unique_ptr<LinearSolver> make_linear_solver(LinearSolverKind kind) {
+  switch (kind) {
+    case LinearSolverKind::cholmod_supernodal: return std::make_unique<CholSuper>();
+    case LinearSolverKind::cholmod_simplicial: return std::make_unique<CholSimp>();
+    case LinearSolverKind::umfpack: return std::make_unique<Umf>();
+    case LinearSolverKind::eigen_ldlt: return std::make_unique<EigLdlt>();
+    case LinearSolverKind::eigen_lu: return std::make_unique<EigLu>();
+  }
+  throw Error("unknown linear solver");
+}
+
+}  // namespace malha

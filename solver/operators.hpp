@@ -1,0 +1,39 @@
+#pragma once
+// Difference operators as sparse matrices over degrees of freedom (DESIGN.md): one row per
+// quadrature point, one column per DOF (a mesh vertex). Built once from the topology's grid
+// stencils, so a welded seam's row names the DOF across the seam and an unwelded seam's row is
+// zeroed like any boundary (Terzopoulos's treatment). Nothing here knows about seams.
+#include <vector>
+
+#include "solver/types.hpp"
+#include "topology/grid_walk.hpp"
+
+namespace malha {
+
+struct DifferenceOperators {
+  /// First (forward) differences D1+, D2+ (MODEL.md section 2): rows x DOFs.
+  RowSparseMatrix D[2];
+  /// Second differences D11 = D1-D1+, D22 = D2-D2+, D12(+) = D1+D2+; empty when not built.
+  RowSparseMatrix H11, H22, H12;
+  bool has_bending = false;
+  /// Quadrature weight of each row (h1 h2: the parameter-space area a grid node stands for).
+  Eigen::VectorXd weight;
+  /// The DOF each row is centred on (where its normal is taken for curvature).
+  std::vector<std::uint32_t> row_dof;
+  std::size_t num_dofs = 0;
+
+  std::size_t num_rows() const { return row_dof.size(); }
+};
+
+/// Builds D1+, D2+ and, with `with_bending`, D11, D22, D12 from the grid's stencils with
+/// spacings h1, h2. Natural boundary condition: a row whose stencil leaves the surface is zero.
+DifferenceOperators grid_operators(const GridSurface& grid, bool with_bending);
+
+/// First-difference operators of a general mesh: one row per triangle (polygons are fanned
+/// from their first corner), differentiating the linear interpolant in an orthonormal frame of
+/// the rest triangle, weighted by its rest area. The rest metric is then the identity, so the
+/// stretch energy is isotropic when eta11 = eta12 = eta22. No bending rows: throws Error if
+/// the caller needs them. Throws Error for a triangle of zero rest area.
+DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest);
+
+}  // namespace malha

@@ -1,0 +1,169 @@
+#include "solver/stepper.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+namespace malha {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+}  // namespace
+
+SemiImplicitStepper::SemiImplicitStepper(const ElasticModel& model, Eigen::VectorXd mass,
+                                         Eigen::VectorXd damping, FixedPoints fixed,
+                                         StepperOptions options)
+    : model_(model), mass_(std::move(mass)), damping_(std::move(damping)), fixed_(std::move(fixed)),
+      options_(options) {
+  const auto n = static_cast<Eigen::Index>(model_.num_dofs());
+  if (!(options_.dt > 0)) throw Error("time step dt must be > 0");
+  if (mass_.size() != n || damping_.size() != n) throw Error("mass and damping need one value per DOF");
+  if (!(mass_.minCoeff() > 0))
+    throw Error("every DOF needs a positive mass (a vertex with no area and no density?)");
+  if (!(damping_.minCoeff() >= 0)) throw Error("damping must be >= 0");
+  if (options_.constraints == ConstraintMethod::paper_rows && requires_symmetric(options_.solver))
+    throw Error("the paper's row method makes the system unsymmetric: use umfpack or eigen-lu, not " +
+                to_string(options_.solver));
+  const double dt = options_.dt;
+  lhs_diag_ = mass_ / (dt * dt) + damping_ / (2 * dt);
+  velocity_coef_ = mass_ / dt - damping_ / 2;
+  K_ = model_.pattern();
+  A_ = model_.pattern();
+  divergence_limit_ = 10.0 * std::max(1e-3, (model_.rest_positions().colwise().maxCoeff() -
+                                              model_.rest_positions().colwise().minCoeff()).norm());
+  solver_ = make_linear_solver(options_.solver);
+  if (options_.constraints == ConstraintMethod::elimination)
+    build_elimination();
+  else
+    build_paper_rows();
+}
+
+void SemiImplicitStepper::build_elimination() {
+  const int n = static_cast<int>(model_.num_dofs());
+  dof_to_free_.assign(static_cast<std::size_t>(n), -1);
+  for (int i = 0; i < n; ++i)
+    if (!fixed_.is_fixed(static_cast<std::uint32_t>(i))) {
+      dof_to_free_[static_cast<std::size_t>(i)] = static_cast<int>(free_dofs_.size());
+      free_dofs_.push_back(i);
+    }
+  if (free_dofs_.empty()) throw Error("every vertex is fixed: nothing to simulate");
+  const int nf = static_cast<int>(free_dofs_.size()), nc = static_cast<int>(fixed_.size());
+  std::vector<Eigen::Triplet<double, int>> tff, tfc;
+  for (int b = 0; b < n; ++b)
+    for (int k = A_.outerIndexPtr()[b]; k < A_.outerIndexPtr()[b + 1]; ++k) {
+      const int a = A_.innerIndexPtr()[k];
+      const int fa = dof_to_free_[static_cast<std::size_t>(a)];
+      if (fa < 0) continue;  // fixed rows leave the system
+      const int fb = dof_to_free_[static_cast<std::size_t>(b)];
+      if (fb >= 0) tff.emplace_back(fa, fb, static_cast<double>(k));
+      else tfc.emplace_back(fa, fixed_.fixed_index(static_cast<std::uint32_t>(b)), static_cast<double>(k));
+    }
+  // The triplet values carry the source slot in A; read them back after compression.
+  auto build = [](SparseMatrix& M, int rows, int cols, const auto& t, std::vector<int>& source) {
+    M.resize(rows, cols);
+    M.setFromTriplets(t.begin(), t.end());
+    M.makeCompressed();
+    source.resize(static_cast<std::size_t>(M.nonZeros()));
+    for (Eigen::Index k = 0; k < M.nonZeros(); ++k) source[static_cast<std::size_t>(k)] = static_cast<int>(M.valuePtr()[k]);
+  };
+  build(Aff_, nf, nf, tff, ff_source_);
+  build(Afc_, nf, std::max(nc, 0), tfc, fc_source_);
+  solver_->analyze(Aff_);
+}
+
+void SemiImplicitStepper::build_paper_rows() {
+  const int n = static_cast<int>(model_.num_dofs());
+  for (int b = 0; b < n; ++b)
+    for (int k = A_.outerIndexPtr()[b]; k < A_.outerIndexPtr()[b + 1]; ++k) {
+      const int a = A_.innerIndexPtr()[k];
+      if (a != b && fixed_.is_fixed(static_cast<std::uint32_t>(a))) zeroed_.push_back(k);
+    }
+  solver_->analyze(A_);
+}
+
+FactorStatus SemiImplicitStepper::factorize(const SparseMatrix& A) {
+  FactorStatus st = solver_->factorize(A);
+  if (st == FactorStatus::not_positive_definite && !fallback_) {
+    // Cholesky found the matrix indefinite (large compression makes K indefinite): go on with
+    // LU, which pivots, for the rest of the run, and say so in the summary.
+    analyses_before_fallback_ = solver_->analyses();
+    fallback_ = make_linear_solver(LinearSolverKind::umfpack);
+    fallback_->analyze(A);
+    fallback_step_ = timings_.steps;
+    std::swap(solver_, fallback_);
+    st = solver_->factorize(A);
+  }
+  return st;
+}
+
+int SemiImplicitStepper::symbolic_analyses() const {
+  return solver_->analyses() + (fallback_ ? analyses_before_fallback_ : 0);
+}
+
+void SemiImplicitStepper::step(State& s, const Points& F) {
+  const double dt = options_.dt;
+  const double t_next = s.t + dt;
+  auto t0 = Clock::now();
+  model_.assemble(model_.weights(s.R), K_);
+  double* a = A_.valuePtr();
+  std::copy(K_.valuePtr(), K_.valuePtr() + K_.nonZeros(), a);
+  const std::vector<int>& diag = model_.diagonal_index();
+  for (std::size_t i = 0; i < diag.size(); ++i) a[diag[i]] += lhs_diag_[static_cast<Eigen::Index>(i)];
+  Points g = F + lhs_diag_.asDiagonal() * s.R + velocity_coef_.asDiagonal() * s.V;  // eq. 24
+
+  Points R_next(s.R.rows(), 3);
+  FactorStatus status;
+  Eigen::MatrixXd x;
+  bool solved = false;
+  if (options_.constraints == ConstraintMethod::elimination) {
+    for (std::size_t k = 0; k < ff_source_.size(); ++k) Aff_.valuePtr()[k] = a[ff_source_[k]];
+    for (std::size_t k = 0; k < fc_source_.size(); ++k) Afc_.valuePtr()[k] = a[fc_source_[k]];
+    Eigen::MatrixXd Xc(static_cast<Eigen::Index>(fixed_.size()), 3);
+    for (std::size_t i = 0; i < fixed_.size(); ++i) Xc.row(static_cast<Eigen::Index>(i)) = fixed_.points()[i].path.at(t_next);
+    Eigen::MatrixXd b(static_cast<Eigen::Index>(free_dofs_.size()), 3);
+    for (std::size_t i = 0; i < free_dofs_.size(); ++i) b.row(static_cast<Eigen::Index>(i)) = g.row(free_dofs_[i]);
+    if (Xc.rows() > 0) b -= Afc_ * Xc;
+    timings_.assembly += seconds_since(t0);
+    t0 = Clock::now();
+    status = factorize(Aff_);
+    timings_.factorization += seconds_since(t0);
+    t0 = Clock::now();
+    if (status == FactorStatus::ok) solved = solver_->solve(b, x);
+    for (std::size_t i = 0; i < free_dofs_.size() && solved; ++i) R_next.row(free_dofs_[i]) = x.row(static_cast<Eigen::Index>(i));
+    for (std::size_t i = 0; i < fixed_.size(); ++i) R_next.row(fixed_.points()[i].dof) = Xc.row(static_cast<Eigen::Index>(i));
+  } else {
+    for (int k : zeroed_) a[k] = 0.0;
+    // The paper: f = 0 and V = 0 at a fixed node, so g_i = (m/dt^2 + c/(2dt)) r_i, with r_i
+    // where the node's path puts it next.
+    for (const FixedPoint& p : fixed_.points()) g.row(p.dof) = lhs_diag_[p.dof] * p.path.at(t_next);
+    timings_.assembly += seconds_since(t0);
+    t0 = Clock::now();
+    status = factorize(A_);
+    timings_.factorization += seconds_since(t0);
+    t0 = Clock::now();
+    if (status == FactorStatus::ok) solved = solver_->solve(g, x);
+    if (solved) R_next = x;
+  }
+  timings_.solve += seconds_since(t0);
+  if (status != FactorStatus::ok)
+    throw SolverError("step " + std::to_string(timings_.steps + 1) + " (t = " + std::to_string(t_next) +
+                      "): the system matrix is singular for " + to_string(solver_->kind()));
+  if (!solved || !R_next.allFinite())
+    throw SolverError("step " + std::to_string(timings_.steps + 1) + " (t = " + std::to_string(t_next) +
+                      "): the solution is not finite; the run became unstable (try a smaller dt)");
+  // Lagged weights make the scheme conditionally stable; a run past its limit grows without
+  // bound long before it overflows. Stop it while the numbers still say where it went wrong.
+  if ((R_next - s.R).cwiseAbs().maxCoeff() > divergence_limit_)
+    throw SolverError("step " + std::to_string(timings_.steps + 1) + " (t = " + std::to_string(t_next) +
+                      "): a node moved more than ten times the surface's size in one step: the run diverged "
+                      "past the lagged scheme's stability limit (try a smaller dt, a coarser grid, more "
+                      "mass, or compression: tension_field)");
+  s.V = (R_next - s.R) / dt;  // eq. 25
+  s.R = std::move(R_next);
+  s.t = t_next;
+  ++timings_.steps;
+}
+
+}  // namespace malha
