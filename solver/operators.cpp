@@ -26,27 +26,42 @@ RowSparseMatrix from_triplets(std::size_t rows, std::size_t cols, const Triplets
 }  // namespace
 
 DifferenceOperators grid_operators(const GridSurface& g, bool with_bending) {
-  const std::vector<NodeStencil> stencils = grid_stencils(g);
   DifferenceOperators ops;
   ops.num_dofs = g.mesh.num_vertices();
   ops.has_bending = with_bending;
-  ops.weight = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(stencils.size()), g.h1 * g.h2);
-  const double h[2] = {g.h1, g.h2};
+  const double h1 = g.h1, h2 = g.h2;
+  std::vector<NodeStencil> stencil;
+  if (with_bending) {
+    stencil.resize(g.num_nodes());
+    for (int m = 0; m < g.node_rows; ++m)
+      for (int n = 0; n < g.node_cols; ++n) stencil[g.node(m, n)] = node_stencil(g, m, n);
+  }
   Triplets d[2], h11, h22, h12;
   int row = 0;
-  for (const NodeStencil& s : stencils) {
-    ops.row_dof.push_back(s.center.idx());
-    for (int k = 0; k < 2; ++k)
-      add_row(d[k], row, {{s.next[k], 1.0 / h[k]}, {s.center, -1.0 / h[k]}});
-    if (with_bending) {
-      add_row(h11, row, {{s.next[0], 1 / (h[0] * h[0])}, {s.center, -2 / (h[0] * h[0])}, {s.prev[0], 1 / (h[0] * h[0])}});
-      add_row(h22, row, {{s.next[1], 1 / (h[1] * h[1])}, {s.center, -2 / (h[1] * h[1])}, {s.prev[1], 1 / (h[1] * h[1])}});
-      const double c = 1 / (h[0] * h[1]);
-      add_row(h12, row, {{s.diagonal, c}, {s.next[0], -c}, {s.next[1], -c}, {s.center, c}});
+  for (int m = 0; m + 1 < g.node_rows; ++m)
+    for (int n = 0; n + 1 < g.node_cols; ++n) {
+      const Vertex v00 = g.vertex(m, n), v10 = g.vertex(m + 1, n), v01 = g.vertex(m, n + 1), v11 = g.vertex(m + 1, n + 1);
+      for (int i = 0; i < 2; ++i)
+        for (int j = 0; j < 2; ++j) {
+          // Corner (m + i, n + j): the cell's a1 edge on side j and a2 edge on side i.
+          const Vertex a1_from = j ? v01 : v00, a1_to = j ? v11 : v10;
+          const Vertex a2_from = i ? v10 : v00, a2_to = i ? v11 : v01;
+          add_row(d[0], row, {{a1_to, 1.0 / h1}, {a1_from, -1.0 / h1}});
+          add_row(d[1], row, {{a2_to, 1.0 / h2}, {a2_from, -1.0 / h2}});
+          const Vertex corner = g.vertex(m + i, n + j);
+          ops.row_dof.push_back(corner.idx());
+          if (with_bending) {
+            const NodeStencil& s = stencil[g.node(m + i, n + j)];
+            add_row(h11, row, {{s.next[0], 1 / (h1 * h1)}, {s.center, -2 / (h1 * h1)}, {s.prev[0], 1 / (h1 * h1)}});
+            add_row(h22, row, {{s.next[1], 1 / (h2 * h2)}, {s.center, -2 / (h2 * h2)}, {s.prev[1], 1 / (h2 * h2)}});
+            const double c = 1 / (h1 * h2);
+            add_row(h12, row, {{v11, c}, {v10, -c}, {v01, -c}, {v00, c}});
+          }
+          ++row;
+        }
     }
-    ++row;
-  }
-  const std::size_t rows = stencils.size();
+  const std::size_t rows = ops.row_dof.size();
+  ops.weight = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(rows), 0.25 * h1 * h2);
   for (int k = 0; k < 2; ++k) ops.D[k] = from_triplets(rows, ops.num_dofs, d[k]);
   if (with_bending) {
     ops.H11 = from_triplets(rows, ops.num_dofs, h11);

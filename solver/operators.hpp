@@ -1,8 +1,17 @@
 #pragma once
 // Difference operators as sparse matrices over degrees of freedom (DESIGN.md): one row per
 // quadrature point, one column per DOF (a mesh vertex). Built once from the topology's grid
-// stencils, so a welded seam's row names the DOF across the seam and an unwelded seam's row is
-// zeroed like any boundary (Terzopoulos's treatment). Nothing here knows about seams.
+// layout and stencils, so a welded seam's row names the DOF across the seam and an unwelded
+// seam's row is zeroed like any boundary (Terzopoulos's treatment). Nothing here knows about
+// seams.
+//
+// Quadrature points are the corners of the grid's cells, four per cell, each weighing a
+// quarter of the cell's parameter area h1 h2. At a corner, D1 and D2 are the cell's own edges
+// there (forward differences of MODEL.md, taken from whichever end of the cell the corner is),
+// D11 and D22 the central second differences at the corner's node (walking across seams), and
+// D12 the cell's cross difference. Sampling every corner instead of only the (+,+) one of
+// each node keeps the scheme mirror-symmetric (a symmetric scene stays symmetric) and weighs
+// boundary edges by the half cell they border, which the paper's node-only sampling does not.
 #include <vector>
 
 #include "solver/types.hpp"
@@ -16,7 +25,7 @@ struct DifferenceOperators {
   /// Second differences D11 = D1-D1+, D22 = D2-D2+, D12(+) = D1+D2+; empty when not built.
   RowSparseMatrix H11, H22, H12;
   bool has_bending = false;
-  /// Quadrature weight of each row (h1 h2: the parameter-space area a grid node stands for).
+  /// Quadrature weight of each row (a quarter of the cell's parameter area h1 h2 for grids).
   Eigen::VectorXd weight;
   /// The DOF each row is centred on (where its normal is taken for curvature).
   std::vector<std::uint32_t> row_dof;
@@ -25,8 +34,9 @@ struct DifferenceOperators {
   std::size_t num_rows() const { return row_dof.size(); }
 };
 
-/// Builds D1+, D2+ and, with `with_bending`, D11, D22, D12 from the grid's stencils with
-/// spacings h1, h2. Natural boundary condition: a row whose stencil leaves the surface is zero.
+/// Builds D1+, D2+ and, with `with_bending`, D11, D22, D12 at the corners of the grid's cells
+/// with spacings h1, h2. Natural boundary condition: a second difference whose stencil leaves
+/// the surface is zero.
 DifferenceOperators grid_operators(const GridSurface& grid, bool with_bending);
 
 /// First-difference operators of a general mesh: one row per triangle (polygons are fanned

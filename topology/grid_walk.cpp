@@ -21,9 +21,9 @@ Halfedge straight_continuation(const HalfedgeMesh& mesh, Halfedge incoming) {
   return Halfedge();
 }
 
-std::vector<NodeStencil> grid_stencils(const GridSurface& g) {
+NodeStencil node_stencil(const GridSurface& g, int m, int n) {
   const HalfedgeMesh& mesh = g.mesh;
-  auto vertex_at = [&](int m, int n) { return g.in_grid(m, n) ? g.vertex(m, n) : Vertex(); };
+  auto vertex_at = [&](int i, int j) { return g.in_grid(i, j) ? g.vertex(i, j) : Vertex(); };
   // Continue the line a -> b one more step past b.
   auto walk_on = [&](Vertex a, Vertex b) {
     if (!a.valid() || !b.valid() || a == b) return Vertex();
@@ -32,25 +32,27 @@ std::vector<NodeStencil> grid_stencils(const GridSurface& g) {
     const Halfedge c = straight_continuation(mesh, h);
     return c.valid() ? mesh.tip(c) : Vertex();
   };
+  NodeStencil s;
+  s.node = static_cast<std::uint32_t>(g.node(m, n));
+  s.center = g.vertex(m, n);
+  const int dm[2] = {1, 0}, dn[2] = {0, 1};
+  for (int d = 0; d < 2; ++d) {
+    s.next[d] = vertex_at(m + dm[d], n + dn[d]);
+    s.prev[d] = vertex_at(m - dm[d], n - dn[d]);
+    if (!s.prev[d].valid()) s.prev[d] = walk_on(s.next[d], s.center);
+    if (!s.next[d].valid()) s.next[d] = walk_on(s.prev[d], s.center);
+  }
+  // Diagonal steps that leave the layout (the rows at a pole) are zero, as unwelded.
+  s.diagonal = vertex_at(m + 1, n + 1);
+  return s;
+}
+
+std::vector<NodeStencil> grid_stencils(const GridSurface& g) {
   std::vector<NodeStencil> out;
   out.reserve(g.num_nodes());
   for (int m = 0; m < g.node_rows; ++m)
-    for (int n = 0; n < g.node_cols; ++n) {
-      if (!g.node_is_quadrature[g.node(m, n)]) continue;
-      NodeStencil s;
-      s.node = static_cast<std::uint32_t>(g.node(m, n));
-      s.center = g.vertex(m, n);
-      const int dm[2] = {1, 0}, dn[2] = {0, 1};
-      for (int d = 0; d < 2; ++d) {
-        s.next[d] = vertex_at(m + dm[d], n + dn[d]);
-        s.prev[d] = vertex_at(m - dm[d], n - dn[d]);
-        if (!s.prev[d].valid()) s.prev[d] = walk_on(s.next[d], s.center);
-        if (!s.next[d].valid()) s.next[d] = walk_on(s.prev[d], s.center);
-      }
-      // Diagonal steps that leave the layout (the rows at a pole) are zero, as unwelded.
-      s.diagonal = vertex_at(m + 1, n + 1);
-      out.push_back(s);
-    }
+    for (int n = 0; n < g.node_cols; ++n)
+      if (g.node_is_quadrature[g.node(m, n)]) out.push_back(node_stencil(g, m, n));
   return out;
 }
 

@@ -25,6 +25,9 @@ struct NodeStencil {
   Vertex diagonal;
 };
 
+/// The stencil of node (m, n), closing nodes included (they get their welded twin's stencil).
+NodeStencil node_stencil(const GridSurface& grid, int m, int n);
+
 /// One stencil per quadrature node, in node order. Steps inside the node layout follow it
 /// (closing rows and columns map to the welded vertex); steps that leave the layout walk
 /// the mesh with straight_continuation, which crosses welded seams and poles and stops at

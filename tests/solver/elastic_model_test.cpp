@@ -106,17 +106,16 @@ TEST(ElasticModel, WithoutXiNoBendingOperatorsAreBuilt) {
 }
 
 TEST(ElasticModel, RestMetricOfAFlatSheetIsTheIdentity) {
+  // Arc-length parameters: every cell corner of a flat sheet sees G0 = I.
   const GridSurface g = grid(GridKind::plane, SeamTreatment::welded, 5, 6);
   const ElasticModel m = model_for(g, 0.3, 0.0);
   const Eigen::MatrixX3d& G0 = m.rest_metric();
-  // Interior rows: G0 = I in arc-length parameters (boundary rows lose a difference).
-  const auto st = grid_stencils(g);
-  for (std::size_t q = 0; q < st.size(); ++q) {
-    if (!st[q].next[0].valid() || !st[q].next[1].valid()) continue;
-    EXPECT_NEAR(G0(static_cast<Eigen::Index>(q), 0), 1.0, 1e-12);
-    EXPECT_NEAR(G0(static_cast<Eigen::Index>(q), 1), 0.0, 1e-12);
-    EXPECT_NEAR(G0(static_cast<Eigen::Index>(q), 2), 1.0, 1e-12);
-  }
+  EXPECT_EQ(G0.rows(), 4 * 4 * 5);
+  EXPECT_NEAR((G0.col(0).array() - 1).abs().maxCoeff(), 0.0, 1e-12);
+  EXPECT_NEAR(G0.col(1).cwiseAbs().maxCoeff(), 0.0, 1e-12);
+  EXPECT_NEAR((G0.col(2).array() - 1).abs().maxCoeff(), 0.0, 1e-12);
+  // The weights add up to the sheet's area.
+  EXPECT_NEAR(m.operators().weight.sum(), 1.0, 1e-12);
 }
 
 TEST(ElasticModel, MeshOperatorsHaveIdentityRestMetric) {
