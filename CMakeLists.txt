@@ -86,6 +86,8 @@ if(MALHA_BUILD_BENCHMARKS)
   add_executable(bench_mesh_build apps/bench/bench_mesh_build.cpp)
   target_link_libraries(bench_mesh_build PRIVATE malha::io malha::topology CGAL::CGAL
     benchmark::benchmark)
+  add_executable(bench_step apps/bench/bench_step.cpp)
+  target_link_libraries(bench_step PRIVATE malha_app benchmark::benchmark)
 endif()
 
 if(MALHA_BUILD_TESTS)

@@ -10,7 +10,8 @@ namespace malha {
 
 enum class LinearSolverKind {
   cholmod_supernodal,  ///< SuiteSparse CHOLMOD, supernodal LL^T (symmetric positive definite)
-  cholmod_simplicial,  ///< SuiteSparse CHOLMOD, simplicial LDL^T
+  cholmod_simplicial,  ///< SuiteSparse CHOLMOD, simplicial LDL^T (no pivoting: it also factors
+                       ///< indefinite matrices whose pivots stay non-zero, so no LU fallback)
   umfpack,             ///< SuiteSparse UMFPACK LU (any square matrix)
   eigen_ldlt,          ///< Eigen SimplicialLDLT, for comparison
   eigen_lu,            ///< Eigen SparseLU, for comparison

@@ -15,8 +15,16 @@ double seconds_since(Clock::time_point t0) {
 SemiImplicitStepper::SemiImplicitStepper(const ElasticModel& model, Eigen::VectorXd mass,
                                          Eigen::VectorXd damping, FixedPoints fixed,
                                          StepperOptions options)
+    : SemiImplicitStepper(model, std::move(mass), std::move(damping), std::move(fixed), options,
+                          make_linear_solver(options.solver)) {}
+
+SemiImplicitStepper::SemiImplicitStepper(const ElasticModel& model, Eigen::VectorXd mass,
+                                         Eigen::VectorXd damping, FixedPoints fixed,
+                                         StepperOptions options, std::unique_ptr<LinearSolver> solver)
     : model_(model), mass_(std::move(mass)), damping_(std::move(damping)), fixed_(std::move(fixed)),
-      options_(options) {
+      options_(options), solver_(std::move(solver)) {
+  if (!solver_) throw Error("no linear solver");
+  options_.solver = solver_->kind();
   const auto n = static_cast<Eigen::Index>(model_.num_dofs());
   if (!(options_.dt > 0)) throw Error("time step dt must be > 0");
   if (mass_.size() != n || damping_.size() != n) throw Error("mass and damping need one value per DOF");
@@ -33,7 +41,6 @@ SemiImplicitStepper::SemiImplicitStepper(const ElasticModel& model, Eigen::Vecto
   A_ = model_.pattern();
   divergence_limit_ = 10.0 * std::max(1e-3, (model_.rest_positions().colwise().maxCoeff() -
                                               model_.rest_positions().colwise().minCoeff()).norm());
-  solver_ = make_linear_solver(options_.solver);
   if (options_.constraints == ConstraintMethod::elimination)
     build_elimination();
   else

@@ -43,6 +43,9 @@ class SemiImplicitStepper {
   /// for a non-positive dt, a non-positive mass, or paper_rows with a symmetric-only solver.
   SemiImplicitStepper(const ElasticModel& model, Eigen::VectorXd mass, Eigen::VectorXd damping,
                       FixedPoints fixed, StepperOptions options);
+  /// The same with a linear solver of the caller's (options.solver is then ignored).
+  SemiImplicitStepper(const ElasticModel& model, Eigen::VectorXd mass, Eigen::VectorXd damping,
+                      FixedPoints fixed, StepperOptions options, std::unique_ptr<LinearSolver> solver);
 
   /// Advances `s` by dt under the external forces F (evaluated at s.t by the caller).
   /// Throws SolverError when the system is singular or the result is not finite.

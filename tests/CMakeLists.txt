@@ -44,7 +44,18 @@ add_test(NAME cli.no_command_exits_2 COMMAND ${EXPECT} 2 "subcommand" $<TARGET_F
 
 add_executable(solver_tests
   solver/elastic_model_test.cpp
-  solver/stepper_test.cpp)
+  solver/stepper_test.cpp
+  io/scene_test.cpp)
 target_link_libraries(solver_tests PRIVATE malha::solver malha_app GTest::gtest_main malha_warnings)
 target_compile_definitions(solver_tests PRIVATE MALHA_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 gtest_discover_tests(solver_tests DISCOVERY_TIMEOUT 60)
+
+set(SCENES ${PROJECT_SOURCE_DIR}/data/scenes)
+set(SIMOUT ${CMAKE_CURRENT_BINARY_DIR}/simulate_out)
+add_test(NAME cli.simulate_figure1 COMMAND ${EXPECT} 0 "max fixed-point drift 0,"
+  $<TARGET_FILE:malha> simulate ${SCENES}/figure1_two_fixed_points.json --out ${SIMOUT}/f1 --steps 20 --overwrite)
+add_test(NAME cli.simulate_refuses_nonempty_dir COMMAND ${EXPECT} 2 "not empty"
+  $<TARGET_FILE:malha> simulate ${SCENES}/figure1_two_fixed_points.json --out ${SIMOUT}/f1 --steps 1)
+set_tests_properties(cli.simulate_refuses_nonempty_dir PROPERTIES DEPENDS cli.simulate_figure1)
+add_test(NAME cli.simulate_bad_scene_exits_2 COMMAND ${EXPECT} 2 "surface.rows: value 1 out of range"
+  $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/bad_scene.json --out ${SIMOUT}/bad)

@@ -217,7 +217,8 @@ TEST(Stepper, IndefiniteSystemFallsBackToLuAndSaysSo) {
   // Light, strongly compressed sheet: K's negative weights beat M/dt^2, Cholesky fails.
   app::SimulationSetup s = setup(R"({
     "surface": {"kind": "plane", "rows": 9, "cols": 9},
-    "material": {"density": 0.001, "damping": 0}, "gravity": [0, 0, 0], "dt": 0.1 })");
+    "material": {"density": 0.001, "damping": 0}, "gravity": [0, 0, 0], "dt": 0.1,
+    "solver": "cholmod-supernodal" })");
   SemiImplicitStepper st(*s.model, s.mass, s.damping, s.fixed, s.options);
   State x = initial(s);
   x.R *= 0.5;  // compressed to half size in every direction

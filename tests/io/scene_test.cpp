@@ -1,0 +1,96 @@
+// Scene files: defaults, and errors that name the key's path.
+#include <gtest/gtest.h>
+
+#include "apps/malha/scene_setup.hpp"
+#include "io/scene.hpp"
+
+namespace malha::io {
+namespace {
+
+std::string error_of(const std::string& text) {
+  try {
+    app::build_simulation(parse_scene(text, "s.json"));
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Scene, MinimalSceneTakesThePapersDefaults) {
+  const Scene s = parse_scene(R"({"surface": {"kind": "plane"}})", "s.json");
+  ASSERT_TRUE(s.grid.has_value());
+  EXPECT_EQ(s.grid->rows, 16);
+  EXPECT_DOUBLE_EQ(s.eta[0], 0.3);
+  EXPECT_DOUBLE_EQ(s.xi[0], 0.0);
+  EXPECT_DOUBLE_EQ(s.dt, 0.03);
+  EXPECT_DOUBLE_EQ(s.gravity[1], -9.8);
+  EXPECT_EQ(s.constraints, "elimination");
+  EXPECT_EQ(s.mass_lumping, "area");
+  EXPECT_FALSE(s.constant_beta.has_value());
+  const app::SimulationSetup setup = app::build_simulation(s);
+  EXPECT_FALSE(setup.model->has_bending()) << "xi = 0 builds no bending operators";
+  EXPECT_EQ(setup.options.solver, LinearSolverKind::cholmod_simplicial);
+}
+
+TEST(Scene, DurationSetsSteps) {
+  EXPECT_EQ(parse_scene(R"({"surface": {}, "dt": 0.01, "duration": 2})", "s.json").steps, 200);
+}
+
+struct BadScene {
+  const char* text;
+  const char* message;
+};
+
+class BadScenes : public ::testing::TestWithParam<BadScene> {};
+
+TEST_P(BadScenes, NameTheKeyPath) {
+  const std::string msg = error_of(GetParam().text);
+  EXPECT_NE(msg.find(GetParam().message), std::string::npos) << "got: " << msg;
+  EXPECT_EQ(msg.rfind("s.json", 0), 0u) << msg;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, BadScenes,
+    ::testing::Values(
+        BadScene{R"({"surface": {}, "materail": {}})", "s.json: materail: unknown key"},
+        BadScene{R"({"surface": {"rowz": 3}})", "surface.rowz: unknown key"},
+        BadScene{R"({"surface": {}, "dt": "fast"})", "dt: expected a number"},
+        BadScene{R"({"surface": {}, "dt": -1})", "dt: value -1 out of range"},
+        BadScene{R"({"surface": {"rows": 1}})", "surface.rows: value 1 out of range"},
+        BadScene{R"({"surface": {"kind": "cube"}})", "surface.kind: 'cube' is not one of"},
+        BadScene{R"({"surface": {}, "material": {"eta": -0.3}})", "material.eta: must be >= 0"},
+        BadScene{R"({"surface": {}, "fixed": [{"node": [0, 0]}, {"node": [1]}]})", "fixed[1].node: expected [m, n]"},
+        BadScene{R"({"surface": {}, "fixed": [{"node": [40, 0]}]})", "fixed[0].node: [40, 0] is outside"},
+        BadScene{R"({"surface": {}, "fixed": [{"vertex": 1, "node": [0, 0]}]})", "fixed[0]: give exactly one of"},
+        BadScene{R"({"surface": {}, "fixed": [{"node": [0, 0], "path": [[1, 0, 0, 0], [0.5, 0, 0, 0]]}]})",
+                 "fixed[0].path[1]: keyframe times must increase"},
+        BadScene{R"({"surface": {}, "constraints": "paper_rows", "solver": "cholmod-supernodal"})",
+                 "solver: 'cholmod-supernodal' needs a symmetric matrix"},
+        BadScene{R"({"surface": {}, "pressure": 1.0})", "pressure: a uniform pressure needs a closed surface"},
+        BadScene{R"({"surface": {}, "output": {"formats": ["stl"]}})", "output.formats: each format must be"},
+        BadScene{R"({"surface": {}, "steps": 10, "duration": 1})", "give 'steps' or 'duration', not both"},
+        BadScene{R"([1, 2])", "the scene must be a JSON object"},
+        BadScene{R"({"dt": 0.1})", "missing key 'surface'"}));
+
+TEST(Scene, MissingMeshFileIsNamed) {
+  const std::string msg = error_of(R"({"surface": {"mesh": "no_such.obj"}})");
+  EXPECT_EQ(msg.rfind("no_such.obj: cannot open", 0), 0u) << msg;
+}
+
+TEST(Scene, JsonSyntaxErrorsGiveTheLine) {
+  const std::string msg = error_of("{\n  \"surface\": {},\n  \"dt\": 0.03,,\n}\n");
+  EXPECT_EQ(msg.rfind("s.json:3: JSON syntax error", 0), 0u) << msg;
+}
+
+TEST(Scene, MeshSurfaceResolvesBesideTheSceneAndWelds) {
+  const Scene s = parse_scene(R"({"surface": {"mesh": "uv_sphere_seams.obj"}, "fixed": [{"vertex": 0}]})",
+                              std::string(MALHA_DATA_DIR) + "/scene.json");
+  const app::SimulationSetup setup = app::build_simulation(s);
+  EXPECT_TRUE(setup.closed) << "the default weld closes the duplicated UV seams";
+  EXPECT_EQ(setup.mesh.num_vertices(), 86u);
+  EXPECT_EQ(setup.output_soup.num_vertices(), 117u) << "frames keep the file's vertex layout";
+  EXPECT_TRUE(setup.seam_pairs.empty());
+}
+
+}  // namespace
+}  // namespace malha::io
