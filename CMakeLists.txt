@@ -88,6 +88,8 @@ if(MALHA_BUILD_BENCHMARKS)
     benchmark::benchmark)
   add_executable(bench_step apps/bench/bench_step.cpp)
   target_link_libraries(bench_step PRIVATE malha_app benchmark::benchmark)
+  add_executable(bench_stability apps/bench/bench_stability.cpp)
+  target_link_libraries(bench_stability PRIVATE malha_app)
 endif()
 
 if(MALHA_BUILD_TESTS)

@@ -31,7 +31,7 @@ case "${1:-}" in
   demo)
     install_missing
     build -DMALHA_BUILD_TESTS=OFF -DMALHA_BUILD_BENCHMARKS=OFF
-    ./build/malha inspect data/uv_sphere_seams.obj --weld auto
+    ./build/malha simulate data/scenes/figure4_sphere_stays_closed.json --out out/figure4 --overwrite
     ;;
   test)
     install_missing

@@ -1,0 +1,56 @@
+// Where the paper's lagged scheme stops being stable (MODEL.md section 3: "to be measured, not
+// assumed"). For a sheet held at two corners under gravity, bisects the largest dt that runs
+// 3 simulated seconds without diverging, per grid size, density and compression model.
+// Prints CSV: n,density,compression,largest_stable_dt,dt_over_h_sqrt_density_over_eta.
+#include <cmath>
+#include <iostream>
+
+#include "apps/malha/scene_setup.hpp"
+
+namespace {
+
+using namespace malha;
+
+bool stable(int n, double density, const std::string& compression, double dt) {
+  const std::string last = std::to_string(n - 1);
+  const app::SimulationSetup s = app::build_simulation(io::parse_scene(
+      R"({"surface": {"kind": "plane", "rows": )" + std::to_string(n) + R"(, "cols": )" + std::to_string(n) +
+          R"(}, "dt": )" + std::to_string(dt) + R"(, "material": {"eta": 0.3, "density": )" + std::to_string(density) +
+          R"(, "damping": )" + std::to_string(2 * density) + R"(, "compression": ")" + compression +
+          R"("}, "fixed": [{"node": [)" + last + R"(, 0]}, {"node": [)" + last + ", " + last + "]}]}",
+      "stability"));
+  SemiImplicitStepper st(*s.model, s.mass, s.damping, s.fixed, s.options);
+  State x{s.rest, Points::Zero(s.rest.rows(), 3), 0.0};
+  const long steps = std::lround(3.0 / dt);
+  try {
+    for (long k = 0; k < steps; ++k) st.step(x, s.forces.evaluate(x.R, s.mass, s.faces));
+  } catch (const SolverError&) {
+    return false;
+  }
+  // A run that did not blow up but rings with more kinetic energy than the whole fall could
+  // release (m g times 10 sheet sizes) has diverged too.
+  const double ke = 0.5 * (s.mass.array() * x.V.rowwise().squaredNorm().array()).sum();
+  return std::isfinite(ke) && ke < s.mass.sum() * 9.8 * 10.0;
+}
+
+}  // namespace
+
+int main() {
+  std::cout << "n,density,compression,largest_stable_dt,dt_over_h_sqrt_density_over_eta\n";
+  for (const std::string compression : {"paper", "tension_field"})
+    for (int n : {9, 17, 33})
+      for (double density : {0.02, 0.2, 1.0}) {
+        double lo = 0, hi = 0.064;
+        if (stable(n, density, compression, hi)) {
+          lo = hi;
+        } else {
+          for (int it = 0; it < 8; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            (stable(n, density, compression, mid) ? lo : hi) = mid;
+          }
+        }
+        const double h = 1.0 / (n - 1);
+        std::cout << n << "," << density << "," << compression << "," << lo << ","
+                  << lo / (h * std::sqrt(density / 0.3)) << "\n";
+      }
+}
