@@ -19,6 +19,7 @@ option(MALHA_WERROR "Treat warnings as errors" OFF)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(CGAL REQUIRED)  # obstacle point sets and search trees (solver/obstacle.cpp only)
 
 # Debian 12 ships SuiteSparse without CMake package files: locate the two libraries by hand.
 find_path(SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
@@ -65,9 +66,12 @@ add_library(malha_solver
   solver/forces.cpp
   solver/constraints.cpp
   solver/stepper.cpp
-  solver/linear_solver.cpp)
+  solver/linear_solver.cpp
+  solver/obstacle.cpp
+  solver/collision.cpp
+  solver/simulation.cpp)
 add_library(malha::solver ALIAS malha_solver)
-target_link_libraries(malha_solver PUBLIC malha::topology PRIVATE malha_suitesparse malha_warnings)
+target_link_libraries(malha_solver PUBLIC malha::topology PRIVATE malha_suitesparse CGAL::CGAL malha_warnings)
 
 # ---- apps ---------------------------------------------------------------------------------
 # Scene set-up is a library so the tests can build the same simulations the program runs.
@@ -82,7 +86,6 @@ target_link_libraries(malha PRIVATE malha_app nlohmann_json::nlohmann_json CLI11
 
 if(MALHA_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
-  find_package(CGAL REQUIRED)
   add_executable(bench_mesh_build apps/bench/bench_mesh_build.cpp)
   target_link_libraries(bench_mesh_build PRIVATE malha::io malha::topology CGAL::CGAL
     benchmark::benchmark)

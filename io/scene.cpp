@@ -134,6 +134,62 @@ NodeRef node_ref(ObjectReader& r, const std::string& where) {
   return ref;
 }
 
+// "path": [[t, dx, dy, dz], ...] with strictly increasing t.
+void read_path(ObjectReader& r, const std::string& where, std::vector<double>& times,
+               std::vector<std::array<double, 3>>& offsets) {
+  if (!r.has("path")) return;
+  const json& p = r.get("path");
+  if (!p.is_array() || p.empty()) r.fail("expected [[t, dx, dy, dz], ...]", "path");
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const std::string kw = where + ".path[" + std::to_string(k) + "]";
+    if (!p[k].is_array() || p[k].size() != 4) throw InputError(r.file(), 0, kw + ": expected [t, dx, dy, dz]");
+    for (const auto& x : p[k])
+      if (!x.is_number() || !std::isfinite(x.get<double>())) throw InputError(r.file(), 0, kw + ": expected finite numbers");
+    const double t = p[k][0].get<double>();
+    if (!times.empty() && !(t > times.back())) throw InputError(r.file(), 0, kw + ": keyframe times must increase");
+    times.push_back(t);
+    offsets.push_back({p[k][1].get<double>(), p[k][2].get<double>(), p[k][3].get<double>()});
+  }
+}
+
+ObstacleSpec read_obstacle(ObjectReader r) {
+  ObstacleSpec o;
+  o.key_path = r.path();
+  o.kind = r.choice("kind", "", {"sphere", "box", "plane", "mesh"});
+  if (o.kind.empty()) r.fail("missing key 'kind' (sphere, box, plane or mesh)");
+  if (o.kind == "sphere") {
+    o.center = r.vec3("center", o.center);
+    o.radius = r.number("radius", o.radius, 0, HUGE_VAL, true);
+  } else if (o.kind == "box") {
+    o.center = r.vec3("center", o.center);
+    o.box_size = r.vec3("size", o.box_size);
+    for (double x : o.box_size)
+      if (!(x > 0)) r.fail("sizes must be > 0", "size");
+  } else if (o.kind == "plane") {
+    o.center = r.vec3("point", o.center);
+    o.normal = r.vec3("normal", o.normal);
+    if (o.normal[0] == 0 && o.normal[1] == 0 && o.normal[2] == 0) r.fail("must not be zero", "normal");
+    o.plane_size = r.number("size", o.plane_size, 0, HUGE_VAL, true);
+  } else {
+    if (!r.has("file")) r.fail("missing key 'file'");
+    const json& f = r.get("file");
+    if (!f.is_string() || f.get<std::string>().empty()) r.fail("expected a file path", "file");
+    o.mesh_path = f.get<std::string>();
+    o.vertices_only = r.choice("sampling", "faces", {"faces", "vertices"}) == "vertices";
+  }
+  o.spacing = r.number("spacing", 0, 0);
+  o.epsilon = r.number("epsilon", o.epsilon, 0, HUGE_VAL, true);
+  o.strength = r.number("strength", o.strength, 0, HUGE_VAL, true);
+  o.decay = r.number("decay", o.decay, 0);
+  o.friction = r.number("friction", o.friction, 0);
+  o.force = r.choice("force", o.force, {"samples", "terzopoulos"});
+  if (o.force == "terzopoulos" && o.kind != "sphere" && o.kind != "plane")
+    r.fail("Terzopoulos's force needs an implicit function: only sphere and plane obstacles have one", "force");
+  read_path(r, o.key_path, o.times, o.offsets);
+  r.finish();
+  return o;
+}
+
 void read_surface(ObjectReader r, Scene& s) {
   if (r.has("mesh")) {
     const json& m = r.get("mesh");
@@ -224,25 +280,18 @@ Scene parse_scene(const std::string& text, const std::string& name) {
       ObjectReader r(f[i], where, name);
       FixedSpec spec;
       spec.at = node_ref(r, where);
-      if (r.has("path")) {
-        const json& p = r.get("path");
-        if (!p.is_array() || p.empty()) r.fail("expected [[t, dx, dy, dz], ...]", "path");
-        for (std::size_t k = 0; k < p.size(); ++k) {
-          const std::string kw = where + ".path[" + std::to_string(k) + "]";
-          if (!p[k].is_array() || p[k].size() != 4) throw InputError(name, 0, kw + ": expected [t, dx, dy, dz]");
-          for (const auto& x : p[k])
-            if (!x.is_number() || !std::isfinite(x.get<double>())) throw InputError(name, 0, kw + ": expected finite numbers");
-          const double t = p[k][0].get<double>();
-          if (!spec.times.empty() && !(t > spec.times.back()))
-            throw InputError(name, 0, kw + ": keyframe times must increase");
-          spec.times.push_back(t);
-          spec.offsets.push_back({p[k][1].get<double>(), p[k][2].get<double>(), p[k][3].get<double>()});
-        }
-      }
+      read_path(r, where, spec.times, spec.offsets);
       r.finish();
       s.fixed.push_back(spec);
     }
   }
+  if (top.has("obstacles")) {
+    const json& f = top.get("obstacles");
+    if (!f.is_array()) top.fail("expected an array", "obstacles");
+    for (std::size_t i = 0; i < f.size(); ++i)
+      s.obstacles.push_back(read_obstacle(ObjectReader(f[i], "obstacles[" + std::to_string(i) + "]", name)));
+  }
+  s.initial_velocity = top.vec3("initial_velocity", s.initial_velocity);
   if (top.has("forces")) {
     const json& f = top.get("forces");
     if (!f.is_array()) top.fail("expected an array", "forces");

@@ -31,6 +31,25 @@ struct ForceSpec {
   std::array<double, 3> force{};
 };
 
+/// A rigid obstacle, sampled (solver/obstacle.hpp has the force and its constants).
+struct ObstacleSpec {
+  std::string key_path;       ///< "obstacles[i]"
+  std::string kind;           ///< sphere, box, plane, mesh
+  std::array<double, 3> center{0, 0, 0};  ///< sphere and box centre; a point on the plane
+  double radius = 0.5;                    ///< sphere
+  std::array<double, 3> box_size{1, 1, 1};
+  std::array<double, 3> normal{0, 1, 0};  ///< plane
+  double plane_size = 4.0;                ///< side of the sampled square plate
+  std::string mesh_path;                  ///< mesh (resolved beside the scene)
+  std::optional<double> mesh_weld = -1.0;
+  bool vertices_only = false;             ///< "sampling": "vertices" instead of "faces"
+  double spacing = 0;                     ///< sample spacing; 0: epsilon
+  double epsilon = 0.02, strength = 980.0, decay = 0.0, friction = 0.0;
+  std::string force = "samples";          ///< or "terzopoulos" (sphere and plane only)
+  std::vector<double> times;              ///< optional path: keyframes of rigid translation
+  std::vector<std::array<double, 3>> offsets;
+};
+
 struct Scene {
   std::string file;  ///< the scene file, for messages; relative mesh paths resolve beside it
   // Surface: a generator, or a mesh file.
@@ -51,6 +70,8 @@ struct Scene {
   double pressure = 0;
   std::vector<ForceSpec> forces;
   std::vector<FixedSpec> fixed;
+  std::vector<ObstacleSpec> obstacles;
+  std::array<double, 3> initial_velocity{0, 0, 0};
   std::string constraints = "elimination";
   std::string solver = "auto";
   // Output.

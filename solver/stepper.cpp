@@ -34,9 +34,7 @@ SemiImplicitStepper::SemiImplicitStepper(const ElasticModel& model, Eigen::Vecto
   if (options_.constraints == ConstraintMethod::paper_rows && requires_symmetric(options_.solver))
     throw Error("the paper's row method makes the system unsymmetric: use umfpack or eigen-lu, not " +
                 to_string(options_.solver));
-  const double dt = options_.dt;
-  lhs_diag_ = mass_ / (dt * dt) + damping_ / (2 * dt);
-  velocity_coef_ = mass_ / dt - damping_ / 2;
+  set_dt(options_.dt);
   K_ = model_.pattern();
   A_ = model_.pattern();
   divergence_limit_ = 10.0 * std::max(1e-3, (model_.rest_positions().colwise().maxCoeff() -
@@ -88,6 +86,13 @@ void SemiImplicitStepper::build_paper_rows() {
       if (a != b && fixed_.is_fixed(static_cast<std::uint32_t>(a))) zeroed_.push_back(k);
     }
   solver_->analyze(A_);
+}
+
+void SemiImplicitStepper::set_dt(double dt) {
+  if (!(dt > 0)) throw Error("time step dt must be > 0");
+  options_.dt = dt;
+  lhs_diag_ = mass_ / (dt * dt) + damping_ / (2 * dt);  // eq. 23
+  velocity_coef_ = mass_ / dt - damping_ / 2;            // eq. 24
 }
 
 FactorStatus SemiImplicitStepper::factorize(const SparseMatrix& A) {

@@ -51,6 +51,9 @@ class SemiImplicitStepper {
   /// Throws SolverError when the system is singular or the result is not finite.
   void step(State& s, const Points& F);
 
+  /// Changes the step length (substeps near contact); the pattern and its analysis stay.
+  void set_dt(double dt);
+
   const StepperOptions& options() const { return options_; }
   const FixedPoints& fixed() const { return fixed_; }
   const StepTimings& timings() const { return timings_; }

@@ -62,7 +62,55 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> coincident_dof_pairs(const 
   return pairs;
 }
 
+Obstacle build_obstacle(const io::Scene& sc, const io::ObstacleSpec& o) {
+  ContactParameters p;
+  p.epsilon = o.epsilon;
+  p.strength = o.strength;
+  p.decay = o.decay;
+  p.friction = o.friction;
+  p.force = o.force == "samples" ? ContactForce::samples : ContactForce::terzopoulos;
+  auto v3 = [](const std::array<double, 3>& a) { return Eigen::Vector3d(a[0], a[1], a[2]); };
+  try {
+    Obstacle ob = [&] {
+      if (o.kind == "sphere") return Obstacle::sphere(v3(o.center), o.radius, p, o.spacing);
+      if (o.kind == "box") return Obstacle::box(v3(o.center), v3(o.box_size), p, o.spacing);
+      if (o.kind == "plane") return Obstacle::plane(v3(o.center), v3(o.normal), o.plane_size, p, o.spacing);
+      std::filesystem::path mp(o.mesh_path);
+      if (mp.is_relative()) mp = std::filesystem::path(sc.file).parent_path() / mp;
+      BuildOptions bo;
+      bo.weld_tolerance = o.mesh_weld;
+      const Surface surf = build_surface(io::read_mesh(mp.string()), bo);
+      return Obstacle::mesh(surf.mesh, surf.positions, p, o.spacing, o.vertices_only);
+    }();
+    if (!o.times.empty()) {
+      std::vector<Eigen::RowVector3d> pos;
+      for (const auto& d : o.offsets) pos.emplace_back(d[0], d[1], d[2]);
+      ob.set_path(Trajectory(o.times, pos));
+    }
+    return ob;
+  } catch (const InputError&) {
+    throw;
+  } catch (const Error& e) {
+    fail(sc, o.key_path, e.what());
+  }
+}
+
 }  // namespace
+
+State initial_state(const SimulationSetup& s) {
+  State st{s.rest, Points::Zero(s.rest.rows(), 3), 0.0};
+  const Eigen::RowVector3d v0(s.scene.initial_velocity[0], s.scene.initial_velocity[1], s.scene.initial_velocity[2]);
+  st.V.rowwise() = v0;
+  for (const FixedPoint& p : s.fixed.points()) {
+    st.R.row(p.dof) = p.path.at(0.0);
+    st.V.row(p.dof).setZero();
+  }
+  return st;
+}
+
+Simulation make_simulation(const SimulationSetup& s) {
+  return Simulation(*s.model, s.mass, s.damping, s.fixed, s.options, s.forces, s.faces, s.collisions);
+}
 
 SimulationSetup build_simulation(const io::Scene& scene) {
   SimulationSetup s;
@@ -145,6 +193,10 @@ SimulationSetup build_simulation(const io::Scene& scene) {
     }
   }
   s.fixed = FixedPoints(std::move(fixed), s.mesh.num_vertices());
+
+  std::vector<Obstacle> obstacles;
+  for (const io::ObstacleSpec& o : sc.obstacles) obstacles.push_back(build_obstacle(sc, o));
+  s.collisions = Collisions(std::move(obstacles));
 
   s.options.dt = sc.dt;
   s.options.constraints = sc.constraints == "elimination" ? ConstraintMethod::elimination : ConstraintMethod::paper_rows;

@@ -9,7 +9,7 @@
 #include "io/scene.hpp"
 #include "solver/elastic_model.hpp"
 #include "solver/forces.hpp"
-#include "solver/stepper.hpp"
+#include "solver/simulation.hpp"
 #include "topology/mesh_report.hpp"
 
 namespace malha::app {
@@ -26,6 +26,7 @@ struct SimulationSetup {
   ExternalForces forces;
   FixedPoints fixed;
   StepperOptions options;
+  Collisions collisions;
   /// Output frames: faces over output vertices and the DOF of each output vertex (the grid's
   /// vertices for generators; the file's own vertex layout for meshes).
   PolygonSoup output_soup;
@@ -39,6 +40,13 @@ struct SimulationSetup {
 /// Throws InputError (naming the scene file and key) for references that do not exist, and
 /// Error for combinations the solver refuses.
 SimulationSetup build_simulation(const io::Scene& scene);
+
+/// The scene's initial state: rest positions (fixed points where their paths start) and the
+/// scene's initial velocity on every free node.
+State initial_state(const SimulationSetup& s);
+
+/// The runner for the scene: forces, contacts and the paper's step.
+Simulation make_simulation(const SimulationSetup& s);
 
 /// Largest distance between DOFs that coincide at rest (0 when none).
 double max_seam_gap(const SimulationSetup& s, const Points& R);

@@ -60,19 +60,19 @@ int run(const SimulateOptions& o) {
   if (o.every > 0) scene.output_every = o.every;
   SimulationSetup s = build_simulation(scene);
   prepare_output(o);
-  SemiImplicitStepper stepper(*s.model, s.mass, s.damping, s.fixed, s.options);
-  State st{s.rest, Points::Zero(s.rest.rows(), 3), 0.0};
-  // Fixed points start where their paths start.
-  for (const FixedPoint& p : s.fixed.points()) st.R.row(p.dof) = p.path.at(0.0);
+  Simulation sim = make_simulation(s);
+  const SemiImplicitStepper& stepper = sim.stepper();
+  State st = initial_state(s);
   const auto t0 = std::chrono::steady_clock::now();
   long frames = 0;
   write_frame(s, o.out, frames++, st.R);
   double max_drift = 0, max_gap = max_seam_gap(s, st.R);
+  const double initial_distance = s.collisions.empty() ? 0.0 : s.collisions.min_distance(st.R, st.t);
   std::string error;
   long done = 0;
   for (long k = 1; k <= scene.steps; ++k) {
     try {
-      stepper.step(st, s.forces.evaluate(st.R, s.mass, s.faces));
+      sim.advance(st);
     } catch (const SolverError& e) {
       error = e.what();
       break;
@@ -114,6 +114,10 @@ int run(const SimulateOptions& o) {
   j["elastic_energy"] = s.model->stretch_energy(st.R) + s.model->bending_energy(st.R);
   j["finite"] = error.empty();
   j["error"] = error.empty() ? nlohmann::json(nullptr) : nlohmann::json(error);
+  j["obstacles"] = s.collisions.obstacles().size();
+  j["min_obstacle_distance"] = s.collisions.empty() ? nlohmann::json(nullptr) : nlohmann::json(std::min(initial_distance, sim.min_obstacle_distance()));
+  j["substeps_taken"] = done + sim.extra_substeps();
+  j["collision_seconds"] = sim.collision_seconds();
   j["frames"] = frames;
   j["frame_formats"] = scene.formats;
   io::write_file_atomically((fs::path(o.out) / "summary.json").string(), j.dump(2) + "\n");

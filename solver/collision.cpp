@@ -1,0 +1,97 @@
+#include "solver/collision.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace malha {
+
+Collisions::Collisions(std::vector<Obstacle> obstacles) : obstacles_(std::move(obstacles)) {}
+
+bool Collisions::needs_normals() const {
+  for (const Obstacle& o : obstacles_)
+    if (o.parameters().force == ContactForce::terzopoulos) return true;
+  return false;
+}
+
+Points Collisions::forces(const Points& R, const Points& V, const Eigen::VectorXd& mass, const Points& F_other,
+                          const Points& normals, double t, double dt) const {
+  Points F = Points::Zero(R.rows(), 3);
+  for (const Obstacle& o : obstacles_) {
+    const ContactParameters& p = o.parameters();
+    const double lambda = p.decay_length(), tail = std::exp(-p.cutoff_decays);
+    const Eigen::Vector3d v_obstacle = o.velocity(t, dt);
+    for (Eigen::Index i = 0; i < R.rows(); ++i) {
+      const Eigen::Vector3d r = R.row(i).transpose();
+      double magnitude = 0;
+      Eigen::Vector3d n;
+      if (p.force == ContactForce::samples) {
+        const SampleContact c = o.nearest(r, t);
+        if (!c.found) continue;
+        // Saturate once the node reaches a sample's centre: deeper makes no sense and would overflow.
+        magnitude = mass[i] * p.strength * (std::exp(std::min(-c.gap, p.epsilon) / lambda) - tail);
+        n = c.direction;
+      } else {
+        const std::optional<double> h = o.implicit(r, t);
+        if (!h) continue;
+        const double gap = *h - p.epsilon;
+        if (gap > p.cutoff()) continue;
+        // Terzopoulos: along the deformable surface's own normal, whichever way it points.
+        magnitude = mass[i] * p.strength * (std::exp(std::min(-gap, p.epsilon) / lambda) - tail);
+        n = normals.row(i).transpose();
+        if (n.squaredNorm() == 0) continue;
+      }
+      if (magnitude <= 0) continue;
+      Eigen::Vector3d f = magnitude * n;
+      if (p.friction > 0) {
+        // Coulomb: the tangential force that would stop the relative sliding this step,
+        // limited to friction * normal force.
+        const Eigen::Vector3d v_rel = V.row(i).transpose() - v_obstacle;
+        Eigen::Vector3d stop = -(mass[i] * v_rel / dt + F_other.row(i).transpose());
+        stop -= stop.dot(n) * n;
+        const double limit = p.friction * magnitude, s = stop.norm();
+        f += s <= limit ? stop : Eigen::Vector3d(stop * (limit / s));
+      }
+      F.row(i) += f.transpose();
+    }
+  }
+  return F;
+}
+
+int Collisions::substeps(const Points& R, const Points& V, double accel, double t, double dt) const {
+  int k = 1;
+  for (const Obstacle& o : obstacles_) {
+    const ContactParameters& p = o.parameters();
+    const double lambda = p.decay_length();
+    const Eigen::Vector3d v_obstacle = o.velocity(t, dt);
+    for (Eigen::Index i = 0; i < R.rows(); ++i) {
+      // Bound on how far the node can go relative to the obstacle this step (twice the
+      // ballistic estimate: elastic forces accelerate nodes too).
+      const double travel = 2 * ((V.row(i).transpose() - v_obstacle).norm() * dt + 0.5 * accel * dt * dt);
+      const double reach = p.epsilon + p.cutoff() + travel;
+      const Eigen::Vector3d r = R.row(i).transpose();
+      const SampleContact c = o.nearest(r, t);  // broad phase inside: cheap when far
+      double gap = std::numeric_limits<double>::infinity();
+      if (c.found) gap = c.gap;
+      else if (travel > p.cutoff()) gap = o.signed_distance(r, t) - p.epsilon;  // fast node: look farther
+      if (!(gap < reach)) continue;
+      int need = static_cast<int>(std::ceil(travel / (0.25 * p.epsilon)));
+      if (gap < p.cutoff()) {
+        // Contact stiffness: omega^2 = strength * exp(-gap / lambda) / lambda; keep omega dt_sub <= 0.5.
+        const double omega = std::sqrt(p.strength * std::exp(std::min(-gap, p.epsilon) / lambda) / lambda);
+        need = std::max(need, static_cast<int>(std::ceil(2 * omega * dt)));
+      }
+      k = std::max(k, need);
+    }
+  }
+  return std::min(k, 100000);
+}
+
+double Collisions::min_distance(const Points& R, double t) const {
+  double d = std::numeric_limits<double>::infinity();
+  for (const Obstacle& o : obstacles_)
+    for (Eigen::Index i = 0; i < R.rows(); ++i) d = std::min(d, o.signed_distance(R.row(i).transpose(), t));
+  return d;
+}
+
+}  // namespace malha

@@ -1,0 +1,37 @@
+#pragma once
+// Contact forces between the deforming surface's nodes and rigid obstacles, Coulomb friction,
+// and the step subdivision near contact that keeps nodes from tunnelling (MODEL.md 4.3).
+#include <vector>
+
+#include "solver/obstacle.hpp"
+
+namespace malha {
+
+class Collisions {
+ public:
+  Collisions() = default;
+  explicit Collisions(std::vector<Obstacle> obstacles);
+  bool empty() const { return obstacles_.empty(); }
+  const std::vector<Obstacle>& obstacles() const { return obstacles_; }
+  bool needs_normals() const;
+
+  /// Contact and friction forces at positions R, velocities V, time t. `F_other` are the other
+  /// external forces this step (friction holds against their tangential part too); `normals`
+  /// are the surface's vertex normals (only read by Terzopoulos's force).
+  Points forces(const Points& R, const Points& V, const Eigen::VectorXd& mass, const Points& F_other,
+                const Points& normals, double t, double dt) const;
+
+  /// How many substeps a step of length dt needs: near an obstacle no node may travel more
+  /// than a quarter of epsilon in one substep (so it meets the sample spheres instead of
+  /// passing them) and the contact force's stiffness must stay resolved. `accel` bounds the
+  /// acceleration from other forces (gravity).
+  int substeps(const Points& R, const Points& V, double accel, double t, double dt) const;
+
+  /// Smallest signed distance of a node to an obstacle surface (negative: inside).
+  double min_distance(const Points& R, double t) const;
+
+ private:
+  std::vector<Obstacle> obstacles_;
+};
+
+}  // namespace malha

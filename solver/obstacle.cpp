@@ -1,0 +1,248 @@
+#include "solver/obstacle.hpp"
+
+#include <CGAL/Orthogonal_k_neighbor_search.h>
+#include <CGAL/Point_set_3.h>
+#include <CGAL/Search_traits_3.h>
+#include <CGAL/Search_traits_adapter.h>
+#include <CGAL/Simple_cartesian.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "solver/geometry.hpp"
+#include "topology/error.hpp"
+
+namespace malha {
+
+namespace {
+using Kernel = CGAL::Simple_cartesian<double>;
+using Point3 = Kernel::Point_3;
+using Vector3 = Kernel::Vector_3;
+using PointSet = CGAL::Point_set_3<Point3, Vector3>;
+using Index = PointSet::Index;
+using BaseTraits = CGAL::Search_traits_3<Kernel>;
+using Traits = CGAL::Search_traits_adapter<Index, PointSet::Point_map, BaseTraits>;
+using Neighbour = CGAL::Orthogonal_k_neighbor_search<Traits>;
+using Tree = Neighbour::Tree;
+using Distance = Neighbour::Distance;
+
+constexpr double kPi = 3.14159265358979323846;
+
+void check_parameters(const ContactParameters& p, double& spacing) {
+  if (!(p.epsilon > 0) || !std::isfinite(p.epsilon)) throw Error("obstacle epsilon must be > 0");
+  if (!(p.strength > 0) || !std::isfinite(p.strength)) throw Error("obstacle strength must be > 0");
+  if (p.decay < 0 || !std::isfinite(p.decay)) throw Error("obstacle decay must be >= 0");
+  if (!(p.cutoff_decays > 0)) throw Error("obstacle cutoff must be > 0");
+  if (!(p.friction >= 0)) throw Error("obstacle friction must be >= 0");
+  if (spacing == 0) spacing = p.epsilon;
+  if (!(spacing > 0)) throw Error("obstacle sample spacing must be > 0");
+  // Square-grid samples leave surface points up to spacing / sqrt(2) from every sample.
+  if (spacing > std::sqrt(2.0) * p.epsilon)
+    throw Error("obstacle samples too sparse for epsilon: spacing " + std::to_string(spacing) + " > sqrt(2) * epsilon = " +
+                std::to_string(std::sqrt(2.0) * p.epsilon) + " lets a node pass between the sample spheres");
+}
+}  // namespace
+
+struct Obstacle::Impl {
+  PointSet points;
+  std::unique_ptr<Tree> tree;
+  Eigen::Vector3d lo, hi;  // bounding box of the samples
+};
+
+Obstacle Obstacle::from_samples(Points samples, Points normals, const ContactParameters& p, std::string description) {
+  if (samples.rows() == 0) throw Error("obstacle has no samples");
+  auto impl = std::make_shared<Impl>();
+  impl->points.add_normal_map();
+  impl->points.reserve(static_cast<std::size_t>(samples.rows()));
+  for (Eigen::Index i = 0; i < samples.rows(); ++i) {
+    const Eigen::Vector3d n = normals.row(i).normalized();
+    impl->points.insert(Point3(samples(i, 0), samples(i, 1), samples(i, 2)), Vector3(n.x(), n.y(), n.z()));
+  }
+  impl->tree = std::make_unique<Tree>(impl->points.begin(), impl->points.end(), Tree::Splitter(),
+                                      Traits(impl->points.point_map()));
+  impl->tree->build();
+  impl->lo = samples.colwise().minCoeff().transpose();
+  impl->hi = samples.colwise().maxCoeff().transpose();
+  Obstacle o;
+  o.impl_ = std::move(impl);
+  o.params_ = p;
+  o.description_ = std::move(description);
+  return o;
+}
+
+std::size_t Obstacle::num_samples() const { return impl_->points.size(); }
+
+Eigen::Vector3d Obstacle::offset(double t) const { return path_.at(t).transpose(); }
+
+Eigen::Vector3d Obstacle::velocity(double t, double dt) const { return (offset(t + dt) - offset(t)) / dt; }
+
+SampleContact Obstacle::nearest(const Eigen::Vector3d& world, double t) const {
+  SampleContact c;
+  const Eigen::Vector3d p = world - offset(t);
+  const double reach = params_.epsilon + params_.cutoff();
+  // Broad phase: nothing to find farther than the reach from the samples' bounding box.
+  const Eigen::Vector3d outside = (impl_->lo - p).cwiseMax(p - impl_->hi).cwiseMax(0.0);
+  if (outside.squaredNorm() > reach * reach) return c;
+  const Distance dist(impl_->points.point_map());
+  Neighbour search(*impl_->tree, Point3(p.x(), p.y(), p.z()), 1, 0, true, dist);
+  const auto it = search.begin();
+  if (it == search.end()) return c;
+  const double r = std::sqrt(it->second);
+  if (r > reach) return c;
+  const Point3& s = impl_->points.point(it->first);
+  const Vector3& n = impl_->points.normal(it->first);
+  c.found = true;
+  c.gap = r - params_.epsilon;
+  c.normal = {n.x(), n.y(), n.z()};
+  const Eigen::Vector3d d(p.x() - s.x(), p.y() - s.y(), p.z() - s.z());
+  c.direction = r > 1e-12 * params_.epsilon ? Eigen::Vector3d(d / r) : c.normal;
+  c.signed_distance = d.dot(c.normal);
+  return c;
+}
+
+double Obstacle::signed_distance(const Eigen::Vector3d& world, double t) const {
+  const Eigen::Vector3d p = world - offset(t);
+  const Distance dist(impl_->points.point_map());
+  Neighbour search(*impl_->tree, Point3(p.x(), p.y(), p.z()), 1, 0, true, dist);
+  const auto it = search.begin();
+  const Point3& s = impl_->points.point(it->first);
+  const Vector3& n = impl_->points.normal(it->first);
+  return (p.x() - s.x()) * n.x() + (p.y() - s.y()) * n.y() + (p.z() - s.z()) * n.z();
+}
+
+std::optional<double> Obstacle::implicit(const Eigen::Vector3d& world, double t) const {
+  const Eigen::Vector3d p = world - offset(t);
+  switch (shape_) {
+    case Shape::sphere: return (p - center_).norm() - radius_;
+    case Shape::plane: return (p - center_).dot(normal_);
+    case Shape::other: return std::nullopt;
+  }
+  return std::nullopt;
+}
+
+Obstacle Obstacle::sphere(const Eigen::Vector3d& center, double radius, const ContactParameters& p, double spacing) {
+  check_parameters(p, spacing);
+  if (!(radius > 0)) throw Error("obstacle sphere radius must be > 0");
+  // A Fibonacci lattice: nearly uniform, one sample per spacing^2 of area.
+  const auto n = static_cast<Eigen::Index>(std::ceil(4 * kPi * radius * radius / (spacing * spacing))) + 2;
+  Points s(n, 3), nn(n, 3);
+  const double golden = kPi * (3 - std::sqrt(5.0));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double y = 1 - 2 * (static_cast<double>(i) + 0.5) / static_cast<double>(n);
+    const double r = std::sqrt(std::max(0.0, 1 - y * y)), phi = golden * static_cast<double>(i);
+    nn.row(i) << r * std::cos(phi), y, r * std::sin(phi);
+    s.row(i) = center.transpose() + radius * nn.row(i);
+  }
+  Obstacle o = from_samples(std::move(s), std::move(nn), p, "sphere r=" + std::to_string(radius));
+  o.shape_ = Shape::sphere;
+  o.center_ = center;
+  o.radius_ = radius;
+  return o;
+}
+
+namespace {
+// Samples on the rectangle origin + u*a + v*b, u, v in [0, 1], at most `spacing` apart.
+void sample_rectangle(const Eigen::Vector3d& origin, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                      const Eigen::Vector3d& normal, double spacing, std::vector<Eigen::Vector3d>& pts,
+                      std::vector<Eigen::Vector3d>& nrm) {
+  const int na = std::max(1, static_cast<int>(std::ceil(a.norm() / spacing)));
+  const int nb = std::max(1, static_cast<int>(std::ceil(b.norm() / spacing)));
+  for (int i = 0; i <= na; ++i)
+    for (int j = 0; j <= nb; ++j) {
+      pts.push_back(origin + a * (static_cast<double>(i) / na) + b * (static_cast<double>(j) / nb));
+      nrm.push_back(normal);
+    }
+}
+
+Points to_points(const std::vector<Eigen::Vector3d>& v) {
+  Points p(static_cast<Eigen::Index>(v.size()), 3);
+  for (std::size_t i = 0; i < v.size(); ++i) p.row(static_cast<Eigen::Index>(i)) = v[i].transpose();
+  return p;
+}
+}  // namespace
+
+Obstacle Obstacle::box(const Eigen::Vector3d& center, const Eigen::Vector3d& size, const ContactParameters& p, double spacing) {
+  check_parameters(p, spacing);
+  if (!(size.minCoeff() > 0)) throw Error("obstacle box sizes must be > 0");
+  std::vector<Eigen::Vector3d> pts, nrm;
+  const Eigen::Vector3d h = size / 2;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side : {-1, 1}) {
+      Eigen::Vector3d n = Eigen::Vector3d::Zero();
+      n[axis] = side;
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      Eigen::Vector3d origin = center - h;
+      origin[axis] = center[axis] + side * h[axis];
+      Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+      a[u] = size[u];
+      b[v] = size[v];
+      sample_rectangle(origin, a, b, n, spacing, pts, nrm);
+    }
+  return from_samples(to_points(pts), to_points(nrm), p, "box");
+}
+
+Obstacle Obstacle::plane(const Eigen::Vector3d& point, const Eigen::Vector3d& normal, double size,
+                         const ContactParameters& p, double spacing) {
+  check_parameters(p, spacing);
+  if (!(size > 0)) throw Error("obstacle plane size must be > 0");
+  if (!(normal.norm() > 0)) throw Error("obstacle plane normal must not be zero");
+  const Eigen::Vector3d n = normal.normalized();
+  const Eigen::Vector3d helper = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d a = n.cross(helper).normalized() * size, b = n.cross(a).normalized() * size;
+  std::vector<Eigen::Vector3d> pts, nrm;
+  sample_rectangle(point - a / 2 - b / 2, a, b, n, spacing, pts, nrm);
+  Obstacle o = from_samples(to_points(pts), to_points(nrm), p, "plane");
+  o.shape_ = Shape::plane;
+  o.center_ = point;
+  o.normal_ = n;
+  return o;
+}
+
+Obstacle Obstacle::mesh(const HalfedgeMesh& mesh, const Points& positions, const ContactParameters& p, double spacing,
+                        bool vertices_only) {
+  check_parameters(p, spacing);
+  if (mesh.num_faces() == 0) throw Error("obstacle mesh is empty");
+  const FaceList faces = face_list(mesh);
+  // Outward orientation for closed meshes, whatever the file says.
+  const double sign = mesh.boundary_loops().empty() && enclosed_volume(faces, positions) < 0 ? -1.0 : 1.0;
+  const Points vn = sign * vertex_normals(faces, positions);
+  std::vector<Eigen::Vector3d> pts, nrm;
+  for (Vertex v : mesh.vertices()) {
+    if (mesh.is_isolated(v)) continue;
+    pts.push_back(positions.row(v.idx()).transpose());
+    nrm.push_back(vn.row(v.idx()).transpose());
+  }
+  double longest = 0;
+  for (Edge e : mesh.edges()) {
+    const Halfedge h = mesh.halfedge(e);
+    longest = std::max(longest, (positions.row(mesh.tip(h).idx()) - positions.row(mesh.tail(h).idx())).norm());
+  }
+  if (vertices_only) {
+    if (longest > std::sqrt(2.0) * p.epsilon)
+      throw Error("obstacle samples too sparse for epsilon: the longest edge " + std::to_string(longest) +
+                  " > sqrt(2) * epsilon; sample the faces (\"sampling\": \"faces\") or raise epsilon");
+  } else {
+    // Every triangle (faces fanned) gets a barycentric lattice with k steps per edge.
+    for (std::size_t f = 0; f < faces.num_faces(); ++f)
+      for (std::uint32_t k = faces.start[f] + 1; k + 1 < faces.start[f + 1]; ++k) {
+        const Eigen::Vector3d a = positions.row(faces.vertices[faces.start[f]]).transpose();
+        const Eigen::Vector3d b = positions.row(faces.vertices[k]).transpose(), c = positions.row(faces.vertices[k + 1]).transpose();
+        Eigen::Vector3d n = sign * (b - a).cross(c - a);
+        if (n.norm() == 0) continue;
+        n.normalize();
+        const double edge = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+        const int steps = static_cast<int>(std::ceil(edge / spacing));
+        if (steps <= 1) continue;
+        for (int i = 0; i <= steps; ++i)
+          for (int j = 0; i + j <= steps; ++j) {
+            if ((i == 0 && j == 0) || (i == steps) || (j == steps)) continue;  // the corners are vertices
+            const double u = static_cast<double>(i) / steps, v = static_cast<double>(j) / steps;
+            pts.push_back(a + u * (b - a) + v * (c - a));
+            nrm.push_back(n);
+          }
+      }
+  }
+  return from_samples(to_points(pts), to_points(nrm), p, "mesh");
+}
+
+}  // namespace malha
