@@ -87,6 +87,31 @@ int Collisions::substeps(const Points& R, const Points& V, double accel, double 
   return std::min(k, 100000);
 }
 
+long Collisions::project(Points& R, Points& V, const Points& R_before, double t, double dt) const {
+  long moved = 0;
+  for (const Obstacle& o : obstacles_) {
+    const double floor = 0.25 * o.parameters().epsilon;
+    const Eigen::Vector3d v_obstacle = o.velocity(t - dt, dt);
+    for (Eigen::Index i = 0; i < R.rows(); ++i) {
+      const Eigen::Vector3d r = R.row(i).transpose();
+      const SampleContact c = o.nearest(r, t);
+      if (!c.found) continue;
+      // The side the node came from, judged against the same sample's tangent plane (the
+      // obstacle moved by v_obstacle dt meanwhile).
+      const Eigen::Vector3d before = R_before.row(i).transpose() + v_obstacle * dt;
+      const double d_new = c.signed_distance, d_old = d_new + (before - r).dot(c.normal);
+      const double side = d_old >= 0 ? 1.0 : -1.0;
+      if (side * d_new >= floor || side * (d_new - d_old) >= 0) continue;
+      R.row(i) += ((side * floor - d_new) * c.normal).transpose();
+      const Eigen::Vector3d v_rel = V.row(i).transpose() - v_obstacle;
+      const double vn = v_rel.dot(c.normal);
+      if (side * vn < 0) V.row(i) -= (vn * c.normal).transpose();
+      ++moved;
+    }
+  }
+  return moved;
+}
+
 double Collisions::min_distance(const Points& R, double t) const {
   double d = std::numeric_limits<double>::infinity();
   for (const Obstacle& o : obstacles_)

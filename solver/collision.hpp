@@ -27,6 +27,13 @@ class Collisions {
   /// acceleration from other forces (gravity).
   int substeps(const Points& R, const Points& V, double accel, double t, double dt) const;
 
+  /// The safety net behind the penalty force: a node that came within epsilon / 4 of an
+  /// obstacle's sampled surface (measured along the nearest sample's normal, on the side it
+  /// came from) is put back at epsilon / 4 and loses its approaching velocity. The penalty
+  /// force's work is bounded where a node aims between samples, so without this a fast enough
+  /// node slips through a thin plate. Returns how many nodes were put back.
+  long project(Points& R, Points& V, const Points& R_before, double t, double dt) const;
+
   /// Smallest signed distance of a node to an obstacle surface (negative: inside).
   double min_distance(const Points& R, double t) const;
 

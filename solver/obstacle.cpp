@@ -7,9 +7,10 @@
 #include <CGAL/Simple_cartesian.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
 #include <cmath>
 
-#include "solver/geometry.hpp"
 #include "topology/error.hpp"
 
 namespace malha {
@@ -51,12 +52,26 @@ struct Obstacle::Impl {
 
 Obstacle Obstacle::from_samples(Points samples, Points normals, const ContactParameters& p, std::string description) {
   if (samples.rows() == 0) throw Error("obstacle has no samples");
+  // Snap to a fine lattice, sort, and merge coincident samples (shared edges of sampled faces),
+  // averaging their normals: the same sample set then gives the same tree whatever order the
+  // input listed it in, so nearest-sample ties break the same way (a flipped mesh collides
+  // exactly like the original).
+  const double q = 1e-9 * p.epsilon;
+  std::vector<std::array<double, 3>> key(static_cast<std::size_t>(samples.rows()));
+  for (Eigen::Index i = 0; i < samples.rows(); ++i)
+    for (int k = 0; k < 3; ++k) key[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)] = std::round(samples(i, k) / q) * q;
+  std::vector<std::size_t> order(key.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
   auto impl = std::make_shared<Impl>();
   impl->points.add_normal_map();
-  impl->points.reserve(static_cast<std::size_t>(samples.rows()));
-  for (Eigen::Index i = 0; i < samples.rows(); ++i) {
-    const Eigen::Vector3d n = normals.row(i).normalized();
-    impl->points.insert(Point3(samples(i, 0), samples(i, 1), samples(i, 2)), Vector3(n.x(), n.y(), n.z()));
+  impl->points.reserve(order.size());
+  for (std::size_t k = 0; k < order.size();) {
+    Eigen::Vector3d n = Eigen::Vector3d::Zero();
+    const std::array<double, 3>& x = key[order[k]];
+    for (; k < order.size() && key[order[k]] == x; ++k) n += normals.row(static_cast<Eigen::Index>(order[k])).transpose().normalized();
+    if (n.norm() > 0) n.normalize();
+    impl->points.insert(Point3(x[0], x[1], x[2]), Vector3(n.x(), n.y(), n.z()));
   }
   impl->tree = std::make_unique<Tree>(impl->points.begin(), impl->points.end(), Tree::Splitter(),
                                       Traits(impl->points.point_map()));
@@ -71,6 +86,26 @@ Obstacle Obstacle::from_samples(Points samples, Points normals, const ContactPar
 }
 
 std::size_t Obstacle::num_samples() const { return impl_->points.size(); }
+
+Points Obstacle::samples() const {
+  Points out(static_cast<Eigen::Index>(impl_->points.size()), 3);
+  Eigen::Index i = 0;
+  for (Index k : impl_->points) {
+    const Point3& p = impl_->points.point(k);
+    out.row(i++) << p.x(), p.y(), p.z();
+  }
+  return out;
+}
+
+Points Obstacle::sample_normals() const {
+  Points out(static_cast<Eigen::Index>(impl_->points.size()), 3);
+  Eigen::Index i = 0;
+  for (Index k : impl_->points) {
+    const Vector3& n = impl_->points.normal(k);
+    out.row(i++) << n.x(), n.y(), n.z();
+  }
+  return out;
+}
 
 Eigen::Vector3d Obstacle::offset(double t) const { return path_.at(t).transpose(); }
 
@@ -202,15 +237,45 @@ Obstacle Obstacle::mesh(const HalfedgeMesh& mesh, const Points& positions, const
                         bool vertices_only) {
   check_parameters(p, spacing);
   if (mesh.num_faces() == 0) throw Error("obstacle mesh is empty");
-  const FaceList faces = face_list(mesh);
+  // Triangles fanned from each face's lowest-numbered vertex and sorted: the same set, bit for
+  // bit, whichever vertex a face starts at and whichever way it runs, so a mesh and its flipped
+  // copy get identical samples (a non-planar quad split along another diagonal would not).
+  struct Triangle {
+    std::array<std::uint32_t, 3> v;  // in the face's order
+    std::array<std::uint32_t, 3> key;
+  };
+  std::vector<Triangle> triangles;
+  double volume6 = 0;
+  for (Face f : mesh.faces()) {
+    std::vector<Vertex> vs = mesh.vertices(f);
+    std::rotate(vs.begin(), std::min_element(vs.begin(), vs.end()), vs.end());
+    const std::size_t first = triangles.size();
+    for (std::size_t k = 1; k + 1 < vs.size(); ++k) {
+      Triangle t{{vs[0].idx(), vs[k].idx(), vs[k + 1].idx()}, {}};
+      t.key = t.v;
+      std::sort(t.key.begin(), t.key.end());
+      triangles.push_back(t);
+    }
+    std::sort(triangles.begin() + static_cast<long>(first), triangles.end(),
+              [](const Triangle& x, const Triangle& y) { return x.key < y.key; });
+  }
+  auto cross = [&](const Triangle& t) {
+    const Eigen::Vector3d a = positions.row(t.v[0]).transpose();
+    return Eigen::Vector3d((positions.row(t.v[1]).transpose() - a).cross(positions.row(t.v[2]).transpose() - a));
+  };
+  for (const Triangle& t : triangles) volume6 += positions.row(t.v[0]).dot(cross(t));
   // Outward orientation for closed meshes, whatever the file says.
-  const double sign = mesh.boundary_loops().empty() && enclosed_volume(faces, positions) < 0 ? -1.0 : 1.0;
-  const Points vn = sign * vertex_normals(faces, positions);
+  const double sign = mesh.boundary_loops().empty() && volume6 < 0 ? -1.0 : 1.0;
+  Points vn = Points::Zero(positions.rows(), 3);
+  for (const Triangle& t : triangles) {
+    const Eigen::RowVector3d c = sign * cross(t).transpose();
+    for (std::uint32_t v : t.key) vn.row(v) += c;
+  }
   std::vector<Eigen::Vector3d> pts, nrm;
   for (Vertex v : mesh.vertices()) {
-    if (mesh.is_isolated(v)) continue;
+    if (mesh.is_isolated(v) || vn.row(v.idx()).norm() == 0) continue;
     pts.push_back(positions.row(v.idx()).transpose());
-    nrm.push_back(vn.row(v.idx()).transpose());
+    nrm.push_back(vn.row(v.idx()).normalized().transpose());
   }
   double longest = 0;
   for (Edge e : mesh.edges()) {
@@ -221,25 +286,25 @@ Obstacle Obstacle::mesh(const HalfedgeMesh& mesh, const Points& positions, const
     if (longest > std::sqrt(2.0) * p.epsilon)
       throw Error("obstacle samples too sparse for epsilon: the longest edge " + std::to_string(longest) +
                   " > sqrt(2) * epsilon; sample the faces (\"sampling\": \"faces\") or raise epsilon");
-  } else {
-    // Every triangle (faces fanned) gets a barycentric lattice with k steps per edge.
-    for (std::size_t f = 0; f < faces.num_faces(); ++f)
-      for (std::uint32_t k = faces.start[f] + 1; k + 1 < faces.start[f + 1]; ++k) {
-        const Eigen::Vector3d a = positions.row(faces.vertices[faces.start[f]]).transpose();
-        const Eigen::Vector3d b = positions.row(faces.vertices[k]).transpose(), c = positions.row(faces.vertices[k + 1]).transpose();
-        Eigen::Vector3d n = sign * (b - a).cross(c - a);
-        if (n.norm() == 0) continue;
-        n.normalize();
-        const double edge = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
-        const int steps = static_cast<int>(std::ceil(edge / spacing));
-        if (steps <= 1) continue;
-        for (int i = 0; i <= steps; ++i)
-          for (int j = 0; i + j <= steps; ++j) {
-            if ((i == 0 && j == 0) || (i == steps) || (j == steps)) continue;  // the corners are vertices
-            const double u = static_cast<double>(i) / steps, v = static_cast<double>(j) / steps;
-            pts.push_back(a + u * (b - a) + v * (c - a));
-            nrm.push_back(n);
-          }
+    return from_samples(to_points(pts), to_points(nrm), p, "mesh");
+  }
+  // Every triangle gets a barycentric lattice with k steps per edge, built from its vertices
+  // in index order.
+  for (const Triangle& t : triangles) {
+    Eigen::Vector3d n = sign * cross(t);
+    if (n.norm() == 0) continue;
+    n.normalize();
+    const Eigen::Vector3d a = positions.row(t.key[0]).transpose();
+    const Eigen::Vector3d b = positions.row(t.key[1]).transpose(), c = positions.row(t.key[2]).transpose();
+    const double edge = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+    const int steps = static_cast<int>(std::ceil(edge / spacing));
+    if (steps <= 1) continue;
+    for (int i = 0; i <= steps; ++i)
+      for (int j = 0; i + j <= steps; ++j) {
+        if ((i == 0 && j == 0) || i == steps || j == steps) continue;  // the corners are vertices
+        const double u = static_cast<double>(i) / steps, v = static_cast<double>(j) / steps;
+        pts.push_back(a + u * (b - a) + v * (c - a));
+        nrm.push_back(n);
       }
   }
   return from_samples(to_points(pts), to_points(nrm), p, "mesh");

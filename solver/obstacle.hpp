@@ -64,6 +64,9 @@ class Obstacle {
 
   const ContactParameters& parameters() const { return params_; }
   std::size_t num_samples() const;
+  /// The samples (obstacle frame) and their unit outward normals, in the tree's order.
+  Points samples() const;
+  Points sample_normals() const;
   const std::string& description() const { return description_; }
   /// Rigid translation over time (offsets from the modelled pose); default: static.
   void set_path(Trajectory path) { path_ = std::move(path); }

@@ -32,8 +32,10 @@ void Simulation::advance(State& s) {
     const Points normals = collisions_.needs_normals() ? vertex_normals(faces_, s.R) : Points();
     const Points C = collisions_.forces(s.R, s.V, mass_, F, normals, s.t, h);
     collision_seconds_ += since(t0);
+    const Points before = s.R;
     stepper_.step(s, F + C);
     t0 = Clock::now();
+    projections_ += collisions_.project(s.R, s.V, before, s.t, h);
     min_distance_ = std::min(min_distance_, collisions_.min_distance(s.R, s.t));
     collision_seconds_ += since(t0);
   }

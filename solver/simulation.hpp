@@ -21,6 +21,8 @@ class Simulation {
   /// Substeps beyond one per scene step, summed over the run.
   long extra_substeps() const { return extra_substeps_; }
   double collision_seconds() const { return collision_seconds_; }
+  /// Nodes put back by the collision safety net (Collisions::project), summed over the run.
+  long projections() const { return projections_; }
   /// Smallest signed node-obstacle distance seen after any substep (+inf without obstacles).
   double min_obstacle_distance() const { return min_distance_; }
 
@@ -33,6 +35,7 @@ class Simulation {
   double dt_;
   long extra_substeps_ = 0;
   double collision_seconds_ = 0;
+  long projections_ = 0;
   double min_distance_;
 };
 

@@ -118,6 +118,7 @@ int run(const SimulateOptions& o) {
   j["min_obstacle_distance"] = s.collisions.empty() ? nlohmann::json(nullptr) : nlohmann::json(std::min(initial_distance, sim.min_obstacle_distance()));
   j["substeps_taken"] = done + sim.extra_substeps();
   j["collision_seconds"] = sim.collision_seconds();
+  j["contact_projections"] = sim.projections();
   j["frames"] = frames;
   j["frame_formats"] = scene.formats;
   io::write_file_atomically((fs::path(o.out) / "summary.json").string(), j.dump(2) + "\n");
