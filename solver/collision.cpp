@@ -87,7 +87,7 @@ int Collisions::substeps(const Points& R, const Points& V, double accel, double 
   return std::min(k, 100000);
 }
 
-long Collisions::project(Points& R, Points& V, const Points& R_before, double t, double dt) const {
+long Collisions::project(Points& R, Points& V, const Points& R_before, double t, double dt, double& min_distance) const {
   long moved = 0;
   for (const Obstacle& o : obstacles_) {
     const double floor = 0.25 * o.parameters().epsilon;
@@ -101,7 +101,11 @@ long Collisions::project(Points& R, Points& V, const Points& R_before, double t,
       const Eigen::Vector3d before = R_before.row(i).transpose() + v_obstacle * dt;
       const double d_new = c.signed_distance, d_old = d_new + (before - r).dot(c.normal);
       const double side = d_old >= 0 ? 1.0 : -1.0;
-      if (side * d_new >= floor || side * (d_new - d_old) >= 0) continue;
+      if (side * d_new >= floor || side * (d_new - d_old) >= 0) {
+        min_distance = std::min(min_distance, d_new);
+        continue;
+      }
+      min_distance = std::min(min_distance, side * floor);
       R.row(i) += ((side * floor - d_new) * c.normal).transpose();
       const Eigen::Vector3d v_rel = V.row(i).transpose() - v_obstacle;
       const double vn = v_rel.dot(c.normal);

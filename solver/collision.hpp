@@ -31,10 +31,12 @@ class Collisions {
   /// obstacle's sampled surface (measured along the nearest sample's normal, on the side it
   /// came from) is put back at epsilon / 4 and loses its approaching velocity. The penalty
   /// force's work is bounded where a node aims between samples, so without this a fast enough
-  /// node slips through a thin plate. Returns how many nodes were put back.
-  long project(Points& R, Points& V, const Points& R_before, double t, double dt) const;
+  /// node slips through a thin plate. Returns how many nodes were put back, and lowers
+  /// `min_distance` to the smallest signed distance of a node within reach afterwards.
+  long project(Points& R, Points& V, const Points& R_before, double t, double dt, double& min_distance) const;
 
-  /// Smallest signed distance of a node to an obstacle surface (negative: inside).
+  /// Smallest signed distance of a node to an obstacle surface (negative: inside), over all
+  /// nodes (an unbounded search: for reports, not for every substep).
   double min_distance(const Points& R, double t) const;
 
  private:

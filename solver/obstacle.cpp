@@ -1,5 +1,6 @@
 #include "solver/obstacle.hpp"
 
+#include <CGAL/Fuzzy_sphere.h>
 #include <CGAL/Orthogonal_k_neighbor_search.h>
 #include <CGAL/Point_set_3.h>
 #include <CGAL/Search_traits_3.h>
@@ -26,6 +27,7 @@ using Traits = CGAL::Search_traits_adapter<Index, PointSet::Point_map, BaseTrait
 using Neighbour = CGAL::Orthogonal_k_neighbor_search<Traits>;
 using Tree = Neighbour::Tree;
 using Distance = Neighbour::Distance;
+using Ball = CGAL::Fuzzy_sphere<Traits>;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -46,33 +48,47 @@ void check_parameters(const ContactParameters& p, double& spacing) {
 
 struct Obstacle::Impl {
   PointSet points;
+  std::size_t input_samples = 0;
   std::unique_ptr<Tree> tree;
   Eigen::Vector3d lo, hi;  // bounding box of the samples
 };
 
 Obstacle Obstacle::from_samples(Points samples, Points normals, const ContactParameters& p, std::string description) {
   if (samples.rows() == 0) throw Error("obstacle has no samples");
-  // Snap to a fine lattice, sort, and merge coincident samples (shared edges of sampled faces),
-  // averaging their normals: the same sample set then gives the same tree whatever order the
-  // input listed it in, so nearest-sample ties break the same way (a flipped mesh collides
-  // exactly like the original).
-  const double q = 1e-9 * p.epsilon;
-  std::vector<std::array<double, 3>> key(static_cast<std::size_t>(samples.rows()));
-  for (Eigen::Index i = 0; i < samples.rows(); ++i)
-    for (int k = 0; k < 3; ++k) key[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)] = std::round(samples(i, k) / q) * q;
-  std::vector<std::size_t> order(key.size());
+  // Thin to one sample per cell of side epsilon / 4: denser samples cannot move the union of
+  // epsilon-spheres by more than (epsilon/4)^2 / (8 epsilon) = epsilon / 128, and without
+  // thinning the nearest-sample search costs grow with the sample density instead of with the
+  // contact region. Each kept sample is the cell's lowest in (x, y, z) order and carries the
+  // cell's mean normal. Sorting first makes the kept set independent of the input order (a
+  // flipped mesh collides exactly like the original).
+  const double cell = 0.25 * p.epsilon;
+  std::vector<std::size_t> order(static_cast<std::size_t>(samples.rows()));
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
+  auto coords = [&](std::size_t i) {
+    const auto r = static_cast<Eigen::Index>(i);
+    return std::array<double, 3>{samples(r, 0), samples(r, 1), samples(r, 2)};
+  };
+  auto cell_of = [&](std::size_t i) {
+    const auto r = static_cast<Eigen::Index>(i);
+    return std::array<std::int64_t, 3>{static_cast<std::int64_t>(std::floor(samples(r, 0) / cell)),
+                                       static_cast<std::int64_t>(std::floor(samples(r, 1) / cell)),
+                                       static_cast<std::int64_t>(std::floor(samples(r, 2) / cell))};
+  };
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const auto ca = cell_of(a), cb = cell_of(b);
+    return ca != cb ? ca < cb : coords(a) < coords(b);
+  });
   auto impl = std::make_shared<Impl>();
   impl->points.add_normal_map();
-  impl->points.reserve(order.size());
   for (std::size_t k = 0; k < order.size();) {
+    const std::array<std::int64_t, 3> c = cell_of(order[k]);
+    const std::array<double, 3> x = coords(order[k]);
     Eigen::Vector3d n = Eigen::Vector3d::Zero();
-    const std::array<double, 3>& x = key[order[k]];
-    for (; k < order.size() && key[order[k]] == x; ++k) n += normals.row(static_cast<Eigen::Index>(order[k])).transpose().normalized();
+    for (; k < order.size() && cell_of(order[k]) == c; ++k) n += normals.row(static_cast<Eigen::Index>(order[k])).transpose().normalized();
     if (n.norm() > 0) n.normalize();
     impl->points.insert(Point3(x[0], x[1], x[2]), Vector3(n.x(), n.y(), n.z()));
   }
+  impl->input_samples = static_cast<std::size_t>(samples.rows());
   impl->tree = std::make_unique<Tree>(impl->points.begin(), impl->points.end(), Tree::Splitter(),
                                       Traits(impl->points.point_map()));
   impl->tree->build();
@@ -86,6 +102,7 @@ Obstacle Obstacle::from_samples(Points samples, Points normals, const ContactPar
 }
 
 std::size_t Obstacle::num_samples() const { return impl_->points.size(); }
+std::size_t Obstacle::num_input_samples() const { return impl_->input_samples; }
 
 Points Obstacle::samples() const {
   Points out(static_cast<Eigen::Index>(impl_->points.size()), 3);
@@ -118,8 +135,12 @@ SampleContact Obstacle::nearest(const Eigen::Vector3d& world, double t) const {
   // Broad phase: nothing to find farther than the reach from the samples' bounding box.
   const Eigen::Vector3d outside = (impl_->lo - p).cwiseMax(p - impl_->hi).cwiseMax(0.0);
   if (outside.squaredNorm() > reach * reach) return c;
+  // Any sample within reach at all? The ball query prunes the tree to the cells it meets, so a
+  // node off the surface costs a short descent however many samples there are.
+  const Point3 q(p.x(), p.y(), p.z());
+  if (!impl_->tree->search_any_point(Ball(q, reach, 0.0, Traits(impl_->points.point_map())))) return c;
   const Distance dist(impl_->points.point_map());
-  Neighbour search(*impl_->tree, Point3(p.x(), p.y(), p.z()), 1, 0, true, dist);
+  Neighbour search(*impl_->tree, q, 1, 0, true, dist);
   const auto it = search.begin();
   if (it == search.end()) return c;
   const double r = std::sqrt(it->second);

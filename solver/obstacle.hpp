@@ -63,7 +63,9 @@ class Obstacle {
                        double spacing = 0, bool vertices_only = false);
 
   const ContactParameters& parameters() const { return params_; }
+  /// Samples in the search tree (after thinning to one per (epsilon/4)^3 cell) and before.
   std::size_t num_samples() const;
+  std::size_t num_input_samples() const;
   /// The samples (obstacle frame) and their unit outward normals, in the tree's order.
   Points samples() const;
   Points sample_normals() const;

@@ -35,8 +35,7 @@ void Simulation::advance(State& s) {
     const Points before = s.R;
     stepper_.step(s, F + C);
     t0 = Clock::now();
-    projections_ += collisions_.project(s.R, s.V, before, s.t, h);
-    min_distance_ = std::min(min_distance_, collisions_.min_distance(s.R, s.t));
+    projections_ += collisions_.project(s.R, s.V, before, s.t, h, min_distance_);
     collision_seconds_ += since(t0);
   }
   if (k > 1) stepper_.set_dt(dt_);

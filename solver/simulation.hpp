@@ -23,7 +23,8 @@ class Simulation {
   double collision_seconds() const { return collision_seconds_; }
   /// Nodes put back by the collision safety net (Collisions::project), summed over the run.
   long projections() const { return projections_; }
-  /// Smallest signed node-obstacle distance seen after any substep (+inf without obstacles).
+  /// Smallest signed node-obstacle distance seen after any substep among nodes within the
+  /// contact force's reach (+inf while none has been; frames add the exact distance).
   double min_obstacle_distance() const { return min_distance_; }
 
  private:

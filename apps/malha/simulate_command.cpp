@@ -67,7 +67,9 @@ int run(const SimulateOptions& o) {
   long frames = 0;
   write_frame(s, o.out, frames++, st.R);
   double max_drift = 0, max_gap = max_seam_gap(s, st.R);
-  const double initial_distance = s.collisions.empty() ? 0.0 : s.collisions.min_distance(st.R, st.t);
+  // Exact node-obstacle distance at every frame; between frames the simulation tracks the
+  // nodes in contact.
+  double frame_distance = s.collisions.empty() ? 0.0 : s.collisions.min_distance(st.R, st.t);
   std::string error;
   long done = 0;
   for (long k = 1; k <= scene.steps; ++k) {
@@ -80,7 +82,10 @@ int run(const SimulateOptions& o) {
     done = k;
     max_drift = std::max(max_drift, s.fixed.max_drift(st.R, st.t));
     max_gap = std::max(max_gap, max_seam_gap(s, st.R));
-    if (k % scene.output_every == 0 || k == scene.steps) write_frame(s, o.out, frames++, st.R);
+    if (k % scene.output_every == 0 || k == scene.steps) {
+      write_frame(s, o.out, frames++, st.R);
+      if (!s.collisions.empty()) frame_distance = std::min(frame_distance, s.collisions.min_distance(st.R, st.t));
+    }
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const StepTimings& tm = stepper.timings();
@@ -115,7 +120,7 @@ int run(const SimulateOptions& o) {
   j["finite"] = error.empty();
   j["error"] = error.empty() ? nlohmann::json(nullptr) : nlohmann::json(error);
   j["obstacles"] = s.collisions.obstacles().size();
-  j["min_obstacle_distance"] = s.collisions.empty() ? nlohmann::json(nullptr) : nlohmann::json(std::min(initial_distance, sim.min_obstacle_distance()));
+  j["min_obstacle_distance"] = s.collisions.empty() ? nlohmann::json(nullptr) : nlohmann::json(std::min(frame_distance, sim.min_obstacle_distance()));
   j["substeps_taken"] = done + sim.extra_substeps();
   j["collision_seconds"] = sim.collision_seconds();
   j["contact_projections"] = sim.projections();
