@@ -191,6 +191,33 @@ TEST(Stepper, TimeStepRefinementConverges) {
   EXPECT_GT(order, 0.8) << "differences " << e1 << ", " << e2 << ": measured order " << order;
 }
 
+TEST(Stepper, NodalForceChangesMomentumByExactlyItsImpulse) {
+  // Elastic forces are internal (every difference operator annihilates constants), so with no
+  // damping the total momentum grows by exactly F t.
+  const app::SimulationSetup s = setup(R"({
+    "surface": {"kind": "plane", "rows": 7, "cols": 7}, "gravity": [0, 0, 0],
+    "material": {"damping": 0}, "forces": [{"node": [3, 0], "force": [0.5, 2.0, -1.0]}] })");
+  SemiImplicitStepper st(*s.model, s.mass, s.damping, s.fixed, s.options);
+  State x = initial(s);
+  run(s, st, x, 25);
+  const Eigen::RowVector3d momentum = (s.mass.asDiagonal() * x.V).colwise().sum();
+  const Eigen::RowVector3d impulse = Eigen::RowVector3d(0.5, 2.0, -1.0) * x.t;
+  EXPECT_LT((momentum - impulse).norm(), 1e-10 * impulse.norm()) << momentum << " vs " << impulse;
+  EXPECT_GT((x.R - s.rest).cwiseAbs().maxCoeff(), 0.01) << "the pushed node dragged the sheet";
+}
+
+TEST(Stepper, PressureInflatesAClosedSphere) {
+  const app::SimulationSetup s = setup(R"({
+    "surface": {"kind": "sphere", "rows": 9, "cols": 12}, "gravity": [0, 0, 0], "pressure": 0.5 })");
+  SemiImplicitStepper st(*s.model, s.mass, s.damping, s.fixed, s.options);
+  State x = initial(s);
+  const double v0 = enclosed_volume(s.faces, x.R);
+  run(s, st, x, 20);
+  const double v1 = enclosed_volume(s.faces, x.R);
+  EXPECT_GT(v1, 1.05 * v0) << "volume " << v0 << " -> " << v1;
+  EXPECT_LT((x.R.colwise().mean()).norm(), 1e-9) << "a uniform pressure does not move the centre";
+}
+
 TEST(Stepper, LinearSolversAgreeOnTheSameStep) {
   app::SimulationSetup s = setup(kSheet);
   State x0 = initial(s);
