@@ -35,7 +35,7 @@ case "${1:-}" in
     ;;
   test)
     install_missing
-    build -DMALHA_WERROR=ON
+    build -DMALHA_WERROR=ON -DMALHA_BUILD_TESTS=ON -DMALHA_BUILD_BENCHMARKS=ON
     ctest --test-dir build --output-on-failure -j "$(nproc)"
     ;;
   *)

@@ -43,7 +43,8 @@ struct GridSurface {
   double h1 = 0, h2 = 0;             ///< parameter spacings (rest arc length)
   std::vector<std::uint32_t> node_vertex;  ///< node (m, n) at m * node_cols + n -> vertex
   /// False only for nodes that duplicate another node to close a periodic direction while
-  /// welded; those add no quadrature point, so nothing is counted twice.
+  /// welded (column N of a welded cylinder): they are no separate point of the surface, and
+  /// grid_stencils() skips them so that no node is listed twice.
   std::vector<char> node_is_quadrature;
   std::vector<std::uint32_t> vertex_node;  ///< a representative node of each vertex
   HalfedgeMesh mesh;

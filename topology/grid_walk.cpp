@@ -42,8 +42,6 @@ NodeStencil node_stencil(const GridSurface& g, int m, int n) {
     if (!s.prev[d].valid()) s.prev[d] = walk_on(s.next[d], s.center);
     if (!s.next[d].valid()) s.next[d] = walk_on(s.prev[d], s.center);
   }
-  // Diagonal steps that leave the layout (the rows at a pole) are zero, as unwelded.
-  s.diagonal = vertex_at(m + 1, n + 1);
   return s;
 }
 

@@ -15,23 +15,23 @@ namespace malha {
 /// else (corners, odd valence, arriving across a boundary) there is none: invalid.
 Halfedge straight_continuation(const HalfedgeMesh& mesh, Halfedge incoming);
 
-/// The difference stencil of one quadrature node: its vertex and the vertices one step
-/// forward and back along each direction, and one step forward along both (a1 then a2).
-/// An invalid vertex means the step leaves the surface (a real boundary).
+/// The second-difference stencil of one node: its vertex and the vertices one step forward and
+/// back along each parameter direction. An invalid vertex means the step leaves the surface
+/// (a real boundary).
 struct NodeStencil {
   std::uint32_t node = 0;
   Vertex center;
   Vertex next[2], prev[2];
-  Vertex diagonal;
 };
 
-/// The stencil of node (m, n), closing nodes included (they get their welded twin's stencil).
+/// The stencil of node (m, n), closing nodes included (they get their welded twin's steps).
+/// Steps inside the node layout follow it (closing rows and columns map to the welded vertex);
+/// steps that leave the layout walk the mesh with straight_continuation, which crosses welded
+/// seams and poles and stops at real boundaries, so unwelded surfaces get Terzopoulos's zeroed
+/// operators there.
 NodeStencil node_stencil(const GridSurface& grid, int m, int n);
 
-/// One stencil per quadrature node, in node order. Steps inside the node layout follow it
-/// (closing rows and columns map to the welded vertex); steps that leave the layout walk
-/// the mesh with straight_continuation, which crosses welded seams and poles and stops at
-/// real boundaries, so unwelded surfaces get Terzopoulos's zeroed operators there.
+/// One stencil per distinct node (node_is_quadrature), in node order.
 std::vector<NodeStencil> grid_stencils(const GridSurface& grid);
 
 }  // namespace malha

@@ -61,7 +61,7 @@ TEST(GridWalk, CylinderColumnSeam) {
   }
 }
 
-TEST(GridWalk, ThroughTheSphereePoleToTheOppositeMeridian) {
+TEST(GridWalk, ThroughTheSpherePoleToTheOppositeMeridian) {
   const int M = 7, N = 8;
   const GridSurface g = grid(GridKind::sphere, SeamTreatment::welded, M, N);
   const auto st = grid_stencils(g);
@@ -98,11 +98,11 @@ TEST(GridWalk, TorusBothDirections) {
       EXPECT_TRUE(s.next[d].valid());
       EXPECT_TRUE(s.prev[d].valid());
     }
-    EXPECT_TRUE(s.diagonal.valid());
   }
   EXPECT_EQ(at(st, g, 0, 0).prev[0], g.vertex(M - 1, 0));
   EXPECT_EQ(at(st, g, 0, 0).prev[1], g.vertex(0, N - 1));
-  EXPECT_EQ(at(st, g, M - 1, N - 1).diagonal, g.vertex(0, 0));
+  EXPECT_EQ(at(st, g, M - 1, N - 1).next[0], g.vertex(0, N - 1));
+  EXPECT_EQ(at(st, g, M - 1, N - 1).next[1], g.vertex(M - 1, 0));
 }
 
 }  // namespace
