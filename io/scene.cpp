@@ -95,6 +95,21 @@ class ObjectReader {
   std::set<std::string> used_;
 };
 
+// {"per_node": [v0, v1, ...]}: a field of numbers >= 0 (> 0 when `positive`).
+bool per_node(ObjectReader& r, const std::string& key, std::vector<double>& field, bool positive) {
+  if (!r.has(key) || !r.get(key).is_object()) return false;
+  const json& v = r.get(key);
+  if (v.size() != 1 || !v.contains("per_node") || !v["per_node"].is_array() || v["per_node"].empty())
+    r.fail("expected {\"per_node\": [one number per node]}", key);
+  for (std::size_t i = 0; i < v["per_node"].size(); ++i) {
+    const json& x = v["per_node"][i];
+    if (!x.is_number() || !std::isfinite(x.get<double>()) || x.get<double>() < 0 || (positive && x.get<double>() == 0))
+      r.fail("per_node[" + std::to_string(i) + "] must be a number " + (positive ? "> 0" : ">= 0"), key);
+    field.push_back(x.get<double>());
+  }
+  return true;
+}
+
 std::array<double, 3> tensor3(ObjectReader& r, const std::string& key, std::array<double, 3> def) {
   if (!r.has(key)) return def;
   const json& v = r.get(key);
@@ -109,7 +124,7 @@ std::array<double, 3> tensor3(ObjectReader& r, const std::string& key, std::arra
       if (x < 0) r.fail("components must be >= 0", key);
     return out;
   }
-  r.fail("expected a number or [" + key + "11, " + key + "12, " + key + "22]", key);
+  r.fail("expected a number, [" + key + "11, " + key + "12, " + key + "22] or {\"per_node\": [...]}", key);
 }
 
 NodeRef node_ref(ObjectReader& r, const std::string& where) {
@@ -225,8 +240,8 @@ void read_surface(ObjectReader r, Scene& s) {
 }
 
 void read_material(ObjectReader r, Scene& s) {
-  s.eta = tensor3(r, "eta", s.eta);
-  s.xi = tensor3(r, "xi", s.xi);
+  if (!per_node(r, "eta", s.eta_field, false)) s.eta = tensor3(r, "eta", s.eta);
+  if (!per_node(r, "xi", s.xi_field, false)) s.xi = tensor3(r, "xi", s.xi);
   if (r.has("constant_beta")) {
     const json& b = r.get("constant_beta");
     if (!b.is_null()) {
@@ -236,8 +251,8 @@ void read_material(ObjectReader r, Scene& s) {
     }
   }
   s.compression = r.choice("compression", s.compression, {"paper", "tension_field"});
-  s.density = r.number("density", s.density, 0, HUGE_VAL, true);
-  s.damping = r.number("damping", s.damping, 0);
+  if (!per_node(r, "density", s.density_field, true)) s.density = r.number("density", s.density, 0, HUGE_VAL, true);
+  if (!per_node(r, "damping", s.damping_field, false)) s.damping = r.number("damping", s.damping, 0);
   s.mass_lumping = r.choice("mass_lumping", s.mass_lumping, {"area", "parameter"});
   r.finish();
 }

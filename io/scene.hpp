@@ -61,6 +61,10 @@ struct Scene {
   std::optional<double> constant_beta;
   std::string compression = "paper";  ///< "paper" or "tension_field"
   double density = 1.0, damping = 1.0;  ///< per unit rest area
+  /// Optional per-node fields in place of the constants: one value per grid node (row-major,
+  /// m * node_cols + n, closing rows and columns included) or per file vertex for meshes.
+  /// Per-node eta and xi are isotropic (the same for 11, 12 and 22).
+  std::vector<double> eta_field, xi_field, density_field, damping_field;
   std::string mass_lumping = "area";
   // Time.
   double dt = 0.03;

@@ -116,7 +116,8 @@ SimulationSetup build_simulation(const io::Scene& scene) {
   SimulationSetup s;
   s.scene = scene;
   const io::Scene& sc = s.scene;
-  const bool bending = sc.constant_beta.has_value() || sc.xi[0] > 0 || sc.xi[1] > 0 || sc.xi[2] > 0;
+  const bool bending = sc.constant_beta.has_value() || sc.xi[0] > 0 || sc.xi[1] > 0 || sc.xi[2] > 0 ||
+                       std::any_of(sc.xi_field.begin(), sc.xi_field.end(), [](double x) { return x > 0; });
   std::vector<std::uint32_t> file_to_dof;
   std::vector<std::uint32_t> layout_dof;  // grid nodes or file vertices -> DOF
   DifferenceOperators ops;
@@ -155,6 +156,39 @@ SimulationSetup build_simulation(const io::Scene& scene) {
   s.closed = s.mesh.boundary_loops().empty();
   s.faces = face_list(s.mesh);
   const std::size_t rows = ops.num_rows();
+  const auto n = static_cast<Eigen::Index>(s.mesh.num_vertices());
+  // Per-node fields arrive per layout point (grid node or file vertex): average them onto DOFs,
+  // then give each quadrature row its corner's value (grids) or the mean over its triangle
+  // (meshes).
+  auto dof_field = [&](const std::vector<double>& field, const char* key) {
+    if (field.size() != layout_dof.size())
+      fail(sc, std::string("material.") + key, "per_node has " + std::to_string(field.size()) + " values for " +
+                                                   std::to_string(layout_dof.size()) + (sc.grid ? " grid nodes" : " file vertices"));
+    Eigen::VectorXd sum = Eigen::VectorXd::Zero(n), count = Eigen::VectorXd::Zero(n);
+    for (std::size_t k = 0; k < field.size(); ++k) {
+      sum[layout_dof[k]] += field[k];
+      count[layout_dof[k]] += 1;
+    }
+    return Eigen::VectorXd(sum.cwiseQuotient(count.cwiseMax(1.0)));
+  };
+  auto row_field = [&](const Eigen::VectorXd& per_dof) {
+    Eigen::VectorXd out(static_cast<Eigen::Index>(rows));
+    for (int q = 0; q < static_cast<int>(rows); ++q) {
+      std::vector<int> cols{static_cast<int>(ops.row_dof[static_cast<std::size_t>(q)])};
+      if (sc.grid) {
+        out[q] = per_dof[cols[0]];
+        continue;
+      }
+      for (int d = 0; d < 2; ++d)
+        for (RowSparseMatrix::InnerIterator it(ops.D[d], q); it; ++it) cols.push_back(static_cast<int>(it.col()));
+      std::sort(cols.begin(), cols.end());
+      cols.erase(std::unique(cols.begin(), cols.end()), cols.end());
+      double v = 0;
+      for (int c : cols) v += per_dof[c];
+      out[q] = v / static_cast<double>(cols.size());
+    }
+    return out;
+  };
   Material mat;
   mat.eta.resize(static_cast<Eigen::Index>(rows), 3);
   mat.xi.resize(static_cast<Eigen::Index>(rows), 3);
@@ -162,15 +196,18 @@ SimulationSetup build_simulation(const io::Scene& scene) {
     mat.eta.col(k).setConstant(sc.eta[static_cast<std::size_t>(k)]);
     mat.xi.col(k).setConstant(sc.xi[static_cast<std::size_t>(k)]);
   }
+  if (!sc.eta_field.empty()) mat.eta.colwise() = row_field(dof_field(sc.eta_field, "eta"));
+  if (!sc.xi_field.empty()) mat.xi.colwise() = row_field(dof_field(sc.xi_field, "xi"));
   mat.constant_beta = sc.constant_beta;
   mat.tension_field = sc.compression == "tension_field";
   if (!sc.grid && (sc.eta[0] != sc.eta[1] || sc.eta[1] != sc.eta[2]))
     fail(sc, "material.eta", "imported meshes have no parameter directions: give one eta for all components");
   const MassLumping lumping = sc.mass_lumping == "area" ? MassLumping::area : MassLumping::parameter;
   s.model = std::make_unique<ElasticModel>(std::move(ops), std::move(mat), s.rest, s.faces);
-  const auto n = static_cast<Eigen::Index>(s.mesh.num_vertices());
-  s.mass = lump(Eigen::VectorXd::Constant(n, sc.density), lumping, s.model->operators(), s.faces, s.rest);
-  s.damping = lump(Eigen::VectorXd::Constant(n, sc.damping), lumping, s.model->operators(), s.faces, s.rest);
+  const Eigen::VectorXd density = sc.density_field.empty() ? Eigen::VectorXd::Constant(n, sc.density) : dof_field(sc.density_field, "density");
+  const Eigen::VectorXd damping = sc.damping_field.empty() ? Eigen::VectorXd::Constant(n, sc.damping) : dof_field(sc.damping_field, "damping");
+  s.mass = lump(density, lumping, s.model->operators(), s.faces, s.rest);
+  s.damping = lump(damping, lumping, s.model->operators(), s.faces, s.rest);
 
   s.forces.gravity = {sc.gravity[0], sc.gravity[1], sc.gravity[2]};
   s.forces.pressure = sc.pressure;

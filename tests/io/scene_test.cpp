@@ -72,6 +72,22 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{R"([1, 2])", "the scene must be a JSON object"},
         BadScene{R"({"dt": 0.1})", "missing key 'surface'"}));
 
+TEST(Scene, PerNodeFieldsReachRowsAndMasses) {
+  // A 3 x 3 sheet twice as dense and twice as stiff on its n = 2 column.
+  const app::SimulationSetup s = app::build_simulation(parse_scene(R"({"surface": {"rows": 3, "cols": 3},
+    "material": {"density": {"per_node": [1, 1, 2, 1, 1, 2, 1, 1, 2]},
+                 "eta": {"per_node": [0.3, 0.3, 0.6, 0.3, 0.3, 0.6, 0.3, 0.3, 0.6]}}})", "s.json"));
+  const GridSurface& g = *s.grid;
+  // Corner vertices have equal areas: mass follows density.
+  EXPECT_NEAR(s.mass[g.vertex(0, 2).idx()], 2 * s.mass[g.vertex(0, 0).idx()], 1e-12);
+  EXPECT_NEAR(s.model->material().eta.maxCoeff(), 0.6, 1e-12);
+  EXPECT_NEAR(s.model->material().eta.minCoeff(), 0.3, 1e-12);
+  EXPECT_EQ(error_of(R"({"surface": {"rows": 3, "cols": 3}, "material": {"density": {"per_node": [1, 2]}}})"),
+            "s.json: material.density: per_node has 2 values for 9 grid nodes");
+  EXPECT_NE(error_of(R"({"surface": {}, "material": {"density": {"per_node": [0]}}})").find("per_node[0] must be a number > 0"),
+            std::string::npos);
+}
+
 TEST(Scene, MissingMeshFileIsNamed) {
   const std::string msg = error_of(R"({"surface": {"mesh": "no_such.obj"}})");
   EXPECT_EQ(msg.rfind("no_such.obj: cannot open", 0), 0u) << msg;
