@@ -66,6 +66,7 @@ add_library(malha_solver
   solver/forces.cpp
   solver/constraints.cpp
   solver/stepper.cpp
+  solver/implicit_stepper.cpp
   solver/linear_solver.cpp
   solver/obstacle.cpp
   solver/collision.cpp

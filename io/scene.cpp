@@ -285,6 +285,7 @@ Scene parse_scene(const std::string& text, const std::string& name) {
   }
   s.gravity = top.vec3("gravity", s.gravity);
   s.pressure = top.number("pressure", 0);
+  s.integrator = top.choice("integrator", s.integrator, {"paper", "implicit"});
   s.constraints = top.choice("constraints", s.constraints, {"elimination", "paper_rows"});
   s.solver = top.choice("solver", s.solver, {"auto", "cholmod-supernodal", "cholmod-simplicial", "umfpack", "eigen-ldlt", "eigen-lu"});
   if (top.has("fixed")) {

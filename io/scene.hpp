@@ -76,6 +76,7 @@ struct Scene {
   std::vector<FixedSpec> fixed;
   std::vector<ObstacleSpec> obstacles;
   std::array<double, 3> initial_velocity{0, 0, 0};
+  std::string integrator = "paper";  ///< or "implicit"
   std::string constraints = "elimination";
   std::string solver = "auto";
   // Output.

@@ -176,7 +176,13 @@ double ElasticModel::stretch_energy(const Points& R) const {
 }
 
 double ElasticModel::bending_energy(const Points& R) const {
-  if (!bending_ || material_.constant_beta) return 0.0;
+  if (!bending_) return 0.0;
+  if (material_.constant_beta) {
+    // A constant beta makes the bending force linear, the gradient of 1/2 sum w beta |H r|^2.
+    auto sq = [&](const RowSparseMatrix& H) { return Eigen::VectorXd((H * R).rowwise().squaredNorm()); };
+    const Eigen::VectorXd e = sq(ops_.H11) + 2 * sq(ops_.H12) + sq(ops_.H22);
+    return 0.5 * *material_.constant_beta * ops_.weight.dot(e);
+  }
   const Eigen::MatrixX3d d = curvature(R) - B0_;
   const Eigen::MatrixX3d e = material_.xi.cwiseProduct(d.cwiseProduct(d));
   return 0.25 * (ops_.weight.array() * (e.col(0) + 2 * e.col(1) + e.col(2)).array()).sum();

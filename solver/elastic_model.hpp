@@ -71,7 +71,8 @@ class ElasticModel {
   Points elastic_force(const Points& R) const;
 
   /// 1/4 sum w eta (G - G0)^2 and 1/4 sum w xi (B - B0)^2 (MODEL.md's energy, scaled so that
-  /// the stretch force is its exact gradient).
+  /// the stretch force is its exact gradient); with a constant beta the bending energy is
+  /// 1/2 sum w beta |H r|^2, whose gradient the constant-beta force is.
   double stretch_energy(const Points& R) const;
   double bending_energy(const Points& R) const;
 

@@ -6,17 +6,20 @@
 #include "solver/forces.hpp"
 #include "solver/stepper.hpp"
 
+#include <memory>
+
 namespace malha {
 
 class Simulation {
  public:
+  /// options.integrator picks the paper's scheme or the implicit one.
   Simulation(const ElasticModel& model, Eigen::VectorXd mass, Eigen::VectorXd damping, FixedPoints fixed,
              StepperOptions options, ExternalForces forces, FaceList faces, Collisions collisions);
 
   /// Advances by the scene's dt (one or more substeps). Throws SolverError as the stepper does.
   void advance(State& s);
 
-  const SemiImplicitStepper& stepper() const { return stepper_; }
+  const Stepper& stepper() const { return *stepper_; }
   const Collisions& collisions() const { return collisions_; }
   /// Substeps beyond one per scene step, summed over the run.
   long extra_substeps() const { return extra_substeps_; }
@@ -28,7 +31,7 @@ class Simulation {
   double min_obstacle_distance() const { return min_distance_; }
 
  private:
-  SemiImplicitStepper stepper_;
+  std::unique_ptr<Stepper> stepper_;
   Eigen::VectorXd mass_;
   ExternalForces forces_;
   FaceList faces_;

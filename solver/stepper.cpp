@@ -12,6 +12,8 @@ double seconds_since(Clock::time_point t0) {
 }
 }  // namespace
 
+std::string to_string(Integrator i) { return i == Integrator::paper ? "paper" : "implicit"; }
+
 SemiImplicitStepper::SemiImplicitStepper(const ElasticModel& model, Eigen::VectorXd mass,
                                          Eigen::VectorXd damping, FixedPoints fixed,
                                          StepperOptions options)

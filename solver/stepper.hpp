@@ -25,7 +25,15 @@ struct State {
   double t = 0;
 };
 
+/// Which time integrator advances the surface.
+enum class Integrator {
+  paper,     ///< the paper's semi-implicit scheme with lagged weights (SemiImplicitStepper)
+  implicit,  ///< backward Euler solved by Newton's method (ImplicitEulerStepper)
+};
+std::string to_string(Integrator i);
+
 struct StepperOptions {
+  Integrator integrator = Integrator::paper;
   double dt = 0.03;
   ConstraintMethod constraints = ConstraintMethod::elimination;
   LinearSolverKind solver = LinearSolverKind::cholmod_supernodal;
@@ -37,7 +45,26 @@ struct StepTimings {
   long steps = 0;
 };
 
-class SemiImplicitStepper {
+/// What every time integrator offers the simulation loop.
+class Stepper {
+ public:
+  virtual ~Stepper() = default;
+  /// Advances `s` by dt under the external forces F (evaluated at s.t by the caller).
+  /// Throws SolverError when the system is singular or the result is not finite.
+  virtual void step(State& s, const Points& F) = 0;
+  /// Changes the step length (substeps near contact); the pattern and its analysis stay.
+  virtual void set_dt(double dt) = 0;
+  virtual const StepTimings& timings() const = 0;
+  virtual LinearSolverKind active_solver() const = 0;
+  /// The step at which Cholesky found the matrix not positive definite and LU took over, or -1.
+  virtual long fallback_step() const = 0;
+  virtual int symbolic_analyses() const = 0;
+  /// Linear systems solved so far: one per step for the paper's scheme, one per Newton
+  /// iteration for the implicit one.
+  virtual long linear_solves() const = 0;
+};
+
+class SemiImplicitStepper final : public Stepper {
  public:
   /// `mass` and `damping` are per DOF (already integrated over each DOF's area). Throws Error
   /// for a non-positive dt, a non-positive mass, or paper_rows with a symmetric-only solver.
@@ -47,21 +74,16 @@ class SemiImplicitStepper {
   SemiImplicitStepper(const ElasticModel& model, Eigen::VectorXd mass, Eigen::VectorXd damping,
                       FixedPoints fixed, StepperOptions options, std::unique_ptr<LinearSolver> solver);
 
-  /// Advances `s` by dt under the external forces F (evaluated at s.t by the caller).
-  /// Throws SolverError when the system is singular or the result is not finite.
-  void step(State& s, const Points& F);
-
-  /// Changes the step length (substeps near contact); the pattern and its analysis stay.
-  void set_dt(double dt);
+  void step(State& s, const Points& F) override;
+  void set_dt(double dt) override;
+  const StepTimings& timings() const override { return timings_; }
+  LinearSolverKind active_solver() const override { return solver_->kind(); }
+  long fallback_step() const override { return fallback_step_; }
+  int symbolic_analyses() const override;
+  long linear_solves() const override { return timings_.steps; }
 
   const StepperOptions& options() const { return options_; }
   const FixedPoints& fixed() const { return fixed_; }
-  const StepTimings& timings() const { return timings_; }
-  /// The solver in use now and whether (and at which step) it replaced the requested one
-  /// because Cholesky found the matrix not positive definite.
-  LinearSolverKind active_solver() const { return solver_->kind(); }
-  long fallback_step() const { return fallback_step_; }
-  int symbolic_analyses() const;
 
  private:
   void build_elimination();

@@ -46,7 +46,8 @@ add_executable(solver_tests
   solver/elastic_model_test.cpp
   solver/stepper_test.cpp
   io/scene_test.cpp
-  solver/collision_test.cpp)
+  solver/collision_test.cpp
+  solver/implicit_stepper_test.cpp)
 target_link_libraries(solver_tests PRIVATE malha::solver malha_app GTest::gtest_main malha_warnings)
 target_compile_definitions(solver_tests PRIVATE MALHA_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 gtest_discover_tests(solver_tests DISCOVERY_TIMEOUT 60)

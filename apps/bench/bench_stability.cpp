@@ -1,7 +1,8 @@
 // Where the paper's lagged scheme stops being stable (MODEL.md section 3: "to be measured, not
 // assumed"). For a sheet held at two corners under gravity, bisects the largest dt that runs
-// 3 simulated seconds without diverging, per grid size, density and compression model.
-// Prints CSV: n,density,compression,largest_stable_dt,dt_over_h_sqrt_density_over_eta.
+// 3 simulated seconds without diverging, per grid size, density and method (the paper's
+// scheme, the same with tension-field compression, and the implicit integrator).
+// Prints CSV: n,density,method,largest_stable_dt,dt_over_h_sqrt_density_over_eta.
 #include <cmath>
 #include <iostream>
 
@@ -11,19 +12,22 @@ namespace {
 
 using namespace malha;
 
-bool stable(int n, double density, const std::string& compression, double dt) {
+bool stable(int n, double density, const std::string& method, double dt) {
+  const std::string compression = method == "tension_field" ? "tension_field" : "paper";
+  const std::string integrator = method == "implicit" ? "implicit" : "paper";
   const std::string last = std::to_string(n - 1);
   const app::SimulationSetup s = app::build_simulation(io::parse_scene(
       R"({"surface": {"kind": "plane", "rows": )" + std::to_string(n) + R"(, "cols": )" + std::to_string(n) +
           R"(}, "dt": )" + std::to_string(dt) + R"(, "material": {"eta": 0.3, "density": )" + std::to_string(density) +
           R"(, "damping": )" + std::to_string(2 * density) + R"(, "compression": ")" + compression +
-          R"("}, "fixed": [{"node": [)" + last + R"(, 0]}, {"node": [)" + last + ", " + last + "]}]}",
+          R"("}, "integrator": ")" + integrator + R"(", "fixed": [{"node": [)" + last + R"(, 0]}, {"node": [)" + last +
+          ", " + last + "]}]}",
       "stability"));
-  SemiImplicitStepper st(*s.model, s.mass, s.damping, s.fixed, s.options);
-  State x{s.rest, Points::Zero(s.rest.rows(), 3), 0.0};
+  Simulation sim = app::make_simulation(s);
+  State x = app::initial_state(s);
   const long steps = std::lround(3.0 / dt);
   try {
-    for (long k = 0; k < steps; ++k) st.step(x, s.forces.evaluate(x.R, s.mass, s.faces));
+    for (long k = 0; k < steps; ++k) sim.advance(x);
   } catch (const SolverError&) {
     return false;
   }
@@ -36,8 +40,8 @@ bool stable(int n, double density, const std::string& compression, double dt) {
 }  // namespace
 
 int main() {
-  std::cout << "n,density,compression,largest_stable_dt,dt_over_h_sqrt_density_over_eta\n";
-  for (const std::string compression : {"paper", "tension_field"})
+  std::cout << "n,density,method,largest_stable_dt,dt_over_h_sqrt_density_over_eta\n";
+  for (const std::string compression : {"paper", "tension_field", "implicit"})
     for (int n : {9, 17, 33})
       for (double density : {0.02, 0.2, 1.0}) {
         double lo = 0, hi = 0.064;

@@ -236,6 +236,7 @@ SimulationSetup build_simulation(const io::Scene& scene) {
   s.collisions = Collisions(std::move(obstacles));
 
   s.options.dt = sc.dt;
+  s.options.integrator = sc.integrator == "implicit" ? Integrator::implicit : Integrator::paper;
   s.options.constraints = sc.constraints == "elimination" ? ConstraintMethod::elimination : ConstraintMethod::paper_rows;
   // auto, from apps/bench/bench_step.cpp: CHOLMOD's simplicial LDL^T is fastest for the
   // 9-point stretch stencil at every size measured (16^2 to 256^2); bending's 25-point stencil
@@ -251,6 +252,13 @@ SimulationSetup build_simulation(const io::Scene& scene) {
     s.options.solver = linear_solver_from_string(sc.solver);
   if (s.options.constraints == ConstraintMethod::paper_rows && requires_symmetric(s.options.solver))
     fail(sc, "solver", "'" + sc.solver + "' needs a symmetric matrix, but paper_rows makes it unsymmetric: use umfpack or eigen-lu");
+  if (s.options.integrator == Integrator::implicit) {
+    if (s.model->has_bending() && !sc.constant_beta)
+      fail(sc, "integrator", "the implicit integrator takes bending only as constant_beta (xi-based bending has no potential)");
+    if (sc.compression == "tension_field") fail(sc, "integrator", "compression: tension_field belongs to the paper's integrator");
+    if (s.options.constraints != ConstraintMethod::elimination)
+      fail(sc, "integrator", "the implicit integrator holds fixed points by elimination, not paper_rows");
+  }
   return s;
 }
 

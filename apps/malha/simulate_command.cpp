@@ -61,7 +61,7 @@ int run(const SimulateOptions& o) {
   SimulationSetup s = build_simulation(scene);
   prepare_output(o);
   Simulation sim = make_simulation(s);
-  const SemiImplicitStepper& stepper = sim.stepper();
+  const Stepper& stepper = sim.stepper();
   State st = initial_state(s);
   const auto t0 = std::chrono::steady_clock::now();
   long frames = 0;
@@ -105,6 +105,8 @@ int run(const SimulateOptions& o) {
   j["factorization_seconds"] = tm.factorization;
   j["solve_seconds"] = tm.solve;
   j["symbolic_analyses"] = stepper.symbolic_analyses();
+  j["linear_solves"] = stepper.linear_solves();
+  j["integrator"] = to_string(s.options.integrator);
   j["constraints"] = to_string(s.options.constraints);
   j["solver_requested"] = to_string(s.options.solver);
   j["solver"] = to_string(stepper.active_solver());
