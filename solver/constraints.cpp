@@ -39,6 +39,12 @@ FixedPoints::FixedPoints(std::vector<FixedPoint> points, std::size_t num_dofs)
                   " hold the same vertex " + std::to_string(d));
     fixed_index_[d] = static_cast<int>(i);
   }
+  free_index_.assign(num_dofs, -1);
+  for (std::size_t d = 0; d < num_dofs; ++d)
+    if (fixed_index_[d] < 0) {
+      free_index_[d] = static_cast<int>(free_dofs_.size());
+      free_dofs_.push_back(static_cast<int>(d));
+    }
 }
 
 double FixedPoints::max_drift(const Points& R, double t) const {

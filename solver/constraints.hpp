@@ -49,12 +49,17 @@ class FixedPoints {
   bool is_fixed(std::uint32_t dof) const { return fixed_index_[dof] >= 0; }
   /// Index of the DOF among the fixed points, or -1.
   int fixed_index(std::uint32_t dof) const { return fixed_index_[dof]; }
+  /// The DOFs that are not fixed, in increasing order, and each DOF's index among them (-1 if
+  /// fixed): the unknowns an elimination keeps.
+  const std::vector<int>& free_dofs() const { return free_dofs_; }
+  int free_index(std::uint32_t dof) const { return free_index_[dof]; }
   /// Largest distance of a fixed DOF from where its path says it should be at time t.
   double max_drift(const Points& R, double t) const;
 
  private:
   std::vector<FixedPoint> points_;
   std::vector<int> fixed_index_;
+  std::vector<int> free_dofs_, free_index_;
 };
 
 }  // namespace malha

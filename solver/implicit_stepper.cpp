@@ -17,10 +17,7 @@ ImplicitEulerStepper::ImplicitEulerStepper(const ElasticModel& model, Eigen::Vec
                                            FixedPoints fixed, StepperOptions options)
     : model_(model), mass_(std::move(mass)), damping_(std::move(damping)), fixed_(std::move(fixed)), options_(options) {
   const int n = static_cast<int>(model_.num_dofs());
-  if (!(options_.dt > 0)) throw Error("time step dt must be > 0");
-  if (mass_.size() != n || damping_.size() != n) throw Error("mass and damping need one value per DOF");
-  if (!(mass_.minCoeff() > 0)) throw Error("every DOF needs a positive mass");
-  if (!(damping_.minCoeff() >= 0)) throw Error("damping must be >= 0");
+  check_integrator_inputs(model_, mass_, damping_, fixed_, options_.dt);
   if (model_.has_bending() && !model_.material().constant_beta)
     throw Error("the implicit integrator takes bending only as a constant beta: xi-based bending has no potential");
   if (model_.material().tension_field) throw Error("tension_field belongs to the paper's integrator");
@@ -28,26 +25,22 @@ ImplicitEulerStepper::ImplicitEulerStepper(const ElasticModel& model, Eigen::Vec
   const Points& rest = model_.rest_positions();
   size_ = std::max(1e-3, (rest.colwise().maxCoeff() - rest.colwise().minCoeff()).norm());
 
-  free_of_dof_.assign(static_cast<std::size_t>(n), -1);
-  for (int i = 0; i < n; ++i)
-    if (!fixed_.is_fixed(static_cast<std::uint32_t>(i))) {
-      free_of_dof_[static_cast<std::size_t>(i)] = static_cast<int>(free_dofs_.size());
-      free_dofs_.push_back(i);
-    }
-  if (free_dofs_.empty()) throw Error("every vertex is fixed: nothing to simulate");
-
   // The reduced pattern: every scalar entry (a, b) of K between free DOFs becomes a 3x3 block.
   const SparseMatrix& P = model_.pattern();
+  auto for_free_pairs = [&](auto&& fn) {  // fn(pattern index, free a, free b)
+    for (int b = 0; b < n; ++b)
+      for (int k = P.outerIndexPtr()[b]; k < P.outerIndexPtr()[b + 1]; ++k) {
+        const int fa = fixed_.free_index(static_cast<std::uint32_t>(P.innerIndexPtr()[k]));
+        const int fb = fixed_.free_index(static_cast<std::uint32_t>(b));
+        if (fa >= 0 && fb >= 0) fn(k, fa, fb);
+      }
+  };
   std::vector<Eigen::Triplet<double, int>> trip;
-  for (int b = 0; b < n; ++b)
-    for (int k = P.outerIndexPtr()[b]; k < P.outerIndexPtr()[b + 1]; ++k) {
-      const int a = P.innerIndexPtr()[k];
-      const int fa = free_of_dof_[static_cast<std::size_t>(a)], fb = free_of_dof_[static_cast<std::size_t>(b)];
-      if (fa < 0 || fb < 0) continue;
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) trip.emplace_back(3 * fa + i, 3 * fb + j, 0.0);
-    }
-  const int nf = 3 * static_cast<int>(free_dofs_.size());
+  for_free_pairs([&](int, int fa, int fb) {
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) trip.emplace_back(3 * fa + i, 3 * fb + j, 0.0);
+  });
+  const int nf = 3 * static_cast<int>(fixed_.free_dofs().size());
   H_.resize(nf, nf);
   H_.setFromTriplets(trip.begin(), trip.end());
   H_.makeCompressed();
@@ -57,14 +50,10 @@ ImplicitEulerStepper::ImplicitEulerStepper(const ElasticModel& model, Eigen::Vec
     return static_cast<int>(std::lower_bound(begin, end, r) - H_.innerIndexPtr());
   };
   block_.assign(static_cast<std::size_t>(P.nonZeros()) * 9, -1);
-  for (int b = 0; b < n; ++b)
-    for (int k = P.outerIndexPtr()[b]; k < P.outerIndexPtr()[b + 1]; ++k) {
-      const int a = P.innerIndexPtr()[k];
-      const int fa = free_of_dof_[static_cast<std::size_t>(a)], fb = free_of_dof_[static_cast<std::size_t>(b)];
-      if (fa < 0 || fb < 0) continue;
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) block_[static_cast<std::size_t>(9 * k + 3 * i + j)] = slot(3 * fa + i, 3 * fb + j);
-    }
+  for_free_pairs([&](int k, int fa, int fb) {
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) block_[static_cast<std::size_t>(9 * k + 3 * i + j)] = slot(3 * fa + i, 3 * fb + j);
+  });
   // Constant-beta bending is linear: its block-diagonal part of H never changes.
   constant_values_.assign(static_cast<std::size_t>(H_.nonZeros()), 0.0);
   if (model_.has_bending()) {
@@ -134,8 +123,7 @@ void ImplicitEulerStepper::assemble_hessian(const Points& x) {
   double* h = H_.valuePtr();
   std::copy(constant_values_.begin(), constant_values_.end(), h);
   const double dt = options_.dt;
-  for (std::size_t f = 0; f < free_dofs_.size(); ++f) {
-    const int dof = free_dofs_[f];
+  for (const int dof : fixed_.free_dofs()) {
     const double d = mass_[dof] / (dt * dt) + damping_[dof] / dt;
     const int k = model_.diagonal_index()[static_cast<std::size_t>(dof)];
     for (int i = 0; i < 3; ++i) h[block_[static_cast<std::size_t>(9 * k + 4 * i)]] += d;
@@ -170,9 +158,9 @@ void ImplicitEulerStepper::assemble_hessian(const Points& x) {
     const double* c = row_coef_.data() + 2 * row_start_[static_cast<std::size_t>(q)];
     const int* pairs = row_pairs_.data() + pair_start_[static_cast<std::size_t>(q)];
     for (int a = 0; a < m; ++a) {
-      if (free_of_dof_[static_cast<std::size_t>(dofs[a])] < 0) continue;
+      if (fixed_.free_index(static_cast<std::uint32_t>(dofs[a])) < 0) continue;
       for (int b = 0; b < m; ++b) {
-        if (free_of_dof_[static_cast<std::size_t>(dofs[b])] < 0) continue;
+        if (fixed_.free_index(static_cast<std::uint32_t>(dofs[b])) < 0) continue;
         // 3x3 block: sum_{k,l} c_a^k c_b^l Hq_{kl}
         Eigen::Matrix3d blk = Eigen::Matrix3d::Zero();
         for (int k = 0; k < 2; ++k)
@@ -189,7 +177,8 @@ void ImplicitEulerStepper::step(State& s, const Points& F) {
   const double dt = options_.dt, t_next = s.t + dt;
   Points x = s.R + dt * s.V;  // predictor
   for (const FixedPoint& p : fixed_.points()) x.row(p.dof) = p.path.at(t_next);
-  const int nf = static_cast<int>(free_dofs_.size());
+  const std::vector<int>& free = fixed_.free_dofs();
+  const int nf = static_cast<int>(free.size());
   const double tol = 1e-7 * size_;  // 0.1 micrometre on a metre-sized sheet
   bool converged = false;
   Eigen::MatrixXd b(3 * nf, 1), delta;
@@ -199,7 +188,7 @@ void ImplicitEulerStepper::step(State& s, const Points& F) {
     const Points grad = (mass_ / (dt * dt)).asDiagonal() * (x - s.R - dt * s.V) +
                         (damping_ / dt).asDiagonal() * (x - s.R) + model_.elastic_force(x) - F;
     for (int f = 0; f < nf; ++f)
-      for (int i = 0; i < 3; ++i) b(3 * f + i, 0) = -grad(free_dofs_[static_cast<std::size_t>(f)], i);
+      for (int i = 0; i < 3; ++i) b(3 * f + i, 0) = -grad(free[static_cast<std::size_t>(f)], i);
     assemble_hessian(x);
     timings_.assembly += since(t0);
     t0 = Clock::now();
@@ -214,7 +203,7 @@ void ImplicitEulerStepper::step(State& s, const Points& F) {
     t0 = Clock::now();
     Points dx = Points::Zero(x.rows(), 3);
     for (int f = 0; f < nf; ++f)
-      for (int i = 0; i < 3; ++i) dx(free_dofs_[static_cast<std::size_t>(f)], i) = delta(3 * f + i, 0);
+      for (int i = 0; i < 3; ++i) dx(free[static_cast<std::size_t>(f)], i) = delta(3 * f + i, 0);
     const double phi0 = potential(x, s.R, s.V, F), slope = -(b.array() * delta.array()).sum();
     double step = 1.0;
     Points trial = x + dx;

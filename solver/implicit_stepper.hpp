@@ -43,8 +43,6 @@ class ImplicitEulerStepper final : public Stepper {
   FixedPoints fixed_;
   StepperOptions options_;
   double size_ = 1;                     // rest bounding-box diagonal, for tolerances
-  std::vector<int> free_of_dof_;         // DOF -> free index, -1 if fixed
-  std::vector<int> free_dofs_;
   SparseMatrix H_;                       // reduced 3 Nf x 3 Nf Newton matrix, pattern fixed
   std::vector<double> constant_values_;  // constant-beta bending in H_'s slots
   std::vector<int> block_;               // per scalar pattern entry: 9 slots in H_ (or -1)

@@ -14,6 +14,16 @@ double seconds_since(Clock::time_point t0) {
 
 std::string to_string(Integrator i) { return i == Integrator::paper ? "paper" : "implicit"; }
 
+void check_integrator_inputs(const ElasticModel& model, const Eigen::VectorXd& mass, const Eigen::VectorXd& damping,
+                             const FixedPoints& fixed, double dt) {
+  const auto n = static_cast<Eigen::Index>(model.num_dofs());
+  if (!(dt > 0)) throw Error("time step dt must be > 0");
+  if (mass.size() != n || damping.size() != n) throw Error("mass and damping need one value per DOF");
+  if (!(mass.minCoeff() > 0)) throw Error("every DOF needs a positive mass (a vertex with no area and no density?)");
+  if (!(damping.minCoeff() >= 0)) throw Error("damping must be >= 0");
+  if (fixed.free_dofs().empty()) throw Error("every vertex is fixed: nothing to simulate");
+}
+
 SemiImplicitStepper::SemiImplicitStepper(const ElasticModel& model, Eigen::VectorXd mass,
                                          Eigen::VectorXd damping, FixedPoints fixed,
                                          StepperOptions options)
@@ -27,12 +37,7 @@ SemiImplicitStepper::SemiImplicitStepper(const ElasticModel& model, Eigen::Vecto
       options_(options), solver_(std::move(solver)) {
   if (!solver_) throw Error("no linear solver");
   options_.solver = solver_->kind();
-  const auto n = static_cast<Eigen::Index>(model_.num_dofs());
-  if (!(options_.dt > 0)) throw Error("time step dt must be > 0");
-  if (mass_.size() != n || damping_.size() != n) throw Error("mass and damping need one value per DOF");
-  if (!(mass_.minCoeff() > 0))
-    throw Error("every DOF needs a positive mass (a vertex with no area and no density?)");
-  if (!(damping_.minCoeff() >= 0)) throw Error("damping must be >= 0");
+  check_integrator_inputs(model_, mass_, damping_, fixed_, options_.dt);
   if (options_.constraints == ConstraintMethod::paper_rows && requires_symmetric(options_.solver))
     throw Error("the paper's row method makes the system unsymmetric: use umfpack or eigen-lu, not " +
                 to_string(options_.solver));
@@ -49,21 +54,14 @@ SemiImplicitStepper::SemiImplicitStepper(const ElasticModel& model, Eigen::Vecto
 
 void SemiImplicitStepper::build_elimination() {
   const int n = static_cast<int>(model_.num_dofs());
-  dof_to_free_.assign(static_cast<std::size_t>(n), -1);
-  for (int i = 0; i < n; ++i)
-    if (!fixed_.is_fixed(static_cast<std::uint32_t>(i))) {
-      dof_to_free_[static_cast<std::size_t>(i)] = static_cast<int>(free_dofs_.size());
-      free_dofs_.push_back(i);
-    }
-  if (free_dofs_.empty()) throw Error("every vertex is fixed: nothing to simulate");
-  const int nf = static_cast<int>(free_dofs_.size()), nc = static_cast<int>(fixed_.size());
+  const int nf = static_cast<int>(fixed_.free_dofs().size()), nc = static_cast<int>(fixed_.size());
   std::vector<Eigen::Triplet<double, int>> tff, tfc;
   for (int b = 0; b < n; ++b)
     for (int k = A_.outerIndexPtr()[b]; k < A_.outerIndexPtr()[b + 1]; ++k) {
       const int a = A_.innerIndexPtr()[k];
-      const int fa = dof_to_free_[static_cast<std::size_t>(a)];
+      const int fa = fixed_.free_index(static_cast<std::uint32_t>(a));
       if (fa < 0) continue;  // fixed rows leave the system
-      const int fb = dof_to_free_[static_cast<std::size_t>(b)];
+      const int fb = fixed_.free_index(static_cast<std::uint32_t>(b));
       if (fb >= 0) tff.emplace_back(fa, fb, static_cast<double>(k));
       else tfc.emplace_back(fa, fixed_.fixed_index(static_cast<std::uint32_t>(b)), static_cast<double>(k));
     }
@@ -136,8 +134,9 @@ void SemiImplicitStepper::step(State& s, const Points& F) {
     for (std::size_t k = 0; k < fc_source_.size(); ++k) Afc_.valuePtr()[k] = a[fc_source_[k]];
     Eigen::MatrixXd Xc(static_cast<Eigen::Index>(fixed_.size()), 3);
     for (std::size_t i = 0; i < fixed_.size(); ++i) Xc.row(static_cast<Eigen::Index>(i)) = fixed_.points()[i].path.at(t_next);
-    Eigen::MatrixXd b(static_cast<Eigen::Index>(free_dofs_.size()), 3);
-    for (std::size_t i = 0; i < free_dofs_.size(); ++i) b.row(static_cast<Eigen::Index>(i)) = g.row(free_dofs_[i]);
+    const std::vector<int>& free = fixed_.free_dofs();
+    Eigen::MatrixXd b(static_cast<Eigen::Index>(free.size()), 3);
+    for (std::size_t i = 0; i < free.size(); ++i) b.row(static_cast<Eigen::Index>(i)) = g.row(free[i]);
     if (Xc.rows() > 0) b -= Afc_ * Xc;
     timings_.assembly += seconds_since(t0);
     t0 = Clock::now();
@@ -145,7 +144,7 @@ void SemiImplicitStepper::step(State& s, const Points& F) {
     timings_.factorization += seconds_since(t0);
     t0 = Clock::now();
     if (status == FactorStatus::ok) solved = solver_->solve(b, x);
-    for (std::size_t i = 0; i < free_dofs_.size() && solved; ++i) R_next.row(free_dofs_[i]) = x.row(static_cast<Eigen::Index>(i));
+    for (std::size_t i = 0; i < free.size() && solved; ++i) R_next.row(free[i]) = x.row(static_cast<Eigen::Index>(i));
     for (std::size_t i = 0; i < fixed_.size(); ++i) R_next.row(fixed_.points()[i].dof) = Xc.row(static_cast<Eigen::Index>(i));
   } else {
     for (int k : zeroed_) a[k] = 0.0;

@@ -45,6 +45,11 @@ struct StepTimings {
   long steps = 0;
 };
 
+/// Checks what every integrator needs: dt > 0, one positive mass and one damping >= 0 per DOF,
+/// at least one free DOF. Throws Error.
+void check_integrator_inputs(const ElasticModel& model, const Eigen::VectorXd& mass, const Eigen::VectorXd& damping,
+                             const FixedPoints& fixed, double dt);
+
 /// What every time integrator offers the simulation loop.
 class Stepper {
  public:
@@ -98,7 +103,6 @@ class SemiImplicitStepper final : public Stepper {
   Eigen::VectorXd velocity_coef_;  // M/dt - C/2
   SparseMatrix K_, A_;            // full system on the fixed pattern
   // Elimination: A_ff and A_fc gathered from A's values.
-  std::vector<int> free_dofs_, dof_to_free_;
   SparseMatrix Aff_, Afc_;
   std::vector<int> ff_source_, fc_source_;
   // Paper rows: value slots of A to zero (off-diagonal entries of fixed rows).

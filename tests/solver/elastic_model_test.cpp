@@ -2,6 +2,8 @@
 // is the exact gradient of 1/4 sum w eta (G - G0)^2; K's pattern is fixed at set-up.
 #include <gtest/gtest.h>
 
+#include "tests/fixtures.hpp"
+
 #include <Eigen/Geometry>
 #include <random>
 
@@ -12,12 +14,7 @@ namespace malha {
 namespace {
 
 GridSurface grid(GridKind kind, SeamTreatment seams, int rows, int cols) {
-  GridSpec s;
-  s.kind = kind;
-  s.rows = rows;
-  s.cols = cols;
-  s.seams = seams;
-  return make_grid(s);
+  return testing::make_test_grid(kind, seams, rows, cols);
 }
 
 ElasticModel model_for(const GridSurface& g, double eta, double xi) {

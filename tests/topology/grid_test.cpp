@@ -1,6 +1,8 @@
 // Parametric generators: Euler characteristic, closedness, orientation, seam records.
 #include <gtest/gtest.h>
 
+#include "tests/fixtures.hpp"
+
 #include <Eigen/Geometry>
 
 #include "tests/topology/mesh_invariants.hpp"
@@ -12,12 +14,7 @@ namespace malha {
 namespace {
 
 GridSurface grid(GridKind kind, SeamTreatment seams, int rows = 7, int cols = 8) {
-  GridSpec s;
-  s.kind = kind;
-  s.rows = rows;
-  s.cols = cols;
-  s.seams = seams;
-  return make_grid(s);
+  return testing::make_test_grid(kind, seams, rows, cols);
 }
 
 // Signed volume enclosed by the faces (fan-triangulated): positive when normals point out.

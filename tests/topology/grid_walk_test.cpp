@@ -2,18 +2,15 @@
 // columns; and that unwelded surfaces stop at the same places.
 #include <gtest/gtest.h>
 
+#include "tests/fixtures.hpp"
+
 #include "topology/grid_walk.hpp"
 
 namespace malha {
 namespace {
 
 GridSurface grid(GridKind kind, SeamTreatment seams, int rows, int cols) {
-  GridSpec s;
-  s.kind = kind;
-  s.rows = rows;
-  s.cols = cols;
-  s.seams = seams;
-  return make_grid(s);
+  return testing::make_test_grid(kind, seams, rows, cols);
 }
 
 const NodeStencil& at(const std::vector<NodeStencil>& st, const GridSurface& g, int m, int n) {
