@@ -39,11 +39,10 @@ Prepared prepare(const PolygonSoup& file_soup, const BuildOptions& options) {
     std::iota(p.file_to_vertex.begin(), p.file_to_vertex.end(), 0u);
   }
   SoupRepair repair;
-  p.soup = clean_soup(*source, repair);
+  p.soup = clean_soup(*source, repair, &p.edges);
   r.degenerate_faces = repair.degenerate_faces;
   r.repeated_faces = repair.repeated_faces;
   r.collapsed_corners = repair.collapsed_corners;
-  p.edges = build_edge_table(p.soup);
   p.orientation = orient_faces(p.soup, p.edges);
   r.orientable = p.orientation.orientable;
   r.reoriented_faces = p.orientation.flipped_faces;

@@ -80,7 +80,7 @@ EdgeTable build_edge_table(const PolygonSoup& soup) {
   return t;
 }
 
-PolygonSoup clean_soup(const PolygonSoup& soup, SoupRepair& repair) {
+PolygonSoup clean_soup(const PolygonSoup& soup, SoupRepair& repair, EdgeTable* edges) {
   PolygonSoup out;
   out.positions = soup.positions;
   out.face_vertices.reserve(soup.face_vertices.size());
@@ -106,7 +106,7 @@ PolygonSoup clean_soup(const PolygonSoup& soup, SoupRepair& repair) {
   // Repeated faces (same vertex set, either orientation) share every edge, in particular the
   // edge from the face's smallest vertex to the smaller of that vertex's two face neighbours;
   // comparing only faces that meet at that key edge finds them all in one pass.
-  const EdgeTable t = build_edge_table(out);
+  EdgeTable t = build_edge_table(out);
   auto key_edge = [&](std::size_t f) {
     const std::uint32_t* v = out.face_begin(f);
     const std::size_t n = out.face_size(f);
@@ -143,7 +143,10 @@ PolygonSoup clean_soup(const PolygonSoup& soup, SoupRepair& repair) {
     }
   }
   repair.repeated_faces = n_repeated;
-  if (n_repeated == 0) return out;
+  if (n_repeated == 0) {
+    if (edges) *edges = std::move(t);
+    return out;
+  }
   PolygonSoup kept;
   kept.positions = std::move(out.positions);
   std::vector<std::uint32_t> kept_faces;
@@ -154,6 +157,7 @@ PolygonSoup clean_soup(const PolygonSoup& soup, SoupRepair& repair) {
     kept_faces.push_back(repair.kept_faces[f]);
   }
   repair.kept_faces = std::move(kept_faces);
+  if (edges) *edges = build_edge_table(kept);
   return kept;
 }
 

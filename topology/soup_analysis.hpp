@@ -35,8 +35,9 @@ struct SoupRepair {
   std::vector<std::uint32_t> kept_faces;  ///< input face index of each output face
 };
 
-/// Collapses consecutive repeated vertices and drops degenerate and repeated faces.
-PolygonSoup clean_soup(const PolygonSoup& soup, SoupRepair& repair);
+/// Collapses consecutive repeated vertices and drops degenerate and repeated faces. If `edges`
+/// is given it receives the edge table of the result (built on the way anyway).
+PolygonSoup clean_soup(const PolygonSoup& soup, SoupRepair& repair, EdgeTable* edges = nullptr);
 
 /// Result of making face orientations consistent across every two-face edge.
 struct Orientation {
