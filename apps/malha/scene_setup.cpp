@@ -122,7 +122,11 @@ SimulationSetup build_simulation(const io::Scene& scene) {
   std::vector<std::uint32_t> layout_dof;  // grid nodes or file vertices -> DOF
   DifferenceOperators ops;
   if (sc.grid) {
-    s.grid = make_grid(*sc.grid);
+    try {
+      s.grid = make_grid(*sc.grid);
+    } catch (const Error& e) {
+      fail(sc, "surface", e.what());
+    }
     const GridSurface& g = *s.grid;
     s.mesh = g.mesh;
     s.rest = g.positions;
@@ -138,14 +142,20 @@ SimulationSetup build_simulation(const io::Scene& scene) {
     std::filesystem::path mp(sc.mesh_path);
     if (mp.is_relative()) mp = std::filesystem::path(sc.file).parent_path() / mp;
     const PolygonSoup soup = io::read_mesh(mp.string());
-    BuildOptions bo;
-    bo.weld_tolerance = sc.mesh_weld;
-    Surface surf = build_surface(soup, bo);
     if (bending)
       fail(sc, "material", "bending (xi or constant_beta) is not available on imported meshes yet; use a generated surface");
+    BuildOptions bo;
+    bo.weld_tolerance = sc.mesh_weld;
+    Surface surf;
+    try {
+      // Topology the solver cannot take (not orientable, degenerate triangles) is the mesh's fault.
+      surf = build_surface(soup, bo);
+      ops = mesh_operators(surf.mesh, surf.positions);
+    } catch (const Error& e) {
+      throw InputError(mp.string(), 0, e.what());
+    }
     s.mesh = std::move(surf.mesh);
     s.rest = std::move(surf.positions);
-    ops = mesh_operators(s.mesh, s.rest);
     s.output_soup = soup;
     s.output_dof = surf.file_to_vertex;
     file_to_dof = surf.file_to_vertex;

@@ -88,9 +88,14 @@ TEST(Scene, PerNodeFieldsReachRowsAndMasses) {
             std::string::npos);
 }
 
-TEST(Scene, MissingMeshFileIsNamed) {
-  const std::string msg = error_of(R"({"surface": {"mesh": "no_such.obj"}})");
+TEST(Scene, MeshProblemsNameTheMeshFile) {
+  std::string msg = error_of(R"({"surface": {"mesh": "no_such.obj"}})");
   EXPECT_EQ(msg.rfind("no_such.obj: cannot open", 0), 0u) << msg;
+  const std::string mobius = std::string(MALHA_DATA_DIR) + "/mobius.off";
+  msg = error_of(R"({"surface": {"mesh": ")" + mobius + R"("}})");
+  EXPECT_EQ(msg.rfind(mobius + ": surface is not orientable", 0), 0u) << msg;
+  msg = error_of(R"({"surface": {"kind": "sphere", "cols": 7}})");
+  EXPECT_EQ(msg.rfind("s.json: surface: grid: a sphere needs", 0), 0u) << msg;
 }
 
 TEST(Scene, JsonSyntaxErrorsGiveTheLine) {
