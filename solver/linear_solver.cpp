@@ -34,6 +34,29 @@ bool requires_symmetric(LinearSolverKind k) {
 
 namespace {
 
+// CHOLMOD's simplicial LDL^T factors an indefinite matrix without complaint (no pivoting, D
+// may turn negative); reading D lets it report "not positive definite" like LL^T does, so the
+// stepper can switch to LU, which pivots, instead of trusting an unstable factorization.
+class CheckedCholmodLDLT : public Eigen::CholmodSimplicialLDLT<SparseMatrix> {
+ public:
+  bool positive_pivots() const {
+    const cholmod_factor* L = this->m_cholmodFactor;
+    if (!L || L->is_super || L->is_ll || L->itype != CHOLMOD_INT) return true;
+    const int* p = static_cast<const int*>(L->p);
+    const double* x = static_cast<const double*>(L->x);
+    for (std::size_t j = 0; j < L->n; ++j)
+      if (!(x[p[j]] > 0)) return false;  // D_j is the first entry of column j
+    return true;
+  }
+};
+
+template <class Impl>
+bool positive_pivots(const Impl&) {
+  return true;
+}
+bool positive_pivots(const CheckedCholmodLDLT& f) { return f.positive_pivots(); }
+bool positive_pivots(const Eigen::SimplicialLDLT<SparseMatrix>& f) { return (f.vectorD().array() > 0).all(); }
+
 // One adapter for every Eigen-style solver: they share analyzePattern/factorize/solve.
 template <class Impl, LinearSolverKind Kind, bool Cholesky>
 class EigenStyleSolver final : public LinearSolver {
@@ -50,7 +73,7 @@ class EigenStyleSolver final : public LinearSolver {
   }
   FactorStatus factorize(const SparseMatrix& A) override {
     impl_.factorize(A);
-    if (impl_.info() == Eigen::Success) return FactorStatus::ok;
+    if (impl_.info() == Eigen::Success && positive_pivots(impl_)) return FactorStatus::ok;
     return Cholesky ? FactorStatus::not_positive_definite : FactorStatus::singular;
   }
   bool solve(const Eigen::MatrixXd& B, Eigen::MatrixXd& X) override {
@@ -65,8 +88,7 @@ class EigenStyleSolver final : public LinearSolver {
 // CHOLMOD supernodal with an LL^T final factor; simplicial kept as LDL^T (no square roots).
 using CholSuper = EigenStyleSolver<Eigen::CholmodSupernodalLLT<SparseMatrix>,
                                    LinearSolverKind::cholmod_supernodal, true>;
-using CholSimp = EigenStyleSolver<Eigen::CholmodSimplicialLDLT<SparseMatrix>,
-                                  LinearSolverKind::cholmod_simplicial, true>;
+using CholSimp = EigenStyleSolver<CheckedCholmodLDLT, LinearSolverKind::cholmod_simplicial, true>;
 using Umf = EigenStyleSolver<Eigen::UmfPackLU<SparseMatrix>, LinearSolverKind::umfpack, false>;
 using EigLdlt = EigenStyleSolver<Eigen::SimplicialLDLT<SparseMatrix>, LinearSolverKind::eigen_ldlt, true>;
 using EigLu = EigenStyleSolver<Eigen::SparseLU<SparseMatrix>, LinearSolverKind::eigen_lu, false>;

@@ -10,10 +10,10 @@ namespace malha {
 
 enum class LinearSolverKind {
   cholmod_supernodal,  ///< SuiteSparse CHOLMOD, supernodal LL^T (symmetric positive definite)
-  cholmod_simplicial,  ///< SuiteSparse CHOLMOD, simplicial LDL^T (no pivoting: it also factors
-                       ///< indefinite matrices whose pivots stay non-zero, so no LU fallback)
+  cholmod_simplicial,  ///< SuiteSparse CHOLMOD, simplicial LDL^T (a negative pivot in D is
+                       ///< reported as not positive definite)
   umfpack,             ///< SuiteSparse UMFPACK LU (any square matrix)
-  eigen_ldlt,          ///< Eigen SimplicialLDLT, for comparison
+  eigen_ldlt,          ///< Eigen SimplicialLDLT, for comparison (negative pivots reported too)
   eigen_lu,            ///< Eigen SparseLU, for comparison
 };
 

@@ -240,15 +240,12 @@ TEST(Stepper, LinearSolversAgreeOnTheSameStep) {
     EXPECT_LT((results[i] - results[0]).cwiseAbs().maxCoeff(), 1e-10) << "solver " << i;
 }
 
-TEST(Stepper, IndefiniteSystemFallsBackToLuAndSaysSo) {
-  // Light, strongly compressed sheet: K's negative weights beat M/dt^2, Cholesky fails.
-  app::SimulationSetup s = setup(R"({
-    "surface": {"kind": "plane", "rows": 9, "cols": 9},
-    "material": {"density": 0.001, "damping": 0}, "gravity": [0, 0, 0], "dt": 0.1,
-    "solver": "cholmod-supernodal" })");
+// One step from a sheet compressed to half its size: K's negative weights beat M/dt^2, so
+// Cholesky must find the matrix not positive definite and hand over to LU.
+void expect_fallback(const app::SimulationSetup& s) {
   SemiImplicitStepper st(*s.model, s.mass, s.damping, s.fixed, s.options);
   State x = initial(s);
-  x.R *= 0.5;  // compressed to half size in every direction
+  x.R *= 0.5;
   try {
     run(s, st, x, 1);
   } catch (const SolverError&) {
@@ -256,6 +253,18 @@ TEST(Stepper, IndefiniteSystemFallsBackToLuAndSaysSo) {
   }
   EXPECT_EQ(st.active_solver(), LinearSolverKind::umfpack);
   EXPECT_EQ(st.fallback_step(), 0);
+}
+
+TEST(Stepper, IndefiniteSystemFallsBackToLuAndSaysSo) {
+  app::SimulationSetup s = setup(R"({
+    "surface": {"kind": "plane", "rows": 9, "cols": 9},
+    "material": {"density": 0.001, "damping": 0}, "gravity": [0, 0, 0], "dt": 0.1 })");
+  for (LinearSolverKind kind : {LinearSolverKind::cholmod_supernodal, LinearSolverKind::cholmod_simplicial,
+                                LinearSolverKind::eigen_ldlt}) {
+    SCOPED_TRACE(to_string(kind));
+    s.options.solver = kind;
+    expect_fallback(s);
+  }
 }
 
 TEST(Stepper, NonFiniteInputStopsWithAClearError) {
