@@ -87,7 +87,8 @@ int Collisions::substeps(const Points& R, const Points& V, double accel, double 
   return std::min(k, 100000);
 }
 
-long Collisions::project(Points& R, Points& V, const Points& R_before, double t, double dt, double& min_distance) const {
+long Collisions::project(Points& R, Points& V, const Points& R_before, double t, double dt, const std::vector<char>& held,
+                         double& min_distance) const {
   long moved = 0;
   for (const Obstacle& o : obstacles_) {
     const double floor = 0.25 * o.parameters().epsilon;
@@ -101,7 +102,7 @@ long Collisions::project(Points& R, Points& V, const Points& R_before, double t,
       const Eigen::Vector3d before = R_before.row(i).transpose() + v_obstacle * dt;
       const double d_new = c.signed_distance, d_old = d_new + (before - r).dot(c.normal);
       const double side = d_old >= 0 ? 1.0 : -1.0;
-      if (side * d_new >= floor || side * (d_new - d_old) >= 0) {
+      if (held[static_cast<std::size_t>(i)] || side * d_new >= floor || side * (d_new - d_old) >= 0) {
         min_distance = std::min(min_distance, d_new);
         continue;
       }

@@ -33,7 +33,9 @@ class Collisions {
   /// force's work is bounded where a node aims between samples, so without this a fast enough
   /// node slips through a thin plate. Returns how many nodes were put back, and lowers
   /// `min_distance` to the smallest signed distance of a node within reach afterwards.
-  long project(Points& R, Points& V, const Points& R_before, double t, double dt, double& min_distance) const;
+  /// Nodes with `held[i]` set (fixed points) are never moved.
+  long project(Points& R, Points& V, const Points& R_before, double t, double dt, const std::vector<char>& held,
+               double& min_distance) const;
 
   /// Smallest signed distance of a node to an obstacle surface (negative: inside), over all
   /// nodes (an unbounded search: for reports, not for every substep).

@@ -21,9 +21,12 @@ std::unique_ptr<Stepper> make_stepper(const ElasticModel& model, const Eigen::Ve
 
 Simulation::Simulation(const ElasticModel& model, Eigen::VectorXd mass, Eigen::VectorXd damping, FixedPoints fixed,
                        StepperOptions options, ExternalForces forces, FaceList faces, Collisions collisions)
-    : stepper_(make_stepper(model, mass, std::move(damping), std::move(fixed), options)), mass_(std::move(mass)),
-      forces_(std::move(forces)), faces_(std::move(faces)), collisions_(std::move(collisions)), dt_(options.dt),
-      min_distance_(std::numeric_limits<double>::infinity()) {}
+    : mass_(std::move(mass)), forces_(std::move(forces)), faces_(std::move(faces)),
+      collisions_(std::move(collisions)), held_(model.num_dofs(), 0), dt_(options.dt),
+      min_distance_(std::numeric_limits<double>::infinity()) {
+  for (const FixedPoint& p : fixed.points()) held_[p.dof] = 1;
+  stepper_ = make_stepper(model, mass_, std::move(damping), std::move(fixed), options);
+}
 
 void Simulation::advance(State& s) {
   if (collisions_.empty()) {
@@ -44,7 +47,7 @@ void Simulation::advance(State& s) {
     const Points before = s.R;
     stepper_->step(s, F + C);
     t0 = Clock::now();
-    projections_ += collisions_.project(s.R, s.V, before, s.t, h, min_distance_);
+    projections_ += collisions_.project(s.R, s.V, before, s.t, h, held_, min_distance_);
     collision_seconds_ += since(t0);
   }
   if (k > 1) stepper_->set_dt(dt_);

@@ -36,6 +36,7 @@ class Simulation {
   ExternalForces forces_;
   FaceList faces_;
   Collisions collisions_;
+  std::vector<char> held_;  // fixed DOFs: the collision safety net leaves them where they are
   double dt_;
   long extra_substeps_ = 0;
   double collision_seconds_ = 0;

@@ -57,6 +57,7 @@ TEST(Collision, Figure5PlaneComesToRestAboveTheSphere) {
   (r.state.R.rowwise() - c.transpose()).rowwise().norm().minCoeff(&nearest);
   const Eigen::Vector3d up = (Eigen::Vector3d(r.state.R.row(nearest).transpose()) - c).normalized();
   EXPECT_GT(up.y(), 0.8) << "contact at direction " << up.transpose();
+  for (const FixedPoint& p : r.setup.fixed.points()) EXPECT_EQ(r.state.R.row(p.dof), r.setup.rest.row(p.dof));
 }
 
 TEST(Collision, FastSheetDoesNotTunnelThroughAThinPlate) {
