@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <unordered_map>
 
 #include "topology/error.hpp"
 
@@ -39,11 +41,33 @@ ElasticModel::ElasticModel(DifferenceOperators ops, Material material, const Poi
 }
 
 Eigen::MatrixX3d ElasticModel::metric(const Points& R) const {
-  const Eigen::MatrixX3d d1 = ops_.D[0] * R, d2 = ops_.D[1] * R;
-  Eigen::MatrixX3d G(d1.rows(), 3);
-  G.col(0) = rowdot(d1, d1);
-  G.col(1) = rowdot(d1, d2);
-  G.col(2) = rowdot(d2, d2);
+  // G_ij = D_i r . D_j r row by row, straight from the compressed rows: this runs every step,
+  // and two sparse products into temporaries followed by row-wise reductions cost three times
+  // as much.
+  const RowSparseMatrix& A = ops_.D[0];
+  const RowSparseMatrix& B = ops_.D[1];
+  const auto rows = static_cast<Eigen::Index>(ops_.num_rows());
+  Eigen::MatrixX3d G(rows, 3);
+  const double* x = R.data();
+  const Eigen::Index n = R.rows();
+  auto apply = [&](const RowSparseMatrix& D, Eigen::Index q, double g[3]) {
+    g[0] = g[1] = g[2] = 0;
+    for (int k = D.outerIndexPtr()[q]; k < D.outerIndexPtr()[q + 1]; ++k) {
+      const Eigen::Index c = D.innerIndexPtr()[k];
+      const double v = D.valuePtr()[k];
+      g[0] += v * x[c];
+      g[1] += v * x[c + n];
+      g[2] += v * x[c + 2 * n];
+    }
+  };
+  for (Eigen::Index q = 0; q < rows; ++q) {
+    double a[3], b[3];
+    apply(A, q, a);
+    apply(B, q, b);
+    G(q, 0) = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+    G(q, 1) = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    G(q, 2) = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
+  }
   return G;
 }
 
@@ -139,9 +163,47 @@ void ElasticModel::build_pattern() {
   std::stable_sort(raw.begin(), raw.end(), [](const Raw& x, const Raw& y) {
     return x.row != y.row ? x.row < y.row : x.slot < y.slot;
   });
+  // alpha11 depends only on the row of D1 (and eta11), alpha22 on D2's; beta11 and beta22 on
+  // the row of H11 / H22 and the normal at the row's DOF. Equal keys mean equal coefficients.
+  auto key_of = [&](std::uint32_t q, std::uint8_t slot, std::string& key) {
+    const RowSparseMatrix* op = nullptr;
+    double material = 0;
+    switch (slot) {
+      case 0: op = &ops_.D[0]; material = material_.eta(q, 0); break;
+      case 2: op = &ops_.D[1]; material = material_.eta(q, 2); break;
+      case 3: op = &ops_.H11; material = material_.xi(q, 0); break;
+      case 5: op = &ops_.H22; material = material_.xi(q, 2); break;
+      default: return false;
+    }
+    key.assign(reinterpret_cast<const char*>(&slot), 1);
+    key.append(reinterpret_cast<const char*>(&material), sizeof material);
+    if (slot >= 3) key.append(reinterpret_cast<const char*>(&ops_.row_dof[q]), sizeof(std::uint32_t));
+    for (RowSparseMatrix::InnerIterator it(*op, static_cast<int>(q)); it; ++it) {
+      const int c = static_cast<int>(it.col());
+      const double v = it.value();
+      key.append(reinterpret_cast<const char*>(&c), sizeof c);
+      key.append(reinterpret_cast<const char*>(&v), sizeof v);
+    }
+    return true;
+  };
+  std::unordered_map<std::string, std::size_t> shared;
+  std::string key;
   for (std::size_t k = 0; k < raw.size();) {
-    Group g{raw[k].row, raw[k].slot, static_cast<std::uint32_t>(target_.size()), 0};
-    for (; k < raw.size() && raw[k].row == g.row && raw[k].slot == g.term; ++k) {
+    const std::uint32_t q = raw[k].row;
+    const std::uint8_t slot = raw[k].slot;
+    std::size_t end = k;
+    while (end < raw.size() && raw[end].row == q && raw[end].slot == slot) ++end;
+    const double w = ops_.weight[static_cast<Eigen::Index>(q)];
+    if (key_of(q, slot, key)) {
+      const auto [it, fresh] = shared.emplace(key, groups_.size());
+      if (!fresh) {
+        groups_[it->second].weight += w;
+        k = end;
+        continue;
+      }
+    }
+    Group g{q, slot, w, static_cast<std::uint32_t>(target_.size()), 0};
+    for (; k < end; ++k) {
       target_.push_back(index_of(raw[k].a, raw[k].b));
       factor_.push_back(raw[k].factor);
     }
@@ -153,9 +215,8 @@ void ElasticModel::build_pattern() {
 void ElasticModel::assemble(const ElasticWeights& w, SparseMatrix& K) const {
   double* value = K.valuePtr();
   std::fill(value, value + K.nonZeros(), 0.0);
-  const Eigen::VectorXd& wq = ops_.weight;
   for (const Group& g : groups_) {
-    const double c = wq[g.row] * (g.term < 3 ? w.alpha(g.row, g.term) : w.beta(g.row, g.term - 3));
+    const double c = g.weight * (g.term < 3 ? w.alpha(g.row, g.term) : w.beta(g.row, g.term - 3));
     if (c == 0.0) continue;
     for (std::uint32_t k = g.first; k < g.last; ++k) value[target_[k]] += c * factor_[k];
   }

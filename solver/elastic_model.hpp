@@ -77,10 +77,14 @@ class ElasticModel {
   double bending_energy(const Points& R) const;
 
  private:
-  // One (term, row) group of K contributions: value += coefficient(term, row) * factor.
+  // One group of K contributions: value += weight * coefficient(term, row) * factor. Rows
+  // whose coefficient and entries are bound to agree (the cell corners that share an edge
+  // for alpha11 and alpha22, the corners at one node for beta11 and beta22) share one group,
+  // with their quadrature weights summed.
   struct Group {
-    std::uint32_t row;
+    std::uint32_t row;  // representative row
     std::uint8_t term;  // 0..2: alpha 11, 12, 22; 3..5: beta 11, 12, 22
+    double weight;
     std::uint32_t first, last;
   };
   void build_pattern();
