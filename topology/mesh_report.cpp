@@ -58,22 +58,33 @@ Prepared prepare(const PolygonSoup& file_soup, const BuildOptions& options) {
   for (std::size_t e = 0; e < p.edges.num_edges(); ++e)
     if (p.edges.valence(e) > 2) ++r.nonmanifold_edges;
 
-  auto say = [&](std::size_t n, const std::string& what) {
-    if (n) r.problems.push_back(std::to_string(n) + " " + what);
+  auto say = [&](std::size_t n, const std::string& what, const std::string& example = "") {
+    if (n) r.problems.push_back(std::to_string(n) + " " + what + (example.empty() ? "" : ", first " + example));
   };
+  auto face_name = [](long f) { return f >= 0 ? "face " + std::to_string(f) + " (0-based, as in the file)" : std::string(); };
+  long first_unused = -1;
+  for (std::size_t v = 0; v < used.size() && first_unused < 0; ++v)
+    if (!used[v]) first_unused = static_cast<long>(v);
+  std::string first_nonmanifold;
+  for (std::size_t e = 0; e < p.edges.num_edges() && first_nonmanifold.empty(); ++e)
+    if (p.edges.valence(e) > 2)
+      first_nonmanifold = "edge (" + std::to_string(p.edges.a[e]) + ", " + std::to_string(p.edges.b[e]) + ") with " +
+                          std::to_string(p.edges.valence(e)) + " faces";
+  const long first_flipped =
+      p.orientation.first_flipped_face >= 0 ? static_cast<long>(repair.kept_faces[static_cast<std::size_t>(p.orientation.first_flipped_face)]) : -1;
   if (r.welded_vertices)
     r.problems.push_back("welded " + std::to_string(r.welded_vertices) + " coincident vertices; " +
                          std::to_string(r.seam_edges) + " seam edges in " +
                          std::to_string(r.seam_curves) + " seam curves closed");
   say(r.collapsed_corners, "repeated consecutive face corners collapsed");
-  say(r.degenerate_faces, "degenerate faces dropped (fewer than 3 distinct vertices)");
-  say(r.repeated_faces, "repeated faces dropped");
-  say(r.unreferenced_vertices, "vertices used by no face");
-  if (r.orientable) say(r.reoriented_faces, "faces re-oriented to agree with their neighbours");
-  say(r.nonmanifold_edges, "non-manifold edges (more than two faces)");
+  say(r.degenerate_faces, "degenerate faces dropped (fewer than 3 distinct vertices)", face_name(repair.first_degenerate_face));
+  say(r.repeated_faces, "repeated faces dropped", face_name(repair.first_repeated_face));
+  say(r.unreferenced_vertices, "vertices used by no face", "vertex " + std::to_string(first_unused));
+  if (r.orientable) say(r.reoriented_faces, "faces re-oriented to agree with their neighbours", face_name(first_flipped));
+  say(r.nonmanifold_edges, "non-manifold edges (more than two faces)", first_nonmanifold);
   if (!r.orientable)
     r.problems.push_back("surface is not orientable: face " +
-                         std::to_string(p.orientation.conflict_face) +
+                         std::to_string(repair.kept_faces[static_cast<std::size_t>(p.orientation.conflict_face)]) +
                          " meets its neighbours with both orientations across edge (" +
                          std::to_string(p.orientation.conflict_edge_a) + ", " +
                          std::to_string(p.orientation.conflict_edge_b) + ")");
@@ -132,7 +143,8 @@ void note_build(const BuildLog& log, TopologyReport& r) {
   r.nonmanifold_vertices = log.nonmanifold_vertices;
   if (log.nonmanifold_vertices)
     r.problems.push_back(std::to_string(log.nonmanifold_vertices) +
-                         " non-manifold vertices (several face fans) split");
+                         " non-manifold vertices (several face fans) split, first vertex " +
+                         std::to_string(log.split_vertex_source.front()));
 }
 
 }  // namespace

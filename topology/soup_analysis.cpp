@@ -96,6 +96,7 @@ PolygonSoup clean_soup(const PolygonSoup& soup, SoupRepair& repair, EdgeTable* e
     key = face;
     std::sort(key.begin(), key.end());
     if (face.size() < 3 || std::adjacent_find(key.begin(), key.end()) != key.end()) {
+      if (repair.first_degenerate_face < 0) repair.first_degenerate_face = static_cast<long>(f);
       ++repair.degenerate_faces;
       continue;
     }
@@ -136,8 +137,11 @@ PolygonSoup clean_soup(const PolygonSoup& soup, SoupRepair& repair, EdgeTable* e
       for (std::size_t j = i + 1; j < k; ++j) {
         const std::uint32_t g = t.corner_face[cs[j]];
         if (!repeated[g] && g != f && same_vertex_set(f, g)) {
-          repeated[std::max(f, g)] = 1;  // keep the face listed first
+          const std::uint32_t dropped = std::max(f, g);  // keep the face listed first
+          repeated[dropped] = 1;
           ++n_repeated;
+          const long input = static_cast<long>(repair.kept_faces[dropped]);
+          if (repair.first_repeated_face < 0 || input < repair.first_repeated_face) repair.first_repeated_face = input;
         }
       }
     }
@@ -215,7 +219,7 @@ Orientation orient_faces(PolygonSoup& soup, EdgeTable& t) {
         if (!state[g]) {
           if (same_direction) {
             flip_face(soup, t, g);
-            ++result.flipped_faces;
+            if (result.flipped_faces++ == 0) result.first_flipped_face = static_cast<long>(g);
           }
           state[g] = 1;
           queue.push_back(g);

@@ -32,6 +32,8 @@ struct SoupRepair {
   std::size_t collapsed_corners = 0;  ///< consecutive repeats (a,a,b,c -> a,b,c), e.g. welded poles
   std::size_t degenerate_faces = 0;   ///< dropped: fewer than 3 distinct vertices, or a vertex twice
   std::size_t repeated_faces = 0;     ///< dropped: same vertex set as an earlier face
+  long first_degenerate_face = -1;    ///< input index of the first one dropped, for messages
+  long first_repeated_face = -1;
   std::vector<std::uint32_t> kept_faces;  ///< input face index of each output face
 };
 
@@ -43,6 +45,7 @@ PolygonSoup clean_soup(const PolygonSoup& soup, SoupRepair& repair, EdgeTable* e
 struct Orientation {
   bool orientable = true;
   std::size_t flipped_faces = 0;
+  long first_flipped_face = -1;
   long conflict_face = -1;  ///< a face whose neighbours demand both orientations (non-orientable)
   long conflict_edge_a = -1, conflict_edge_b = -1;
 };

@@ -110,6 +110,31 @@ TEST(Validation, DegenerateRepeatedAndUnreferenced) {
   EXPECT_EQ(s.report.unreferenced_vertices, 2u);
   EXPECT_EQ(s.report.faces, 2u);
   testing::expect_halfedge_invariants(s.mesh);
+  // Each problem names its first instance, in the file's numbering.
+  auto said = [&](const std::string& text) {
+    for (const std::string& p : s.report.problems)
+      if (p.find(text) != std::string::npos) return true;
+    return false;
+  };
+  EXPECT_TRUE(said("repeated faces dropped, first face 1 ")) << ::testing::PrintToString(s.report.problems);
+  EXPECT_TRUE(said("degenerate faces dropped (fewer than 3 distinct vertices), first face 3 "));
+  EXPECT_TRUE(said("vertices used by no face, first vertex 4"));
+}
+
+bool mentions(const TopologyReport& r, const std::string& text) {
+  for (const std::string& p : r.problems)
+    if (p.find(text) != std::string::npos) return true;
+  return false;
+}
+
+TEST(Validation, NonManifoldProblemsNameTheirFirstInstance) {
+  const TopologyReport e = diagnose_surface(io::read_mesh(data("nonmanifold_edge.off")));
+  EXPECT_TRUE(mentions(e, "non-manifold edges (more than two faces), first edge (0, 1) with 3 faces"))
+      << ::testing::PrintToString(e.problems);
+  const TopologyReport v = diagnose_surface(io::read_mesh(data("bowtie.off")));
+  EXPECT_TRUE(mentions(v, "non-manifold vertices (several face fans) split, first vertex 0"));
+  const TopologyReport f = diagnose_surface(io::read_mesh(data("flipped_face.off")));
+  EXPECT_TRUE(mentions(f, "faces re-oriented to agree with their neighbours, first face 1 "));
 }
 
 TEST(Validation, IndexOutOfRangeThrows) {
