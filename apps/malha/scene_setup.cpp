@@ -250,10 +250,10 @@ SimulationSetup build_simulation(const io::Scene& scene) {
   s.options.constraints = sc.constraints == "elimination" ? ConstraintMethod::elimination : ConstraintMethod::paper_rows;
   // auto, from apps/bench/bench_step.cpp: CHOLMOD's simplicial LDL^T is fastest for the
   // 9-point stretch stencil at every size measured (16^2 to 256^2); bending's 25-point stencil
-  // makes supernodes big enough for the supernodal LL^T to win from 64^2 on. The paper's rows
-  // make the matrix unsymmetric: LU.
+  // makes supernodes big enough for the supernodal LL^T to win from 128^2 on (at 64^2 the two
+  // traded places between runs). The paper's rows make the matrix unsymmetric: LU.
   if (sc.solver == "auto") {
-    const bool big_bending = s.model->has_bending() && s.mesh.num_vertices() >= 4096;
+    const bool big_bending = s.model->has_bending() && s.mesh.num_vertices() >= 16384;
     s.options.solver = s.options.constraints == ConstraintMethod::paper_rows ? LinearSolverKind::umfpack
                        : big_bending ? LinearSolverKind::cholmod_supernodal
                                      : LinearSolverKind::cholmod_simplicial;
