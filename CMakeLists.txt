@@ -68,6 +68,7 @@ add_library(malha_solver
   solver/stepper.cpp
   solver/implicit_stepper.cpp
   solver/linear_solver.cpp
+  solver/rigid_motion.cpp
   solver/obstacle.cpp
   solver/collision.cpp
   solver/simulation.cpp)

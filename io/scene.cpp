@@ -149,21 +149,27 @@ NodeRef node_ref(ObjectReader& r, const std::string& where) {
   return ref;
 }
 
-// "path": [[t, dx, dy, dz], ...] with strictly increasing t.
+// "path": [[t, dx, dy, dz], ...] with strictly increasing t; with `rotations`, keyframes may
+// add a rotation vector: [t, dx, dy, dz, rx, ry, rz].
 void read_path(ObjectReader& r, const std::string& where, std::vector<double>& times,
-               std::vector<std::array<double, 3>>& offsets) {
+               std::vector<std::array<double, 3>>& offsets, std::vector<std::array<double, 3>>* rotations = nullptr) {
   if (!r.has("path")) return;
   const json& p = r.get("path");
-  if (!p.is_array() || p.empty()) r.fail("expected [[t, dx, dy, dz], ...]", "path");
+  const std::string form = rotations ? "[t, dx, dy, dz] or [t, dx, dy, dz, rx, ry, rz]" : "[t, dx, dy, dz]";
+  if (!p.is_array() || p.empty()) r.fail("expected [" + form + ", ...]", "path");
   for (std::size_t k = 0; k < p.size(); ++k) {
     const std::string kw = where + ".path[" + std::to_string(k) + "]";
-    if (!p[k].is_array() || p[k].size() != 4) throw InputError(r.file(), 0, kw + ": expected [t, dx, dy, dz]");
+    if (!p[k].is_array() || !(p[k].size() == 4 || (rotations && p[k].size() == 7)))
+      throw InputError(r.file(), 0, kw + ": expected " + form);
     for (const auto& x : p[k])
       if (!x.is_number() || !std::isfinite(x.get<double>())) throw InputError(r.file(), 0, kw + ": expected finite numbers");
     const double t = p[k][0].get<double>();
     if (!times.empty() && !(t > times.back())) throw InputError(r.file(), 0, kw + ": keyframe times must increase");
     times.push_back(t);
     offsets.push_back({p[k][1].get<double>(), p[k][2].get<double>(), p[k][3].get<double>()});
+    if (rotations)
+      rotations->push_back(p[k].size() == 7 ? std::array<double, 3>{p[k][4].get<double>(), p[k][5].get<double>(), p[k][6].get<double>()}
+                                            : std::array<double, 3>{0, 0, 0});
   }
 }
 
@@ -200,7 +206,7 @@ ObstacleSpec read_obstacle(ObjectReader r) {
   o.force = r.choice("force", o.force, {"samples", "terzopoulos"});
   if (o.force == "terzopoulos" && o.kind != "sphere" && o.kind != "plane")
     r.fail("Terzopoulos's force needs an implicit function: only sphere and plane obstacles have one", "force");
-  read_path(r, o.key_path, o.times, o.offsets);
+  read_path(r, o.key_path, o.times, o.offsets, &o.rotations);
   r.finish();
   return o;
 }

@@ -46,8 +46,10 @@ struct ObstacleSpec {
   double spacing = 0;                     ///< sample spacing; 0: epsilon
   double epsilon = 0.02, strength = 980.0, decay = 0.0, friction = 0.0;
   std::string force = "samples";          ///< or "terzopoulos" (sphere and plane only)
-  std::vector<double> times;              ///< optional path: keyframes of rigid translation
-  std::vector<std::array<double, 3>> offsets;
+  std::vector<double> times;              ///< optional path: keyframes of rigid motion,
+  std::vector<std::array<double, 3>> offsets;    ///< translation and
+  std::vector<std::array<double, 3>> rotations;  ///< rotation vector (radians) about the
+                                                 ///< obstacle's centre / point / box centre
 };
 
 struct Scene {

@@ -20,7 +20,6 @@ Points Collisions::forces(const Points& R, const Points& V, const Eigen::VectorX
   for (const Obstacle& o : obstacles_) {
     const ContactParameters& p = o.parameters();
     const double lambda = p.decay_length(), tail = std::exp(-p.cutoff_decays);
-    const Eigen::Vector3d v_obstacle = o.velocity(t, dt);
     for (Eigen::Index i = 0; i < R.rows(); ++i) {
       const Eigen::Vector3d r = R.row(i).transpose();
       double magnitude = 0;
@@ -46,7 +45,7 @@ Points Collisions::forces(const Points& R, const Points& V, const Eigen::VectorX
       if (p.friction > 0) {
         // Coulomb: the tangential force that would stop the relative sliding this step,
         // limited to friction * normal force.
-        const Eigen::Vector3d v_rel = V.row(i).transpose() - v_obstacle;
+        const Eigen::Vector3d v_rel = V.row(i).transpose() - o.velocity(r, t, dt);
         Eigen::Vector3d stop = -(mass[i] * v_rel / dt + F_other.row(i).transpose());
         stop -= stop.dot(n) * n;
         const double limit = p.friction * magnitude, s = stop.norm();
@@ -63,13 +62,12 @@ int Collisions::substeps(const Points& R, const Points& V, double accel, double 
   for (const Obstacle& o : obstacles_) {
     const ContactParameters& p = o.parameters();
     const double lambda = p.decay_length();
-    const Eigen::Vector3d v_obstacle = o.velocity(t, dt);
     for (Eigen::Index i = 0; i < R.rows(); ++i) {
+      const Eigen::Vector3d r = R.row(i).transpose();
       // Bound on how far the node can go relative to the obstacle this step (twice the
       // ballistic estimate: elastic forces accelerate nodes too).
-      const double travel = 2 * ((V.row(i).transpose() - v_obstacle).norm() * dt + 0.5 * accel * dt * dt);
+      const double travel = 2 * ((V.row(i).transpose() - o.velocity(r, t, dt)).norm() * dt + 0.5 * accel * dt * dt);
       const double reach = p.epsilon + p.cutoff() + travel;
-      const Eigen::Vector3d r = R.row(i).transpose();
       const SampleContact c = o.nearest(r, t);  // broad phase inside: cheap when far
       double gap = std::numeric_limits<double>::infinity();
       if (c.found) gap = c.gap;
@@ -92,11 +90,11 @@ long Collisions::project(Points& R, Points& V, const Points& R_before, double t,
   long moved = 0;
   for (const Obstacle& o : obstacles_) {
     const double floor = 0.25 * o.parameters().epsilon;
-    const Eigen::Vector3d v_obstacle = o.velocity(t - dt, dt);
     for (Eigen::Index i = 0; i < R.rows(); ++i) {
       const Eigen::Vector3d r = R.row(i).transpose();
       const SampleContact c = o.nearest(r, t);
       if (!c.found) continue;
+      const Eigen::Vector3d v_obstacle = o.velocity(r, t - dt, dt);
       // The side the node came from, judged against the same sample's tangent plane (the
       // obstacle moved by v_obstacle dt meanwhile).
       const Eigen::Vector3d before = R_before.row(i).transpose() + v_obstacle * dt;

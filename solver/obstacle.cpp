@@ -95,6 +95,7 @@ Obstacle Obstacle::from_samples(Points samples, Points normals, const ContactPar
   impl->lo = samples.colwise().minCoeff().transpose();
   impl->hi = samples.colwise().maxCoeff().transpose();
   Obstacle o;
+  o.reference_ = 0.5 * (impl->lo + impl->hi);
   o.impl_ = std::move(impl);
   o.params_ = p;
   o.description_ = std::move(description);
@@ -124,13 +125,14 @@ Points Obstacle::sample_normals() const {
   return out;
 }
 
-Eigen::Vector3d Obstacle::offset(double t) const { return path_.at(t).transpose(); }
-
-Eigen::Vector3d Obstacle::velocity(double t, double dt) const { return (offset(t + dt) - offset(t)) / dt; }
+void Obstacle::set_motion(const std::vector<double>& times, const std::vector<Eigen::Vector3d>& offsets,
+                          const std::vector<Eigen::Vector3d>& rotations) {
+  motion_ = RigidMotion(times, offsets, rotations, reference_);
+}
 
 SampleContact Obstacle::nearest(const Eigen::Vector3d& world, double t) const {
   SampleContact c;
-  const Eigen::Vector3d p = world - offset(t);
+  const Eigen::Vector3d p = motion_.to_local(world, t);
   const double reach = params_.epsilon + params_.cutoff();
   // Broad phase: nothing to find farther than the reach from the samples' bounding box.
   const Eigen::Vector3d outside = (impl_->lo - p).cwiseMax(p - impl_->hi).cwiseMax(0.0);
@@ -153,11 +155,13 @@ SampleContact Obstacle::nearest(const Eigen::Vector3d& world, double t) const {
   const Eigen::Vector3d d(p.x() - s.x(), p.y() - s.y(), p.z() - s.z());
   c.direction = r > 1e-12 * params_.epsilon ? Eigen::Vector3d(d / r) : c.normal;
   c.signed_distance = d.dot(c.normal);
+  c.direction = motion_.direction_to_world(c.direction, t);
+  c.normal = motion_.direction_to_world(c.normal, t);
   return c;
 }
 
 double Obstacle::signed_distance(const Eigen::Vector3d& world, double t) const {
-  const Eigen::Vector3d p = world - offset(t);
+  const Eigen::Vector3d p = motion_.to_local(world, t);
   const Distance dist(impl_->points.point_map());
   Neighbour search(*impl_->tree, Point3(p.x(), p.y(), p.z()), 1, 0, true, dist);
   const auto it = search.begin();
@@ -167,7 +171,7 @@ double Obstacle::signed_distance(const Eigen::Vector3d& world, double t) const {
 }
 
 std::optional<double> Obstacle::implicit(const Eigen::Vector3d& world, double t) const {
-  const Eigen::Vector3d p = world - offset(t);
+  const Eigen::Vector3d p = motion_.to_local(world, t);
   switch (shape_) {
     case Shape::sphere: return (p - center_).norm() - radius_;
     case Shape::plane: return (p - center_).dot(normal_);
@@ -191,6 +195,7 @@ Obstacle Obstacle::sphere(const Eigen::Vector3d& center, double radius, const Co
   }
   Obstacle o = from_samples(std::move(s), std::move(nn), p, "sphere r=" + std::to_string(radius));
   o.shape_ = Shape::sphere;
+  o.reference_ = center;
   o.center_ = center;
   o.radius_ = radius;
   return o;
@@ -234,7 +239,9 @@ Obstacle Obstacle::box(const Eigen::Vector3d& center, const Eigen::Vector3d& siz
       b[v] = size[v];
       sample_rectangle(origin, a, b, n, spacing, pts, nrm);
     }
-  return from_samples(to_points(pts), to_points(nrm), p, "box");
+  Obstacle o = from_samples(to_points(pts), to_points(nrm), p, "box");
+  o.reference_ = center;
+  return o;
 }
 
 Obstacle Obstacle::plane(const Eigen::Vector3d& point, const Eigen::Vector3d& normal, double size,
@@ -249,6 +256,7 @@ Obstacle Obstacle::plane(const Eigen::Vector3d& point, const Eigen::Vector3d& no
   sample_rectangle(point - a / 2 - b / 2, a, b, n, spacing, pts, nrm);
   Obstacle o = from_samples(to_points(pts), to_points(nrm), p, "plane");
   o.shape_ = Shape::plane;
+  o.reference_ = point;
   o.center_ = point;
   o.normal_ = n;
   return o;

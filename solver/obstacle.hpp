@@ -6,7 +6,7 @@
 #include <optional>
 #include <string>
 
-#include "solver/constraints.hpp"
+#include "solver/rigid_motion.hpp"
 #include "solver/types.hpp"
 #include "topology/halfedge_mesh.hpp"
 
@@ -70,12 +70,18 @@ class Obstacle {
   Points samples() const;
   Points sample_normals() const;
   const std::string& description() const { return description_; }
-  /// Rigid translation over time (offsets from the modelled pose); default: static.
-  void set_path(Trajectory path) { path_ = std::move(path); }
-  Eigen::Vector3d offset(double t) const;
-  Eigen::Vector3d velocity(double t, double dt) const;
+  /// Rigid motion over time from the modelled pose (default: static), rotating about
+  /// reference_point(): a sphere's or box's centre, a plane's point, a mesh's bounding-box centre.
+  void set_motion(const std::vector<double>& times, const std::vector<Eigen::Vector3d>& offsets,
+                  const std::vector<Eigen::Vector3d>& rotations);
+  Eigen::Vector3d reference_point() const { return reference_; }
+  /// Velocity of the obstacle's surface point at `world`, over [t, t + dt].
+  Eigen::Vector3d velocity(const Eigen::Vector3d& world, double t, double dt) const {
+    return motion_.velocity(world, t, dt);
+  }
 
-  /// Nearest sample to world point p at time t, if within epsilon + cutoff of its sphere.
+  /// Nearest sample to world point p at time t, if within epsilon + cutoff of its sphere
+  /// (direction and normal in world coordinates).
   /// Visits only tree nodes near p; a point outside the bounding box grown by the reach
   /// returns at once.
   SampleContact nearest(const Eigen::Vector3d& p, double t) const;
@@ -89,7 +95,8 @@ class Obstacle {
   static Obstacle from_samples(Points samples, Points normals, const ContactParameters& p, std::string description);
   std::shared_ptr<const Impl> impl_;
   ContactParameters params_;
-  Trajectory path_{Eigen::RowVector3d::Zero()};
+  RigidMotion motion_;
+  Eigen::Vector3d reference_{0, 0, 0};
   std::string description_;
   // Analytic description for the implicit force.
   enum class Shape { sphere, plane, other } shape_ = Shape::other;

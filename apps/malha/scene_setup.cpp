@@ -83,9 +83,10 @@ Obstacle build_obstacle(const io::Scene& sc, const io::ObstacleSpec& o) {
       return Obstacle::mesh(surf.mesh, surf.positions, p, o.spacing, o.vertices_only);
     }();
     if (!o.times.empty()) {
-      std::vector<Eigen::RowVector3d> pos;
-      for (const auto& d : o.offsets) pos.emplace_back(d[0], d[1], d[2]);
-      ob.set_path(Trajectory(o.times, pos));
+      std::vector<Eigen::Vector3d> offsets, rotations;
+      for (const auto& d : o.offsets) offsets.push_back(v3(d));
+      for (const auto& d : o.rotations) rotations.push_back(v3(d));
+      ob.set_motion(o.times, offsets, rotations);
     }
     return ob;
   } catch (const InputError&) {

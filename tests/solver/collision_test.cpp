@@ -158,6 +158,39 @@ TEST(Collision, FrictionHoldsBelowTheFrictionAngleAndSlidesAbove) {
   EXPECT_GT(sliding, 0.1) << "above the friction angle the sheet should slide; moved " << sliding;
 }
 
+TEST(Collision, RigidMotionMapsPointsAndVelocities) {
+  const double pi = 3.14159265358979323846;
+  const Eigen::Vector3d pivot(1, 0, 0);
+  const RigidMotion m({0, 1}, {Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 2, 0)},
+                      {Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, pi / 2)}, pivot);
+  const Eigen::Vector3d p(2, 0, 0);
+  EXPECT_LT((m.to_world(m.to_local(p, 0.3), 0.3) - p).norm(), 1e-12);
+  // At t = 1 a quarter turn about z through the pivot, lifted by 2.
+  EXPECT_LT((m.to_world(p, 1.0) - Eigen::Vector3d(1, 3, 0)).norm(), 1e-12);
+  EXPECT_LT((m.to_world(p, 5.0) - m.to_world(p, 1.0)).norm(), 1e-12) << "held after the last keyframe";
+  // Velocity of a material point: omega x r plus the translation rate.
+  const Eigen::Vector3d w = m.to_world(p, 0.5);
+  const Eigen::Vector3d expected = Eigen::Vector3d(0, 0, pi / 2).cross(w - (pivot + Eigen::Vector3d(0, 1, 0))) + Eigen::Vector3d(0, 2, 0);
+  EXPECT_LT((m.velocity(w, 0.5, 1e-6) - expected).norm(), 1e-4);
+}
+
+TEST(Collision, TurntableCarriesASheetByFriction) {
+  // A small sheet resting off-axis on a plate that turns half a revolution about y in 2 s.
+  auto scene = [](double friction) {
+    return R"({"surface": {"kind": "plane", "rows": 5, "cols": 5, "width": 0.2, "length": 0.2},
+      "material": {"density": 0.02, "damping": 0.04}, "dt": 0.005,
+      "obstacles": [{"kind": "plane", "point": [-0.5, -0.0295, 0], "normal": [0, 1, 0], "size": 3,
+                     "epsilon": 0.02, "friction": )" + std::to_string(friction) + R"(,
+                     "path": [[0, 0, 0, 0, 0, 0, 0], [2, 0, 0, 0, 0, 3.14159265358979, 0]]}] })";
+  };
+  // The sheet is centred at x = 0, 0.5 from the turntable's axis at x = -0.5.
+  const RunResult carried = run_scene(scene(1.0), 440), slipping = run_scene(scene(0.0), 440);
+  const double x_carried = carried.state.R.col(0).mean(), x_slipping = slipping.state.R.col(0).mean();
+  EXPECT_LT(x_carried, -0.8) << "half a turn about x = -0.5 takes x = 0 to x = -1";
+  EXPECT_GT(x_slipping, -0.1) << "without friction the plate turns under the sheet";
+  EXPECT_GT(carried.min_distance, 0.0);
+}
+
 TEST(Collision, BadObstacleInputIsAClearError) {
   ContactParameters p;
   p.epsilon = 0;
