@@ -286,8 +286,9 @@ Scene parse_scene(const std::string& text, const std::string& name) {
   if (top.has("steps") && top.has("duration")) top.fail("give 'steps' or 'duration', not both");
   s.steps = top.integer("steps", s.steps, 0, 100000000);
   if (top.has("duration")) {
-    const double d = top.number("duration", 0, 0);
-    s.steps = std::lround(d / s.dt);
+    s.duration = top.number("duration", 0, 0);
+    if (*s.duration / s.dt > 1e8) top.fail("duration / dt is more than 1e8 steps", "duration");
+    s.steps = std::lround(*s.duration / s.dt);
   }
   s.gravity = top.vec3("gravity", s.gravity);
   s.pressure = top.number("pressure", 0);

@@ -71,6 +71,7 @@ struct Scene {
   // Time.
   double dt = 0.03;
   long steps = 200;
+  std::optional<double> duration;  ///< when given, steps = duration / dt
   // Loads.
   std::array<double, 3> gravity{0, -9.8, 0};
   double pressure = 0;

@@ -1,5 +1,6 @@
 // `malha simulate SCENE.json --out DIR`: run a scene, write frames and summary.json.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -55,8 +56,12 @@ double kinetic_energy(const Eigen::VectorXd& mass, const Points& V) {
 
 int run(const SimulateOptions& o) {
   io::Scene scene = io::read_scene(o.scene);
+  if (o.dt > 0) {
+    scene.dt = o.dt;
+    if (scene.duration) scene.steps = std::lround(*scene.duration / scene.dt);  // keep the duration
+  }
   if (o.steps >= 0) scene.steps = o.steps;
-  if (o.dt > 0) scene.dt = o.dt;
+  if (scene.steps > 100000000) throw Error(std::to_string(scene.steps) + " steps requested: more than 1e8");
   if (o.every > 0) scene.output_every = o.every;
   SimulationSetup s = build_simulation(scene);
   prepare_output(o);
@@ -150,7 +155,8 @@ Command add_simulate_command(CLI::App& app) {
   sub->add_option("SCENE", o->scene, "scene file (.json); see data/scenes/")->required();
   sub->add_option("--out", o->out, "output directory (created; must be empty unless --overwrite)")->required();
   sub->add_option("--steps", o->steps, "number of time steps (overrides the scene)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--dt", o->dt, "time step in seconds (overrides the scene)")->check(CLI::PositiveNumber);
+  sub->add_option("--dt", o->dt, "time step in seconds (overrides the scene; a scene's duration is kept)")
+      ->check(CLI::PositiveNumber);
   sub->add_option("--every", o->every, "write a frame every K steps (overrides the scene)")->check(CLI::PositiveNumber);
   sub->add_flag("--overwrite", o->overwrite, "replace the frames and summary of an earlier run in DIR");
   sub->add_flag("--quiet", o->quiet, "print nothing on success");
