@@ -110,6 +110,17 @@ FactorStatus SemiImplicitStepper::factorize(const SparseMatrix& A) {
   return st;
 }
 
+FactorStatus SemiImplicitStepper::factor_and_solve(const SparseMatrix& A, const Eigen::MatrixXd& b, Eigen::MatrixXd& x,
+                                                   bool& solved) {
+  auto t0 = Clock::now();
+  const FactorStatus status = factorize(A);
+  timings_.factorization += seconds_since(t0);
+  t0 = Clock::now();
+  solved = status == FactorStatus::ok && solver_->solve(b, x);
+  timings_.solve += seconds_since(t0);
+  return status;
+}
+
 int SemiImplicitStepper::symbolic_analyses() const {
   return solver_->analyses() + (fallback_ ? analyses_before_fallback_ : 0);
 }
@@ -139,11 +150,7 @@ void SemiImplicitStepper::step(State& s, const Points& F) {
     for (std::size_t i = 0; i < free.size(); ++i) b.row(static_cast<Eigen::Index>(i)) = g.row(free[i]);
     if (Xc.rows() > 0) b -= Afc_ * Xc;
     timings_.assembly += seconds_since(t0);
-    t0 = Clock::now();
-    status = factorize(Aff_);
-    timings_.factorization += seconds_since(t0);
-    t0 = Clock::now();
-    if (status == FactorStatus::ok) solved = solver_->solve(b, x);
+    status = factor_and_solve(Aff_, b, x, solved);
     for (std::size_t i = 0; i < free.size() && solved; ++i) R_next.row(free[i]) = x.row(static_cast<Eigen::Index>(i));
     for (std::size_t i = 0; i < fixed_.size(); ++i) R_next.row(fixed_.points()[i].dof) = Xc.row(static_cast<Eigen::Index>(i));
   } else {
@@ -152,14 +159,9 @@ void SemiImplicitStepper::step(State& s, const Points& F) {
     // where the node's path puts it next.
     for (const FixedPoint& p : fixed_.points()) g.row(p.dof) = lhs_diag_[p.dof] * p.path.at(t_next);
     timings_.assembly += seconds_since(t0);
-    t0 = Clock::now();
-    status = factorize(A_);
-    timings_.factorization += seconds_since(t0);
-    t0 = Clock::now();
-    if (status == FactorStatus::ok) solved = solver_->solve(g, x);
+    status = factor_and_solve(A_, g, x, solved);
     if (solved) R_next = x;
   }
-  timings_.solve += seconds_since(t0);
   if (status != FactorStatus::ok)
     throw SolverError("step " + std::to_string(timings_.steps + 1) + " (t = " + std::to_string(t_next) +
                       "): the system matrix is singular for " + to_string(solver_->kind()));

@@ -94,6 +94,8 @@ class SemiImplicitStepper final : public Stepper {
   void build_elimination();
   void build_paper_rows();
   FactorStatus factorize(const SparseMatrix& A);
+  /// Numeric factorization of A, then A x = b; both timed. `solved` is false on any failure.
+  FactorStatus factor_and_solve(const SparseMatrix& A, const Eigen::MatrixXd& b, Eigen::MatrixXd& x, bool& solved);
 
   const ElasticModel& model_;
   Eigen::VectorXd mass_, damping_;
