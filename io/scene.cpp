@@ -173,7 +173,7 @@ void read_path(ObjectReader& r, const std::string& where, std::vector<double>& t
   }
 }
 
-ObstacleSpec read_obstacle(ObjectReader r) {
+ObstacleSpec read_obstacle(ObjectReader& r) {
   ObstacleSpec o;
   o.key_path = r.path();
   o.kind = r.choice("kind", "", {"sphere", "box", "plane", "mesh"});
@@ -207,7 +207,6 @@ ObstacleSpec read_obstacle(ObjectReader r) {
   if (o.force == "terzopoulos" && o.kind != "sphere" && o.kind != "plane")
     r.fail("Terzopoulos's force needs an implicit function: only sphere and plane obstacles have one", "force");
   read_path(r, o.key_path, o.times, o.offsets, &o.rotations);
-  r.finish();
   return o;
 }
 
@@ -295,40 +294,32 @@ Scene parse_scene(const std::string& text, const std::string& name) {
   s.integrator = top.choice("integrator", s.integrator, {"paper", "implicit"});
   s.constraints = top.choice("constraints", s.constraints, {"elimination", "paper_rows"});
   s.solver = top.choice("solver", s.solver, {"auto", "cholmod-supernodal", "cholmod-simplicial", "umfpack", "eigen-ldlt", "eigen-lu"});
-  if (top.has("fixed")) {
-    const json& f = top.get("fixed");
-    if (!f.is_array()) top.fail("expected an array", "fixed");
-    for (std::size_t i = 0; i < f.size(); ++i) {
-      const std::string where = "fixed[" + std::to_string(i) + "]";
-      ObjectReader r(f[i], where, name);
-      FixedSpec spec;
-      spec.at = node_ref(r, where);
-      read_path(r, where, spec.times, spec.offsets);
+  // Arrays of objects: each element read by its own reader, named "key[i]" in errors.
+  auto each = [&](const char* key, auto&& read) {
+    if (!top.has(key)) return;
+    const json& array = top.get(key);
+    if (!array.is_array()) top.fail("expected an array", key);
+    for (std::size_t i = 0; i < array.size(); ++i) {
+      ObjectReader r(array[i], std::string(key) + "[" + std::to_string(i) + "]", name);
+      read(r);
       r.finish();
-      s.fixed.push_back(spec);
     }
-  }
-  if (top.has("obstacles")) {
-    const json& f = top.get("obstacles");
-    if (!f.is_array()) top.fail("expected an array", "obstacles");
-    for (std::size_t i = 0; i < f.size(); ++i)
-      s.obstacles.push_back(read_obstacle(ObjectReader(f[i], "obstacles[" + std::to_string(i) + "]", name)));
-  }
+  };
+  each("fixed", [&](ObjectReader& r) {
+    FixedSpec spec;
+    spec.at = node_ref(r, r.path());
+    read_path(r, r.path(), spec.times, spec.offsets);
+    s.fixed.push_back(spec);
+  });
+  each("obstacles", [&](ObjectReader& r) { s.obstacles.push_back(read_obstacle(r)); });
   s.initial_velocity = top.vec3("initial_velocity", s.initial_velocity);
-  if (top.has("forces")) {
-    const json& f = top.get("forces");
-    if (!f.is_array()) top.fail("expected an array", "forces");
-    for (std::size_t i = 0; i < f.size(); ++i) {
-      const std::string where = "forces[" + std::to_string(i) + "]";
-      ObjectReader r(f[i], where, name);
-      ForceSpec spec;
-      spec.at = node_ref(r, where);
-      if (!r.has("force")) r.fail("missing key 'force'");
-      spec.force = r.vec3("force", {});
-      r.finish();
-      s.forces.push_back(spec);
-    }
-  }
+  each("forces", [&](ObjectReader& r) {
+    ForceSpec spec;
+    spec.at = node_ref(r, r.path());
+    if (!r.has("force")) r.fail("missing key 'force'");
+    spec.force = r.vec3("force", {});
+    s.forces.push_back(spec);
+  });
   if (top.has("output")) {
     ObjectReader r(top.get("output"), "output", name);
     s.output_every = r.integer("every", s.output_every, 1, 100000000);

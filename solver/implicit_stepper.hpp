@@ -32,7 +32,7 @@ class ImplicitEulerStepper final : public Stepper {
   /// Newton iterations over the run.
   long linear_solves() const override { return newton_iterations_; }
   /// Steps that reached the iteration cap unconverged.
-  long unconverged_steps() const { return unconverged_steps_; }
+  long unconverged_steps() const override { return unconverged_steps_; }
 
  private:
   double potential(const Points& x, const Points& R, const Points& V, const Points& F) const;

@@ -53,7 +53,7 @@ struct Obstacle::Impl {
   Eigen::Vector3d lo, hi;  // bounding box of the samples
 };
 
-Obstacle Obstacle::from_samples(Points samples, Points normals, const ContactParameters& p, std::string description) {
+Obstacle Obstacle::from_samples(Points samples, Points normals, const ContactParameters& p) {
   if (samples.rows() == 0) throw Error("obstacle has no samples");
   // Thin to one sample per cell of side epsilon / 4: denser samples cannot move the union of
   // epsilon-spheres by more than (epsilon/4)^2 / (8 epsilon) = epsilon / 128, and without
@@ -98,32 +98,11 @@ Obstacle Obstacle::from_samples(Points samples, Points normals, const ContactPar
   o.reference_ = 0.5 * (impl->lo + impl->hi);
   o.impl_ = std::move(impl);
   o.params_ = p;
-  o.description_ = std::move(description);
   return o;
 }
 
 std::size_t Obstacle::num_samples() const { return impl_->points.size(); }
 std::size_t Obstacle::num_input_samples() const { return impl_->input_samples; }
-
-Points Obstacle::samples() const {
-  Points out(static_cast<Eigen::Index>(impl_->points.size()), 3);
-  Eigen::Index i = 0;
-  for (Index k : impl_->points) {
-    const Point3& p = impl_->points.point(k);
-    out.row(i++) << p.x(), p.y(), p.z();
-  }
-  return out;
-}
-
-Points Obstacle::sample_normals() const {
-  Points out(static_cast<Eigen::Index>(impl_->points.size()), 3);
-  Eigen::Index i = 0;
-  for (Index k : impl_->points) {
-    const Vector3& n = impl_->points.normal(k);
-    out.row(i++) << n.x(), n.y(), n.z();
-  }
-  return out;
-}
 
 void Obstacle::set_motion(const std::vector<double>& times, const std::vector<Eigen::Vector3d>& offsets,
                           const std::vector<Eigen::Vector3d>& rotations) {
@@ -193,7 +172,7 @@ Obstacle Obstacle::sphere(const Eigen::Vector3d& center, double radius, const Co
     nn.row(i) << r * std::cos(phi), y, r * std::sin(phi);
     s.row(i) = center.transpose() + radius * nn.row(i);
   }
-  Obstacle o = from_samples(std::move(s), std::move(nn), p, "sphere r=" + std::to_string(radius));
+  Obstacle o = from_samples(std::move(s), std::move(nn), p);
   o.shape_ = Shape::sphere;
   o.reference_ = center;
   o.center_ = center;
@@ -239,7 +218,7 @@ Obstacle Obstacle::box(const Eigen::Vector3d& center, const Eigen::Vector3d& siz
       b[v] = size[v];
       sample_rectangle(origin, a, b, n, spacing, pts, nrm);
     }
-  Obstacle o = from_samples(to_points(pts), to_points(nrm), p, "box");
+  Obstacle o = from_samples(to_points(pts), to_points(nrm), p);
   o.reference_ = center;
   return o;
 }
@@ -254,7 +233,7 @@ Obstacle Obstacle::plane(const Eigen::Vector3d& point, const Eigen::Vector3d& no
   const Eigen::Vector3d a = n.cross(helper).normalized() * size, b = n.cross(a).normalized() * size;
   std::vector<Eigen::Vector3d> pts, nrm;
   sample_rectangle(point - a / 2 - b / 2, a, b, n, spacing, pts, nrm);
-  Obstacle o = from_samples(to_points(pts), to_points(nrm), p, "plane");
+  Obstacle o = from_samples(to_points(pts), to_points(nrm), p);
   o.shape_ = Shape::plane;
   o.reference_ = point;
   o.center_ = point;
@@ -315,7 +294,7 @@ Obstacle Obstacle::mesh(const HalfedgeMesh& mesh, const Points& positions, const
     if (longest > std::sqrt(2.0) * p.epsilon)
       throw Error("obstacle samples too sparse for epsilon: the longest edge " + std::to_string(longest) +
                   " > sqrt(2) * epsilon; sample the faces (\"sampling\": \"faces\") or raise epsilon");
-    return from_samples(to_points(pts), to_points(nrm), p, "mesh");
+    return from_samples(to_points(pts), to_points(nrm), p);
   }
   // Every triangle gets a barycentric lattice with k steps per edge, built from its vertices
   // in index order.
@@ -336,7 +315,7 @@ Obstacle Obstacle::mesh(const HalfedgeMesh& mesh, const Points& positions, const
         nrm.push_back(n);
       }
   }
-  return from_samples(to_points(pts), to_points(nrm), p, "mesh");
+  return from_samples(to_points(pts), to_points(nrm), p);
 }
 
 }  // namespace malha

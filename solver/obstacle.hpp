@@ -66,10 +66,6 @@ class Obstacle {
   /// Samples in the search tree (after thinning to one per (epsilon/4)^3 cell) and before.
   std::size_t num_samples() const;
   std::size_t num_input_samples() const;
-  /// The samples (obstacle frame) and their unit outward normals, in the tree's order.
-  Points samples() const;
-  Points sample_normals() const;
-  const std::string& description() const { return description_; }
   /// Rigid motion over time from the modelled pose (default: static), rotating about
   /// reference_point(): a sphere's or box's centre, a plane's point, a mesh's bounding-box centre.
   void set_motion(const std::vector<double>& times, const std::vector<Eigen::Vector3d>& offsets,
@@ -92,12 +88,11 @@ class Obstacle {
 
  private:
   struct Impl;
-  static Obstacle from_samples(Points samples, Points normals, const ContactParameters& p, std::string description);
+  static Obstacle from_samples(Points samples, Points normals, const ContactParameters& p);
   std::shared_ptr<const Impl> impl_;
   ContactParameters params_;
   RigidMotion motion_;
   Eigen::Vector3d reference_{0, 0, 0};
-  std::string description_;
   // Analytic description for the implicit force.
   enum class Shape { sphere, plane, other } shape_ = Shape::other;
   Eigen::Vector3d center_{0, 0, 0}, normal_{0, 1, 0};

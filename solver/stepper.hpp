@@ -67,6 +67,8 @@ class Stepper {
   /// Linear systems solved so far: one per step for the paper's scheme, one per Newton
   /// iteration for the implicit one.
   virtual long linear_solves() const = 0;
+  /// Steps whose nonlinear iteration stopped at its cap before converging (0 for the paper's).
+  virtual long unconverged_steps() const { return 0; }
 };
 
 class SemiImplicitStepper final : public Stepper {

@@ -111,6 +111,7 @@ int run(const SimulateOptions& o) {
   j["solve_seconds"] = tm.solve;
   j["symbolic_analyses"] = stepper.symbolic_analyses();
   j["linear_solves"] = stepper.linear_solves();
+  j["unconverged_steps"] = stepper.unconverged_steps();
   j["integrator"] = to_string(s.options.integrator);
   j["constraints"] = to_string(s.options.constraints);
   j["solver_requested"] = to_string(s.options.solver);
