@@ -44,7 +44,6 @@ TEST(Stepper, PaperRowMethodDriftsExactlyAsPredicted) {
   double worst_drift = 0;
   for (int k = 0; k < 20; ++k) {
     const SparseMatrix K = s.model->stiffness(x.R);
-    const Points before = x.R;
     run(s, st, x, 1);
     for (const FixedPoint& p : s.fixed.points()) {
       // Row i: (K_ii + L_i) r_i = L_i r_i0 with L_i = m/dt^2 + c/(2 dt): r_i moves toward the
@@ -55,11 +54,13 @@ TEST(Stepper, PaperRowMethodDriftsExactlyAsPredicted) {
       const Eigen::RowVector3d predicted = L / (kii + L) * target;
       EXPECT_LT((x.R.row(p.dof) - predicted).norm(), 1e-10 * (1 + target.norm()));
       worst_drift = std::max(worst_drift, (x.R.row(p.dof) - target).norm());
-      (void)before;
     }
+    // The summary's drift figure measures the same thing.
+    double step_drift = 0;
+    for (const FixedPoint& p : s.fixed.points()) step_drift = std::max(step_drift, (x.R.row(p.dof) - p.path.at(x.t)).norm());
+    EXPECT_DOUBLE_EQ(s.fixed.max_drift(x.R, x.t), step_drift);
   }
   EXPECT_GT(worst_drift, 1e-6) << "under load the kept diagonal lets the node drift";
-  EXPECT_NEAR(s.fixed.max_drift(x.R, x.t), (x.R.row(s.fixed.points()[0].dof) - s.fixed.points()[0].path.at(x.t)).norm(), 1e-9 + s.fixed.max_drift(x.R, x.t));
 }
 
 TEST(Stepper, PrescribedPathIsFollowedExactly) {
