@@ -3,7 +3,8 @@ project(malha VERSION 0.1.0 LANGUAGES CXX)
 
 # Malha: Terzopoulos's simplified elastically deformable surfaces with the Unicamp paper's
 # fixed points, seam-correct operators and sampled-obstacle collisions.
-# One target per layer, a one-way chain: topology <- io, topology <- solver, apps use all.
+# One target per layer, a one-way chain: topology <- solver <- io <- apps (io reads scene files
+# into the solver's typed options and writes its results).
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -19,7 +20,7 @@ option(MALHA_WERROR "Treat warnings as errors" OFF)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(CGAL REQUIRED)  # obstacle point sets and search trees (solver/obstacle.cpp only)
+find_package(CGAL REQUIRED)  # obstacle point sets and search trees (solver/contact/obstacle.cpp only)
 
 # Debian 12 ships SuiteSparse without CMake package files: locate the two libraries by hand.
 find_path(SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
@@ -46,45 +47,50 @@ add_library(malha_topology
   topology/mesh_report.cpp
   topology/weld.cpp
   topology/grid.cpp
-  topology/grid_walk.cpp)
+  topology/grid_walk.cpp
+  topology/validity.cpp)
 add_library(malha::topology ALIAS malha_topology)
 target_include_directories(malha_topology PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(malha_topology PUBLIC Eigen3::Eigen PRIVATE malha_warnings)
 
-# ---- io: OFF/OBJ meshes (scene files join with the solver) -------------------------------
-add_library(malha_io
-  io/mesh_io.cpp
-  io/scene.cpp)
-add_library(malha::io ALIAS malha_io)
-target_link_libraries(malha_io PUBLIC malha::topology PRIVATE nlohmann_json::nlohmann_json malha_warnings)
-
-# ---- solver: operators, elastic model, time stepping, constraints, linear solvers ---------
+# ---- solver: discretization, terms, integrators, contact, linear algebra --------------------
 add_library(malha_solver
-  solver/operators.cpp
-  solver/geometry.cpp
-  solver/elastic_model.cpp
-  solver/forces.cpp
-  solver/constraints.cpp
-  solver/stepper.cpp
-  solver/implicit_stepper.cpp
-  solver/linear_solver.cpp
-  solver/rigid_motion.cpp
-  solver/obstacle.cpp
-  solver/collision.cpp
+  solver/discretization/operators.cpp
+  solver/discretization/geometry.cpp
+  solver/discretization/lumping.cpp
+  solver/terms/block_hessian.cpp
+  solver/terms/operator_products.cpp
+  solver/terms/stretch.cpp
+  solver/terms/bending.cpp
+  solver/terms/elastic_model.cpp
+  solver/terms/loads.cpp
+  solver/integrators/fixed_points.cpp
+  solver/integrators/dof_map.cpp
+  solver/integrators/integrator.cpp
+  solver/integrators/paper_scheme.cpp
+  solver/integrators/implicit_euler.cpp
+  solver/contact/rigid_motion.cpp
+  solver/contact/obstacle.cpp
+  solver/contact/collision.cpp
+  solver/linear/linear_solver.cpp
+  solver/problem.cpp
   solver/simulation.cpp)
 add_library(malha::solver ALIAS malha_solver)
 target_link_libraries(malha_solver PUBLIC malha::topology PRIVATE malha_suitesparse CGAL::CGAL malha_warnings)
 
-# ---- apps ---------------------------------------------------------------------------------
-# Scene set-up is a library so the tests can build the same simulations the program runs.
-add_library(malha_app apps/malha/scene_setup.cpp)
-target_link_libraries(malha_app PUBLIC malha::io malha::solver PRIVATE malha_warnings)
+# ---- io: OFF/OBJ meshes, scene files into the solver's options -----------------------------
+add_library(malha_io
+  io/mesh_io.cpp
+  io/scene.cpp)
+add_library(malha::io ALIAS malha_io)
+target_link_libraries(malha_io PUBLIC malha::topology malha::solver PRIVATE nlohmann_json::nlohmann_json malha_warnings)
 
+# ---- apps ---------------------------------------------------------------------------------
 add_executable(malha
   apps/malha/main.cpp
   apps/malha/inspect_command.cpp
   apps/malha/simulate_command.cpp)
-target_link_libraries(malha PRIVATE malha_app nlohmann_json::nlohmann_json CLI11::CLI11 malha_warnings)
+target_link_libraries(malha PRIVATE malha::io malha::solver nlohmann_json::nlohmann_json CLI11::CLI11 malha_warnings)
 
 if(MALHA_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
@@ -92,11 +98,11 @@ if(MALHA_BUILD_BENCHMARKS)
   target_link_libraries(bench_mesh_build PRIVATE malha::io malha::topology CGAL::CGAL
     benchmark::benchmark)
   add_executable(bench_step apps/bench/bench_step.cpp)
-  target_link_libraries(bench_step PRIVATE malha_app benchmark::benchmark)
+  target_link_libraries(bench_step PRIVATE malha::solver benchmark::benchmark)
   add_executable(bench_collision apps/bench/bench_collision.cpp)
-  target_link_libraries(bench_collision PRIVATE malha_app benchmark::benchmark)
+  target_link_libraries(bench_collision PRIVATE malha::solver benchmark::benchmark)
   add_executable(bench_stability apps/bench/bench_stability.cpp)
-  target_link_libraries(bench_stability PRIVATE malha_app)
+  target_link_libraries(bench_stability PRIVATE malha::solver)
 endif()
 
 if(MALHA_BUILD_TESTS)

@@ -3,12 +3,21 @@
 // every token is checked and the result is a polygon soup, all or nothing.
 #include <string>
 
+#include "topology/enum_names.hpp"
 #include "topology/error.hpp"
 #include "topology/polygon_soup.hpp"
 
 namespace malha::io {
 
 enum class MeshFormat { off, obj };
+}  // namespace malha::io
+namespace malha {
+template <>
+struct EnumNames<io::MeshFormat> {
+  static constexpr std::pair<io::MeshFormat, const char*> table[] = {{io::MeshFormat::off, "off"}, {io::MeshFormat::obj, "obj"}};
+};
+}  // namespace malha
+namespace malha::io {
 
 /// The format named by the file's extension (.off or .obj, any case).
 /// Throws InputError for any other extension.

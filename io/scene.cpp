@@ -1,10 +1,21 @@
 #include "io/scene.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <set>
 
 #include "io/mesh_io.hpp"
+
+namespace malha {
+namespace io {
+enum class Sampling { faces, vertices };  // a mesh obstacle's "sampling"
+}
+template <>
+struct EnumNames<io::Sampling> {
+  static constexpr std::pair<io::Sampling, const char*> table[] = {{io::Sampling::faces, "faces"}, {io::Sampling::vertices, "vertices"}};
+};
+}  // namespace malha
 
 namespace malha::io {
 
@@ -46,16 +57,15 @@ class ObjectReader {
     if (x < lo || x > hi) fail("value " + std::to_string(x) + " out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", key);
     return x;
   }
-  std::string choice(const std::string& key, const std::string& def, const std::vector<std::string>& allowed) {
+  /// One of an enum's names (its EnumNames table).
+  template <class E>
+  E choice(const std::string& key, E def) {
     if (!has(key)) return def;
     const json& v = get(key);
     if (!v.is_string()) fail("expected a string", key);
     const std::string s = v.get<std::string>();
-    for (const auto& a : allowed)
-      if (a == s) return s;
-    std::string list;
-    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-    fail("'" + s + "' is not one of: " + list, key);
+    if (const std::optional<E> e = from_name<E>(s)) return *e;
+    fail("'" + s + "' is not one of: " + choices<E>(), key);
   }
   std::array<double, 3> vec3(const std::string& key, std::array<double, 3> def) {
     if (!has(key)) return def;
@@ -137,8 +147,8 @@ NodeRef node_ref(ObjectReader& r, const std::string& where) {
     if (!v.is_array() || v.size() != 2 || !v[0].is_number_integer() || !v[1].is_number_integer())
       r.fail("expected [m, n] grid indices", "node");
     ref.by = NodeRef::By::node;
-    ref.m = v[0].get<int>();
-    ref.n = v[1].get<int>();
+    ref.m = v[0].get<long>();
+    ref.n = v[1].get<long>();
   } else if (r.has("vertex")) {
     ref.by = NodeRef::By::vertex;
     ref.vertex = r.integer("vertex", 0, 0, 1L << 31);
@@ -173,38 +183,62 @@ void read_path(ObjectReader& r, const std::string& where, std::vector<double>& t
   }
 }
 
-ObstacleSpec read_obstacle(ObjectReader& r) {
-  ObstacleSpec o;
+// A path relative to the scene resolves beside it.
+std::string beside(const std::string& scene, const std::string& path) {
+  std::filesystem::path p(path);
+  if (p.is_relative()) p = std::filesystem::path(scene).parent_path() / p;
+  return p.string();
+}
+
+// "weld": "auto" (the default relative tolerance), false, or an absolute tolerance >= 0.
+std::optional<double> read_weld(ObjectReader& r, const std::string& key) {
+  if (!r.has(key)) return -1.0;  // imported closed meshes usually carry duplicated UV seams
+  const json& w = r.get(key);
+  if (w.is_string() && w.get<std::string>() == "auto") return -1.0;
+  if (w.is_boolean() && !w.get<bool>()) return std::nullopt;
+  if (w.is_number() && w.get<double>() >= 0 && std::isfinite(w.get<double>())) return w.get<double>();
+  r.fail("expected 'auto', false, or a tolerance >= 0", key);
+}
+
+ObstacleOptions read_obstacle(ObjectReader& r) {
+  ObstacleOptions o;
   o.key_path = r.path();
-  o.kind = r.choice("kind", "", {"sphere", "box", "plane", "mesh"});
-  if (o.kind.empty()) r.fail("missing key 'kind' (sphere, box, plane or mesh)");
-  if (o.kind == "sphere") {
-    o.center = r.vec3("center", o.center);
-    o.radius = r.number("radius", o.radius, 0, HUGE_VAL, true);
-  } else if (o.kind == "box") {
-    o.center = r.vec3("center", o.center);
-    o.box_size = r.vec3("size", o.box_size);
-    for (double x : o.box_size)
-      if (!(x > 0)) r.fail("sizes must be > 0", "size");
-  } else if (o.kind == "plane") {
-    o.center = r.vec3("point", o.center);
-    o.normal = r.vec3("normal", o.normal);
-    if (o.normal[0] == 0 && o.normal[1] == 0 && o.normal[2] == 0) r.fail("must not be zero", "normal");
-    o.plane_size = r.number("size", o.plane_size, 0, HUGE_VAL, true);
-  } else {
-    if (!r.has("file")) r.fail("missing key 'file'");
-    const json& f = r.get("file");
-    if (!f.is_string() || f.get<std::string>().empty()) r.fail("expected a file path", "file");
-    o.mesh_path = f.get<std::string>();
-    o.vertices_only = r.choice("sampling", "faces", {"faces", "vertices"}) == "vertices";
+  if (!r.has("kind")) r.fail("missing key 'kind' (" + choices<ObstacleShape>() + ")");
+  o.shape = r.choice("kind", ObstacleShape::sphere);
+  switch (o.shape) {
+    case ObstacleShape::sphere:
+      o.center = r.vec3("center", o.center);
+      o.radius = r.number("radius", o.radius, 0, HUGE_VAL, true);
+      break;
+    case ObstacleShape::box:
+      o.center = r.vec3("center", o.center);
+      o.box_size = r.vec3("size", o.box_size);
+      for (double x : o.box_size)
+        if (!(x > 0)) r.fail("sizes must be > 0", "size");
+      break;
+    case ObstacleShape::plane:
+      o.center = r.vec3("point", o.center);
+      o.normal = r.vec3("normal", o.normal);
+      if (o.normal[0] == 0 && o.normal[1] == 0 && o.normal[2] == 0) r.fail("must not be zero", "normal");
+      o.plane_size = r.number("size", o.plane_size, 0, HUGE_VAL, true);
+      break;
+    case ObstacleShape::mesh: {
+      if (!r.has("file")) r.fail("missing key 'file'");
+      const json& f = r.get("file");
+      if (!f.is_string() || f.get<std::string>().empty()) r.fail("expected a file path", "file");
+      o.mesh_file = beside(r.file(), f.get<std::string>());
+      o.vertices_only = r.choice("sampling", Sampling::faces) == Sampling::vertices;
+      break;
+    }
   }
   o.spacing = r.number("spacing", 0, 0);
-  o.epsilon = r.number("epsilon", o.epsilon, 0, HUGE_VAL, true);
-  o.strength = r.number("strength", o.strength, 0, HUGE_VAL, true);
-  o.decay = r.number("decay", o.decay, 0);
-  o.friction = r.number("friction", o.friction, 0);
-  o.force = r.choice("force", o.force, {"samples", "terzopoulos"});
-  if (o.force == "terzopoulos" && o.kind != "sphere" && o.kind != "plane")
+  ContactParameters& c = o.contact;
+  c.epsilon = r.number("epsilon", c.epsilon, 0, HUGE_VAL, true);
+  c.strength = r.number("strength", c.strength, 0, HUGE_VAL, true);
+  c.decay = r.number("decay", c.decay, 0);
+  c.friction = r.number("friction", c.friction, 0);
+  c.force = r.choice("force", c.force);
+  if (c.force == ContactForce::terzopoulos && o.shape != ObstacleShape::sphere && o.shape != ObstacleShape::plane)
     r.fail("Terzopoulos's force needs an implicit function: only sphere and plane obstacles have one", "force");
   read_path(r, o.key_path, o.times, o.offsets, &o.rotations);
   return o;
@@ -214,23 +248,15 @@ void read_surface(ObjectReader r, Scene& s) {
   if (r.has("mesh")) {
     const json& m = r.get("mesh");
     if (!m.is_string() || m.get<std::string>().empty()) r.fail("expected a file path", "mesh");
-    s.mesh_path = m.get<std::string>();
-    if (r.has("weld")) {
-      const json& w = r.get("weld");
-      if (w.is_string() && w.get<std::string>() == "auto") s.mesh_weld = -1.0;
-      else if (w.is_boolean() && !w.get<bool>()) s.mesh_weld.reset();
-      else if (w.is_number() && w.get<double>() >= 0) s.mesh_weld = w.get<double>();
-      else r.fail("expected 'auto', false, or a tolerance >= 0", "weld");
-    } else {
-      s.mesh_weld = -1.0;  // imported closed meshes usually carry duplicated UV seams
-    }
+    MeshSurfaceOptions mesh;
+    mesh.file = beside(s.file, m.get<std::string>());
+    mesh.weld = read_weld(r, "weld");
     r.finish();
+    s.problem.surface = std::move(mesh);
     return;
   }
   GridSpec g;
-  const std::string kind = r.choice("kind", "plane", {"plane", "cylinder", "sphere", "torus"});
-  g.kind = kind == "plane" ? GridKind::plane : kind == "cylinder" ? GridKind::cylinder
-           : kind == "sphere" ? GridKind::sphere : GridKind::torus;
+  g.kind = r.choice("kind", GridKind::plane);
   g.rows = static_cast<int>(r.integer("rows", 16, 2, 4096));
   g.cols = static_cast<int>(r.integer("cols", 16, 2, 4096));
   g.width = r.number("width", 1.0, 0, HUGE_VAL, true);
@@ -238,15 +264,14 @@ void read_surface(ObjectReader r, Scene& s) {
   g.radius = r.number("radius", 0.5, 0, HUGE_VAL, true);
   g.height = r.number("height", 1.0, 0, HUGE_VAL, true);
   g.tube = r.number("tube", 0.2, 0, HUGE_VAL, true);
-  g.seams = r.choice("seams", "welded", {"welded", "terzopoulos"}) == "welded" ? SeamTreatment::welded
-                                                                               : SeamTreatment::terzopoulos;
+  g.seams = r.choice("seams", SeamTreatment::welded);
   r.finish();
-  s.grid = g;
+  s.problem.surface = g;
 }
 
-void read_material(ObjectReader r, Scene& s) {
-  if (!per_node(r, "eta", s.eta_field, false)) s.eta = tensor3(r, "eta", s.eta);
-  if (!per_node(r, "xi", s.xi_field, false)) s.xi = tensor3(r, "xi", s.xi);
+void read_material(ObjectReader r, MaterialOptions& s) {
+  if (!per_node(r, "eta", s.eta_per_node, false)) s.eta = tensor3(r, "eta", s.eta);
+  if (!per_node(r, "xi", s.xi_per_node, false)) s.xi = tensor3(r, "xi", s.xi);
   if (r.has("constant_beta")) {
     const json& b = r.get("constant_beta");
     if (!b.is_null()) {
@@ -255,10 +280,10 @@ void read_material(ObjectReader r, Scene& s) {
       s.constant_beta = b.get<double>();
     }
   }
-  s.compression = r.choice("compression", s.compression, {"paper", "tension_field"});
-  if (!per_node(r, "density", s.density_field, true)) s.density = r.number("density", s.density, 0, HUGE_VAL, true);
-  if (!per_node(r, "damping", s.damping_field, false)) s.damping = r.number("damping", s.damping, 0);
-  s.mass_lumping = r.choice("mass_lumping", s.mass_lumping, {"area", "parameter"});
+  s.compression = r.choice("compression", s.compression);
+  if (!per_node(r, "density", s.density_per_node, true)) s.density = r.number("density", s.density, 0, HUGE_VAL, true);
+  if (!per_node(r, "damping", s.damping_per_node, false)) s.damping = r.number("damping", s.damping, 0);
+  s.mass_lumping = r.choice("mass_lumping", s.mass_lumping);
   r.finish();
 }
 
@@ -277,23 +302,32 @@ Scene parse_scene(const std::string& text, const std::string& name) {
   }
   Scene s;
   s.file = name;
+  ProblemOptions& p = s.problem;
   ObjectReader top(j, "", name);
   if (!top.has("surface")) top.fail("missing key 'surface'");
   read_surface(ObjectReader(top.get("surface"), "surface", name), s);
-  if (top.has("material")) read_material(ObjectReader(top.get("material"), "material", name), s);
-  s.dt = top.number("dt", s.dt, 0, HUGE_VAL, true);
+  if (top.has("material")) read_material(ObjectReader(top.get("material"), "material", name), p.material);
+  p.dt = top.number("dt", p.dt, 0, HUGE_VAL, true);
   if (top.has("steps") && top.has("duration")) top.fail("give 'steps' or 'duration', not both");
   s.steps = top.integer("steps", s.steps, 0, 100000000);
   if (top.has("duration")) {
     s.duration = top.number("duration", 0, 0);
-    if (*s.duration / s.dt > 1e8) top.fail("duration / dt is more than 1e8 steps", "duration");
-    s.steps = std::lround(*s.duration / s.dt);
+    if (*s.duration / p.dt > 1e8) top.fail("duration / dt is more than 1e8 steps", "duration");
+    s.steps = std::lround(*s.duration / p.dt);
   }
-  s.gravity = top.vec3("gravity", s.gravity);
-  s.pressure = top.number("pressure", 0);
-  s.integrator = top.choice("integrator", s.integrator, {"paper", "implicit"});
-  s.constraints = top.choice("constraints", s.constraints, {"elimination", "paper_rows"});
-  s.solver = top.choice("solver", s.solver, {"auto", "cholmod-supernodal", "cholmod-simplicial", "umfpack", "eigen-ldlt", "eigen-lu"});
+  p.gravity = top.vec3("gravity", p.gravity);
+  p.pressure = top.number("pressure", 0);
+  p.integrator = top.choice("integrator", p.integrator);
+  p.constraints = top.choice("constraints", p.constraints);
+  if (top.has("solver")) {  // "auto" (nullopt: chosen by build_problem) or a solver's name
+    const json& v = top.get("solver");
+    const std::string solver = v.is_string() ? v.get<std::string>() : "";
+    if (!v.is_string()) top.fail("expected a string", "solver");
+    if (solver != "auto") {
+      p.solver = from_name<LinearSolverKind>(solver);
+      if (!p.solver) top.fail("'" + solver + "' is not one of: auto, " + choices<LinearSolverKind>(), "solver");
+    }
+  }
   // Arrays of objects: each element read by its own reader, named "key[i]" in errors.
   auto each = [&](const char* key, auto&& read) {
     if (!top.has(key)) return;
@@ -306,19 +340,19 @@ Scene parse_scene(const std::string& text, const std::string& name) {
     }
   };
   each("fixed", [&](ObjectReader& r) {
-    FixedSpec spec;
+    FixedOptions spec;
     spec.at = node_ref(r, r.path());
     read_path(r, r.path(), spec.times, spec.offsets);
-    s.fixed.push_back(spec);
+    p.fixed.push_back(spec);
   });
-  each("obstacles", [&](ObjectReader& r) { s.obstacles.push_back(read_obstacle(r)); });
-  s.initial_velocity = top.vec3("initial_velocity", s.initial_velocity);
+  each("obstacles", [&](ObjectReader& r) { p.obstacles.push_back(read_obstacle(r)); });
+  p.initial_velocity = top.vec3("initial_velocity", p.initial_velocity);
   each("forces", [&](ObjectReader& r) {
-    ForceSpec spec;
+    ForceOptions spec;
     spec.at = node_ref(r, r.path());
     if (!r.has("force")) r.fail("missing key 'force'");
     spec.force = r.vec3("force", {});
-    s.forces.push_back(spec);
+    p.forces.push_back(spec);
   });
   if (top.has("output")) {
     ObjectReader r(top.get("output"), "output", name);
@@ -328,17 +362,29 @@ Scene parse_scene(const std::string& text, const std::string& name) {
       if (!f.is_array() || f.empty()) r.fail("expected a non-empty array of \"obj\" / \"off\"", "formats");
       s.formats.clear();
       for (const auto& x : f) {
-        if (!x.is_string() || (x.get<std::string>() != "obj" && x.get<std::string>() != "off"))
-          r.fail("each format must be \"obj\" or \"off\"", "formats");
-        s.formats.push_back(x.get<std::string>());
+        const std::optional<MeshFormat> fmt = x.is_string() ? from_name<MeshFormat>(x.get<std::string>()) : std::nullopt;
+        if (!fmt) r.fail("each format must be \"obj\" or \"off\"", "formats");
+        s.formats.push_back(*fmt);
       }
     }
     r.finish();
   }
   top.finish();
+  // The files the scene names, read last so that a bad key is reported before a bad mesh.
+  if (auto* mesh = std::get_if<MeshSurfaceOptions>(&p.surface)) mesh->soup = read_mesh(mesh->file);
+  for (ObstacleOptions& o : p.obstacles)
+    if (o.shape == ObstacleShape::mesh) o.mesh = read_mesh(o.mesh_file);
   return s;
 }
 
 Scene read_scene(const std::string& path) { return parse_scene(read_file(path), path); }
+
+std::shared_ptr<const Problem> build_problem(const Scene& scene) {
+  try {
+    return malha::build_problem(scene.problem);
+  } catch (const OptionError& e) {
+    throw InputError(scene.file, 0, e.what());
+  }
+}
 
 }  // namespace malha::io

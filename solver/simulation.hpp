@@ -1,25 +1,28 @@
 #pragma once
-// One scene step: external and contact forces, the paper's step, and its subdivision near
-// obstacles (the paper's remedy for collisions that start between two steps). The step length
-// is restored after every subdivided step.
-#include "solver/collision.hpp"
-#include "solver/forces.hpp"
-#include "solver/stepper.hpp"
-
+// One scene step: external loads and contact forces, the integrator's step, and its
+// subdivision near obstacles (the paper's remedy for collisions that start between two
+// steps). The step length is restored after every subdivided step. A simulation shares the
+// problem it runs and owns its integrator and contact state.
 #include <memory>
+
+#include "solver/contact/collision.hpp"
+#include "solver/integrators/integrator.hpp"
 
 namespace malha {
 
 class Simulation {
  public:
-  /// options.integrator picks the paper's scheme or the implicit one.
-  Simulation(const ElasticModel& model, Eigen::VectorXd mass, Eigen::VectorXd damping, FixedPoints fixed,
-             StepperOptions options, ExternalForces forces, FaceList faces, Collisions collisions);
+  /// Runs `problem` with its own integrator options.
+  explicit Simulation(std::shared_ptr<const Problem> problem);
+  /// The same with other integrator options (for comparisons).
+  Simulation(std::shared_ptr<const Problem> problem, const IntegratorOptions& options);
 
-  /// Advances by the scene's dt (one or more substeps). Throws SolverError as the stepper does.
+  /// Advances by the scene's dt (one or more substeps). Throws SolverError as the integrator does.
   void advance(State& s);
 
-  const Stepper& stepper() const { return *stepper_; }
+  const Problem& problem() const { return *problem_; }
+  const Integrator& integrator() const { return *integrator_; }
+  const RunStatistics& statistics() const { return integrator_->statistics(); }
   const Collisions& collisions() const { return collisions_; }
   /// Substeps beyond one per scene step, summed over the run.
   long extra_substeps() const { return extra_substeps_; }
@@ -31,11 +34,10 @@ class Simulation {
   double min_obstacle_distance() const { return min_distance_; }
 
  private:
-  std::unique_ptr<Stepper> stepper_;
-  Eigen::VectorXd mass_;
-  ExternalForces forces_;
-  FaceList faces_;
+  std::shared_ptr<const Problem> problem_;
+  std::unique_ptr<Integrator> integrator_;
   Collisions collisions_;
+  ContactSearch search_;
   std::vector<char> held_;  // fixed DOFs: the collision safety net leaves them where they are
   double dt_;
   long extra_substeps_ = 0;

@@ -43,12 +43,14 @@ add_test(NAME cli.help COMMAND ${EXPECT} 0 "inspect" $<TARGET_FILE:malha> --help
 add_test(NAME cli.no_command_exits_2 COMMAND ${EXPECT} 2 "subcommand" $<TARGET_FILE:malha>)
 
 add_executable(solver_tests
-  solver/elastic_model_test.cpp
-  solver/stepper_test.cpp
-  io/scene_test.cpp
-  solver/collision_test.cpp
-  solver/implicit_stepper_test.cpp)
-target_link_libraries(solver_tests PRIVATE malha::solver malha_app GTest::gtest_main malha_warnings)
+  solver/terms/elastic_model_test.cpp
+  solver/terms/term_test.cpp
+  solver/integrators/dof_map_test.cpp
+  solver/integrators/paper_scheme_test.cpp
+  solver/integrators/implicit_euler_test.cpp
+  solver/contact/collision_test.cpp
+  io/scene_test.cpp)
+target_link_libraries(solver_tests PRIVATE malha::solver malha::io GTest::gtest_main malha_warnings)
 target_compile_definitions(solver_tests PRIVATE MALHA_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 gtest_discover_tests(solver_tests DISCOVERY_TIMEOUT 60)
 

@@ -1,25 +1,12 @@
 #include "topology/grid.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "topology/error.hpp"
-#include "topology/mesh_report.hpp"
+#include "topology/surface.hpp"
 
 namespace malha {
-
-std::string to_string(GridKind k) {
-  switch (k) {
-    case GridKind::plane: return "plane";
-    case GridKind::cylinder: return "cylinder";
-    case GridKind::sphere: return "sphere";
-    case GridKind::torus: return "torus";
-  }
-  return "?";
-}
-
-std::string to_string(SeamTreatment s) {
-  return s == SeamTreatment::welded ? "welded" : "terzopoulos";
-}
 
 namespace {
 void require(bool ok, const std::string& what) {
@@ -122,6 +109,10 @@ GridSurface make_grid(const GridSpec& spec) {
       g.node_vertex[k] = g.node_vertex[canonical[k]];
     }
   }
+  for (std::size_t k = 0; k < nn; ++k)
+    if (g.node_vertex[k] != g.node_vertex[canonical[k]]) g.seam_pairs.emplace_back(g.node_vertex[canonical[k]], g.node_vertex[k]);
+  std::sort(g.seam_pairs.begin(), g.seam_pairs.end());
+  g.seam_pairs.erase(std::unique(g.seam_pairs.begin(), g.seam_pairs.end()), g.seam_pairs.end());
   if (welded)
     for (int m = 0; m < g.node_rows; ++m)
       for (int n = 0; n < g.node_cols; ++n)

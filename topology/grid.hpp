@@ -12,8 +12,10 @@
 // rest spacings and refining the grid of the same physical surface converges.
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "topology/enum_names.hpp"
 #include "topology/halfedge_mesh.hpp"
 
 namespace malha {
@@ -21,8 +23,18 @@ namespace malha {
 enum class GridKind { plane, cylinder, sphere, torus };
 enum class SeamTreatment { welded, terzopoulos };
 
-std::string to_string(GridKind k);
-std::string to_string(SeamTreatment s);
+template <>
+struct EnumNames<GridKind> {
+  static constexpr std::pair<GridKind, const char*> table[] = {
+      {GridKind::plane, "plane"}, {GridKind::cylinder, "cylinder"}, {GridKind::sphere, "sphere"}, {GridKind::torus, "torus"}};
+};
+template <>
+struct EnumNames<SeamTreatment> {
+  static constexpr std::pair<SeamTreatment, const char*> table[] = {{SeamTreatment::welded, "welded"},
+                                                                    {SeamTreatment::terzopoulos, "terzopoulos"}};
+};
+inline std::string to_string(GridKind k) { return name_of(k); }
+inline std::string to_string(SeamTreatment s) { return name_of(s); }
 
 struct GridSpec {
   GridKind kind = GridKind::plane;
@@ -47,6 +59,10 @@ struct GridSurface {
   /// grid_stencils() skips them so that no node is listed twice.
   std::vector<char> node_is_quadrature;
   std::vector<std::uint32_t> vertex_node;  ///< a representative node of each vertex
+  /// The seam record: pairs (a, b) of distinct vertices whose nodes are the same point of the
+  /// surface (a cylinder's column N and column 0, a sphere's pole nodes) left unwelded by
+  /// Terzopoulos's treatment; a is the vertex of the canonical node. Sorted; empty when welded.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> seam_pairs;
   HalfedgeMesh mesh;
   Eigen::MatrixX3d positions;  ///< rest positions, one row per vertex
   PolygonSoup soup;            ///< the faces over vertices (poles as triangles when welded)

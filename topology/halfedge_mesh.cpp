@@ -241,4 +241,13 @@ std::size_t HalfedgeMesh::connected_components(VertexData<std::uint32_t>& compon
   return count;
 }
 
+FaceList face_list(const HalfedgeMesh& mesh) {
+  FaceList f;
+  for (Face face : mesh.faces()) {
+    for (Vertex v : mesh.vertices(face)) f.face_vertices.push_back(v.idx());
+    f.face_start.push_back(static_cast<std::uint32_t>(f.face_vertices.size()));
+  }
+  return f;
+}
+
 }  // namespace malha

@@ -140,4 +140,7 @@ class HalfedgeMesh {
   std::vector<Halfedge> face_halfedge_;
 };
 
+/// The mesh's faces as vertex-index lists, in face order (for geometry that runs every step).
+FaceList face_list(const HalfedgeMesh& mesh);
+
 }  // namespace malha

@@ -1,6 +1,7 @@
-#include "topology/mesh_report.hpp"
-
+#include <algorithm>
 #include <numeric>
+
+#include "topology/surface.hpp"
 
 #include "topology/error.hpp"
 
@@ -164,7 +165,24 @@ Surface build_surface(const PolygonSoup& soup, const BuildOptions& options) {
   s.report = std::move(p.report);
   note_build(log, s.report);
   count_from_mesh(s.mesh, p.soup.num_vertices(), s.report);
+  // 1e-9 of the size: far below any weld tolerance, so only seams left open on purpose.
+  s.seam_pairs = coincident_pairs(s.positions, 1e-3 * default_weld_tolerance(s.positions));
   return s;
+}
+
+std::vector<std::pair<std::uint32_t, std::uint32_t>> coincident_pairs(const Eigen::MatrixX3d& points, double tolerance) {
+  PolygonSoup pts;
+  pts.positions = points;
+  const WeldResult w = weld_vertices(pts, tolerance);
+  std::vector<long> first(w.soup.num_vertices(), -1);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  for (std::size_t k = 0; k < w.file_to_vertex.size(); ++k) {
+    long& f = first[w.file_to_vertex[k]];
+    if (f < 0) f = static_cast<long>(k);
+    else pairs.emplace_back(static_cast<std::uint32_t>(f), static_cast<std::uint32_t>(k));
+  }
+  std::sort(pairs.begin(), pairs.end());
+  return pairs;
 }
 
 TopologyReport diagnose_surface(const PolygonSoup& soup, const BuildOptions& options) {

@@ -1,6 +1,6 @@
 #pragma once
-// From a polygon soup to a validated half-edge mesh, and the topology report that says what
-// the soup is (counts, Euler characteristic, genus) and what had to be repaired on the way.
+// The topology report that says what a soup is (counts, Euler characteristic, genus) and what
+// had to be repaired on the way to a half-edge mesh. Building the mesh itself: surface.hpp.
 #include <optional>
 #include <string>
 #include <vector>
@@ -33,18 +33,6 @@ struct BuildOptions {
   /// relative tolerance (default_weld_tolerance).
   std::optional<double> weld_tolerance;
 };
-
-/// A soup turned into a mesh, with the map back to the file's vertex layout.
-struct Surface {
-  HalfedgeMesh mesh;
-  Eigen::MatrixX3d positions;                 ///< one row per mesh vertex
-  std::vector<std::uint32_t> file_to_vertex;  ///< file vertex -> mesh vertex
-  TopologyReport report;
-};
-
-/// Welds (if asked), cleans, orients and builds. Throws TopologyError for indices out of range
-/// and for a non-orientable surface (the message names the face where orientation conflicts).
-Surface build_surface(const PolygonSoup& soup, const BuildOptions& options = {});
 
 /// The report alone; unlike build_surface it also describes non-orientable soups.
 TopologyReport diagnose_surface(const PolygonSoup& soup, const BuildOptions& options = {});

@@ -7,14 +7,14 @@
 
 namespace malha {
 
-/// Positions (one row per vertex) and faces in compressed rows: face f uses
+/// Faces as vertex-index lists in compressed rows: face f uses
 /// `face_vertices[face_start[f] .. face_start[f+1])`, counter-clockwise seen from outside.
-struct PolygonSoup {
-  Eigen::MatrixX3d positions;
+/// The one face container of the project: soups, meshes' face lists and the solver's
+/// geometry all use it.
+struct FaceList {
   std::vector<std::uint32_t> face_start{0};
   std::vector<std::uint32_t> face_vertices;
 
-  std::size_t num_vertices() const { return static_cast<std::size_t>(positions.rows()); }
   std::size_t num_faces() const { return face_start.size() - 1; }
   std::size_t face_size(std::size_t f) const { return face_start[f + 1] - face_start[f]; }
   const std::uint32_t* face_begin(std::size_t f) const { return face_vertices.data() + face_start[f]; }
@@ -26,10 +26,14 @@ struct PolygonSoup {
     for (auto v : vertices) face_vertices.push_back(static_cast<std::uint32_t>(v));
     face_start.push_back(static_cast<std::uint32_t>(face_vertices.size()));
   }
-  void add_face(std::initializer_list<std::uint32_t> vertices) {
-    face_vertices.insert(face_vertices.end(), vertices.begin(), vertices.end());
-    face_start.push_back(static_cast<std::uint32_t>(face_vertices.size()));
-  }
+  void add_face(std::initializer_list<std::uint32_t> vertices) { add_face<std::initializer_list<std::uint32_t>>(vertices); }
+};
+
+/// Positions (one row per vertex) and their faces.
+struct PolygonSoup : FaceList {
+  Eigen::MatrixX3d positions;
+
+  std::size_t num_vertices() const { return static_cast<std::size_t>(positions.rows()); }
 };
 
 }  // namespace malha

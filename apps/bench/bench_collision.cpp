@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "apps/malha/scene_setup.hpp"
+#include "solver/simulation.hpp"
 
 namespace {
 
@@ -16,30 +16,42 @@ void BM_CollisionStep(benchmark::State& state) {
   const bool contact = state.range(1) != 0;
   const double radius = 0.3, spacing = std::sqrt(4 * 3.14159265358979 * radius * radius / samples);
   // The sheet rests on the sphere (contact) or hangs 2 m above it.
-  const std::string y = contact ? "-0.35" : "-2.5";
-  const app::SimulationSetup s = app::build_simulation(io::parse_scene(
-      R"({"surface": {"kind": "plane", "rows": 17, "cols": 17},
-          "material": {"density": 0.02, "damping": 0.2}, "dt": 0.005,
-          "fixed": [{"node": [0, 0]}, {"node": [16, 16]}],
-          "obstacles": [{"kind": "sphere", "center": [0, )" + y + R"(, 0], "radius": 0.3, "epsilon": 0.03,
-                         "spacing": )" + std::to_string(spacing) + "}]}",
-      "bench"));
-  Simulation sim = app::make_simulation(s);
-  State x = app::initial_state(s);
+  ProblemOptions o;
+  GridSpec g;
+  g.rows = g.cols = 17;
+  o.surface = g;
+  o.material.density = 0.02;
+  o.material.damping = 0.2;
+  o.dt = 0.005;
+  for (long c : {0L, 16L}) {
+    FixedOptions f;
+    f.at.m = f.at.n = c;
+    o.fixed.push_back(f);
+  }
+  ObstacleOptions sphere;
+  sphere.shape = ObstacleShape::sphere;
+  sphere.center = {0, contact ? -0.35 : -2.5, 0};
+  sphere.radius = radius;
+  sphere.contact.epsilon = 0.03;
+  sphere.spacing = spacing;
+  o.obstacles.push_back(sphere);
+  Simulation sim(build_problem(o));
+  const Problem& s = sim.problem();
+  State x = s.initial_state();
   for (int k = 0; k < 200; ++k) sim.advance(x);  // settle onto the sphere
   const double c0 = sim.collision_seconds();
-  const StepTimings t0 = sim.stepper().timings();
+  const RunStatistics t0 = sim.statistics();
   const long sub0 = sim.extra_substeps();
   long steps = 0;
   for (auto _ : state) {
     sim.advance(x);
     ++steps;
   }
-  const StepTimings& t1 = sim.stepper().timings();
+  const RunStatistics& t1 = sim.statistics();
   const double elastic = t1.assembly + t1.factorization + t1.solve - t0.assembly - t0.factorization - t0.solve;
   const double collision = sim.collision_seconds() - c0;
-  state.counters["samples"] = static_cast<double>(s.collisions.obstacles()[0].num_input_samples());
-  state.counters["kept"] = static_cast<double>(s.collisions.obstacles()[0].num_samples());
+  state.counters["samples"] = static_cast<double>(sim.collisions().obstacles()[0].num_input_samples());
+  state.counters["kept"] = static_cast<double>(sim.collisions().obstacles()[0].num_samples());
   state.counters["collision_ms_per_step"] = 1e3 * collision / static_cast<double>(steps);
   state.counters["collision_share"] = collision / (collision + elastic);
   state.counters["substeps_per_step"] = 1.0 + static_cast<double>(sim.extra_substeps() - sub0) / static_cast<double>(steps);

@@ -11,7 +11,7 @@
 
 #include "io/mesh_io.hpp"
 #include "topology/grid.hpp"
-#include "topology/mesh_report.hpp"
+#include "topology/surface.hpp"
 
 namespace {
 

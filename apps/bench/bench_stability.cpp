@@ -6,25 +6,32 @@
 #include <cmath>
 #include <iostream>
 
-#include "apps/malha/scene_setup.hpp"
+#include "solver/simulation.hpp"
 
 namespace {
 
 using namespace malha;
 
 bool stable(int n, double density, const std::string& method, double dt) {
-  const std::string compression = method == "tension_field" ? "tension_field" : "paper";
-  const std::string integrator = method == "implicit" ? "implicit" : "paper";
-  const std::string last = std::to_string(n - 1);
-  const app::SimulationSetup s = app::build_simulation(io::parse_scene(
-      R"({"surface": {"kind": "plane", "rows": )" + std::to_string(n) + R"(, "cols": )" + std::to_string(n) +
-          R"(}, "dt": )" + std::to_string(dt) + R"(, "material": {"eta": 0.3, "density": )" + std::to_string(density) +
-          R"(, "damping": )" + std::to_string(2 * density) + R"(, "compression": ")" + compression +
-          R"("}, "integrator": ")" + integrator + R"(", "fixed": [{"node": [)" + last + R"(, 0]}, {"node": [)" + last +
-          ", " + last + "]}]}",
-      "stability"));
-  Simulation sim = app::make_simulation(s);
-  State x = app::initial_state(s);
+  ProblemOptions o;
+  GridSpec g;
+  g.rows = g.cols = n;
+  o.surface = g;
+  o.dt = dt;
+  o.material.density = density;
+  o.material.damping = 2 * density;
+  o.material.compression = method == "tension_field" ? Compression::tension_field : Compression::paper;
+  o.integrator = method == "implicit" ? IntegratorKind::implicit : IntegratorKind::paper;
+  for (long c : {0L, static_cast<long>(n - 1)}) {
+    FixedOptions f;
+    f.at.m = n - 1;
+    f.at.n = c;
+    o.fixed.push_back(f);
+  }
+  const std::shared_ptr<const Problem> p = build_problem(o);
+  const Problem& s = *p;
+  Simulation sim(p);
+  State x = s.initial_state();
   const long steps = std::lround(3.0 / dt);
   try {
     for (long k = 0; k < steps; ++k) sim.advance(x);

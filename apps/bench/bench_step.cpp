@@ -6,7 +6,7 @@
 
 #include <Eigen/SparseLU>
 
-#include "apps/malha/scene_setup.hpp"
+#include "solver/integrators/paper_scheme.hpp"
 
 namespace {
 
@@ -32,39 +32,46 @@ class ReanalysingLU final : public LinearSolver {
   Eigen::SparseLU<SparseMatrix> lu_;
 };
 
-app::SimulationSetup sheet(int n, bool bending) {
-  const std::string last = std::to_string(n - 1);
-  // A small dt keeps A positive definite at every size, so every row times the same solver.
-  return app::build_simulation(io::parse_scene(
-      R"({"surface": {"kind": "plane", "rows": )" + std::to_string(n) + R"(, "cols": )" + std::to_string(n) +
-          R"(}, "dt": 0.001, "material": {"eta": 0.3)" + (bending ? R"(, "constant_beta": 1.0)" : "") +
-          R"(}, "fixed": [{"node": [)" + last + R"(, 0]}, {"node": [)" + last + ", " + last + "]}]}",
-      "bench"));
+// An n x n sheet held at two corners.
+std::shared_ptr<const Problem> sheet(int n, bool bending) {
+  ProblemOptions o;
+  GridSpec g;
+  g.rows = g.cols = n;
+  o.surface = g;
+  o.dt = 0.001;  // keeps A positive definite at every size, so every row times the same solver
+  if (bending) o.material.constant_beta = 1.0;
+  for (long c : {0L, static_cast<long>(n - 1)}) {
+    FixedOptions f;
+    f.at.m = n - 1;
+    f.at.n = c;
+    o.fixed.push_back(f);
+  }
+  return build_problem(o);
 }
 
 void run_steps(benchmark::State& state, bool naive) {
   const int n = static_cast<int>(state.range(0));
   const bool bending = state.range(1) != 0;
   const auto kind = static_cast<LinearSolverKind>(state.range(2));
-  const app::SimulationSetup s = sheet(n, bending);
+  const std::shared_ptr<const Problem> p = sheet(n, bending);
   std::unique_ptr<LinearSolver> solver = naive ? std::unique_ptr<LinearSolver>(new ReanalysingLU) : make_linear_solver(kind);
-  SemiImplicitStepper st(*s.model, s.mass, s.damping, s.fixed, s.options, std::move(solver));
-  State x{s.rest, Points::Zero(s.rest.rows(), 3), 0.0};
-  for (int k = 0; k < 3; ++k) st.step(x, s.forces.evaluate(x.R, s.mass, s.faces));  // loaded state
-  const StepTimings before = st.timings();
+  PaperScheme st(p, p->integrator, std::move(solver));
+  State x = p->initial_state();
+  for (int k = 0; k < 3; ++k) st.step(x, p->loads.force(x.R));  // loaded state
+  const RunStatistics before = st.statistics();
   for (auto _ : state) {
     State y = x;
-    st.step(y, s.forces.evaluate(y.R, s.mass, s.faces));
+    st.step(y, p->loads.force(y.R));
     benchmark::DoNotOptimize(y.R.data());
   }
-  const StepTimings& t = st.timings();
+  const RunStatistics& t = st.statistics();
   const double k = static_cast<double>(t.steps - before.steps);
   state.counters["assembly_ms"] = 1e3 * (t.assembly - before.assembly) / k;
   state.counters["factor_ms"] = 1e3 * (t.factorization - before.factorization) / k;
   state.counters["solve_ms"] = 1e3 * (t.solve - before.solve) / k;
   state.counters["assembly_share"] = (t.assembly - before.assembly) / (t.assembly + t.factorization + t.solve - before.assembly - before.factorization - before.solve);
-  state.counters["analyses"] = st.symbolic_analyses();
-  state.counters["dofs"] = static_cast<double>(s.mesh.num_vertices());
+  state.counters["analyses"] = t.symbolic_analyses;
+  state.counters["dofs"] = static_cast<double>(p->num_dofs());
 }
 
 void BM_Step(benchmark::State& state) { run_steps(state, false); }

@@ -8,8 +8,9 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/malha/commands.hpp"
-#include "apps/malha/scene_setup.hpp"
 #include "io/mesh_io.hpp"
+#include "io/scene.hpp"
+#include "solver/simulation.hpp"
 
 namespace malha::app {
 
@@ -42,12 +43,12 @@ void prepare_output(const SimulateOptions& o) {
   if (ec) throw Error(o.out + ": cannot create directory: " + ec.message());
 }
 
-void write_frame(const SimulationSetup& s, const std::string& dir, long index, const Points& R) {
+void write_frame(const Problem& p, const io::Scene& scene, const std::string& dir, long index, const Points& R) {
   char name[32];
   std::snprintf(name, sizeof name, "frame_%05ld", index);
-  const PolygonSoup frame = output_frame(s, R);
-  for (const std::string& fmt : s.scene.formats)
-    io::write_mesh((fs::path(dir) / (std::string(name) + "." + fmt)).string(), frame);
+  const PolygonSoup frame = p.output_frame(R);
+  for (const io::MeshFormat fmt : scene.formats)
+    io::write_mesh((fs::path(dir) / (std::string(name) + "." + name_of(fmt))).string(), frame);
 }
 
 double kinetic_energy(const Eigen::VectorXd& mass, const Points& V) {
@@ -56,25 +57,27 @@ double kinetic_energy(const Eigen::VectorXd& mass, const Points& V) {
 
 int run(const SimulateOptions& o) {
   io::Scene scene = io::read_scene(o.scene);
+  double& dt = scene.problem.dt;
   if (o.dt > 0) {
-    scene.dt = o.dt;
-    if (scene.duration) scene.steps = std::lround(*scene.duration / scene.dt);  // keep the duration
+    dt = o.dt;
+    if (scene.duration) scene.steps = std::lround(*scene.duration / dt);  // keep the duration
   }
   if (o.steps >= 0) scene.steps = o.steps;
   if (scene.steps > 100000000) throw Error(std::to_string(scene.steps) + " steps requested: more than 1e8");
   if (o.every > 0) scene.output_every = o.every;
-  SimulationSetup s = build_simulation(scene);
+  const std::shared_ptr<const Problem> problem = io::build_problem(scene);
+  const Problem& s = *problem;
+  Simulation sim(problem);
   prepare_output(o);
-  Simulation sim = make_simulation(s);
-  const Stepper& stepper = sim.stepper();
-  State st = initial_state(s);
+  const Collisions& collisions = sim.collisions();
+  State st = s.initial_state();
   const auto t0 = std::chrono::steady_clock::now();
   long frames = 0;
-  write_frame(s, o.out, frames++, st.R);
-  double max_drift = 0, max_gap = max_seam_gap(s, st.R);
+  write_frame(s, scene, o.out, frames++, st.R);
+  double max_drift = 0, max_gap = s.max_seam_gap(st.R);
   // Exact node-obstacle distance at every frame; between frames the simulation tracks the
   // nodes in contact.
-  double frame_distance = s.collisions.empty() ? 0.0 : s.collisions.min_distance(st.R, st.t);
+  double frame_distance = collisions.empty() ? 0.0 : collisions.min_distance(st.R, st.t);
   std::string error;
   long done = 0;
   for (long k = 1; k <= scene.steps; ++k) {
@@ -86,57 +89,59 @@ int run(const SimulateOptions& o) {
     }
     done = k;
     max_drift = std::max(max_drift, s.fixed.max_drift(st.R, st.t));
-    max_gap = std::max(max_gap, max_seam_gap(s, st.R));
+    max_gap = std::max(max_gap, s.max_seam_gap(st.R));
     if (k % scene.output_every == 0 || k == scene.steps) {
-      write_frame(s, o.out, frames++, st.R);
-      if (!s.collisions.empty()) frame_distance = std::min(frame_distance, s.collisions.min_distance(st.R, st.t));
+      write_frame(s, scene, o.out, frames++, st.R);
+      if (!collisions.empty()) frame_distance = std::min(frame_distance, collisions.min_distance(st.R, st.t));
     }
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const StepTimings& tm = stepper.timings();
+  const RunStatistics& tm = sim.statistics();
   nlohmann::json j;
   j["scene"] = o.scene;
-  j["surface"] = s.surface_description;
-  j["dofs"] = s.mesh.num_vertices();
-  j["quadrature_points"] = s.model->operators().num_rows();
-  j["bending"] = s.model->has_bending();
+  j["surface"] = s.description;
+  j["dofs"] = s.num_dofs();
+  j["quadrature_points"] = s.elastic->operators().num_rows();
+  j["bending"] = s.elastic->has_bending();
   j["steps"] = done;
   j["steps_requested"] = scene.steps;
-  j["dt"] = scene.dt;
+  j["dt"] = dt;
   j["simulated_seconds"] = st.t;
   j["wall_seconds"] = wall;
   j["seconds_per_step"] = done ? wall / static_cast<double>(done) : 0.0;
   j["assembly_seconds"] = tm.assembly;
   j["factorization_seconds"] = tm.factorization;
   j["solve_seconds"] = tm.solve;
-  j["symbolic_analyses"] = stepper.symbolic_analyses();
-  j["linear_solves"] = stepper.linear_solves();
-  j["unconverged_steps"] = stepper.unconverged_steps();
-  j["integrator"] = to_string(s.options.integrator);
-  j["constraints"] = to_string(s.options.constraints);
-  j["solver_requested"] = to_string(s.options.solver);
-  j["solver"] = to_string(stepper.active_solver());
-  j["solver_fallback_step"] = stepper.fallback_step() >= 0 ? nlohmann::json(stepper.fallback_step()) : nlohmann::json(nullptr);
-  j["mass_lumping"] = scene.mass_lumping;
+  j["symbolic_analyses"] = tm.symbolic_analyses;
+  j["linear_solves"] = tm.linear_solves;
+  j["unconverged_steps"] = tm.unconverged_steps;
+  j["integrator"] = to_string(s.integrator.kind);
+  j["constraints"] = to_string(s.integrator.constraints);
+  j["solver_requested"] = to_string(s.integrator.solver);
+  j["solver"] = to_string(tm.active_solver);
+  j["solver_fallback_step"] = tm.fallback_step >= 0 ? nlohmann::json(tm.fallback_step) : nlohmann::json(nullptr);
+  j["mass_lumping"] = to_string(s.mass_lumping);
   j["total_mass"] = s.mass.sum();
   j["fixed_points"] = s.fixed.size();
   j["max_fixed_point_drift"] = max_drift;
   j["max_seam_gap"] = max_gap;
   j["seam_pairs"] = s.seam_pairs.size();
   j["kinetic_energy"] = kinetic_energy(s.mass, st.V);
-  j["elastic_energy"] = s.model->stretch_energy(st.R) + s.model->bending_energy(st.R);
+  j["elastic_energy"] = s.elastic->energy(st.R);
   j["finite"] = error.empty();
   j["error"] = error.empty() ? nlohmann::json(nullptr) : nlohmann::json(error);
-  j["obstacles"] = s.collisions.obstacles().size();
-  j["min_obstacle_distance"] = s.collisions.empty() ? nlohmann::json(nullptr) : nlohmann::json(std::min(frame_distance, sim.min_obstacle_distance()));
+  j["obstacles"] = collisions.obstacles().size();
+  j["min_obstacle_distance"] = collisions.empty() ? nlohmann::json(nullptr) : nlohmann::json(std::min(frame_distance, sim.min_obstacle_distance()));
   j["substeps_taken"] = done + sim.extra_substeps();
   j["collision_seconds"] = sim.collision_seconds();
   j["contact_projections"] = sim.projections();
   j["frames"] = frames;
-  j["frame_formats"] = scene.formats;
+  nlohmann::json formats = nlohmann::json::array();
+  for (const io::MeshFormat f : scene.formats) formats.push_back(name_of(f));
+  j["frame_formats"] = formats;
   io::write_file_atomically((fs::path(o.out) / "summary.json").string(), j.dump(2) + "\n");
   if (!o.quiet)
-    std::cout << s.surface_description << ": " << done << " steps of " << scene.dt << " s in " << wall << " s ("
+    std::cout << s.description << ": " << done << " steps of " << dt << " s in " << wall << " s ("
               << (done ? 1e3 * wall / static_cast<double>(done) : 0.0) << " ms/step), " << frames << " frames in " << o.out
               << "\n  max fixed-point drift " << max_drift << ", max seam gap " << max_gap << "\n";
   if (!error.empty()) {

@@ -1,7 +1,6 @@
 // Scene files: defaults, and errors that name the key's path.
 #include <gtest/gtest.h>
 
-#include "apps/malha/scene_setup.hpp"
 #include "io/scene.hpp"
 
 namespace malha::io {
@@ -9,7 +8,7 @@ namespace {
 
 std::string error_of(const std::string& text) {
   try {
-    app::build_simulation(parse_scene(text, "s.json"));
+    build_problem(parse_scene(text, "s.json"));
   } catch (const Error& e) {
     return e.what();
   }
@@ -18,18 +17,20 @@ std::string error_of(const std::string& text) {
 
 TEST(Scene, MinimalSceneTakesThePapersDefaults) {
   const Scene s = parse_scene(R"({"surface": {"kind": "plane"}})", "s.json");
-  ASSERT_TRUE(s.grid.has_value());
-  EXPECT_EQ(s.grid->rows, 16);
-  EXPECT_DOUBLE_EQ(s.eta[0], 0.3);
-  EXPECT_DOUBLE_EQ(s.xi[0], 0.0);
-  EXPECT_DOUBLE_EQ(s.dt, 0.03);
-  EXPECT_DOUBLE_EQ(s.gravity[1], -9.8);
-  EXPECT_EQ(s.constraints, "elimination");
-  EXPECT_EQ(s.mass_lumping, "area");
-  EXPECT_FALSE(s.constant_beta.has_value());
-  const app::SimulationSetup setup = app::build_simulation(s);
-  EXPECT_FALSE(setup.model->has_bending()) << "xi = 0 builds no bending operators";
-  EXPECT_EQ(setup.options.solver, LinearSolverKind::cholmod_simplicial);
+  const ProblemOptions& o = s.problem;
+  ASSERT_TRUE(std::holds_alternative<GridSpec>(o.surface));
+  EXPECT_EQ(std::get<GridSpec>(o.surface).rows, 16);
+  EXPECT_DOUBLE_EQ(o.material.eta[0], 0.3);
+  EXPECT_DOUBLE_EQ(o.material.xi[0], 0.0);
+  EXPECT_DOUBLE_EQ(o.dt, 0.03);
+  EXPECT_DOUBLE_EQ(o.gravity[1], -9.8);
+  EXPECT_EQ(o.constraints, ConstraintMethod::elimination);
+  EXPECT_EQ(o.material.mass_lumping, MassLumping::area);
+  EXPECT_FALSE(o.material.constant_beta.has_value());
+  EXPECT_FALSE(o.solver.has_value()) << "auto";
+  const std::shared_ptr<const Problem> p = build_problem(s);
+  EXPECT_FALSE(p->elastic->has_bending()) << "xi = 0 builds no bending operators";
+  EXPECT_EQ(p->integrator.solver, LinearSolverKind::cholmod_simplicial);
 }
 
 TEST(Scene, DurationSetsSteps) {
@@ -74,14 +75,14 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(Scene, PerNodeFieldsReachRowsAndMasses) {
   // A 3 x 3 sheet twice as dense and twice as stiff on its n = 2 column.
-  const app::SimulationSetup s = app::build_simulation(parse_scene(R"({"surface": {"rows": 3, "cols": 3},
+  const std::shared_ptr<const Problem> s = build_problem(parse_scene(R"({"surface": {"rows": 3, "cols": 3},
     "material": {"density": {"per_node": [1, 1, 2, 1, 1, 2, 1, 1, 2]},
                  "eta": {"per_node": [0.3, 0.3, 0.6, 0.3, 0.3, 0.6, 0.3, 0.3, 0.6]}}})", "s.json"));
-  const GridSurface& g = *s.grid;
+  const GridSurface& g = *s->grid;
   // Corner vertices have equal areas: mass follows density.
-  EXPECT_NEAR(s.mass[g.vertex(0, 2).idx()], 2 * s.mass[g.vertex(0, 0).idx()], 1e-12);
-  EXPECT_NEAR(s.model->material().eta.maxCoeff(), 0.6, 1e-12);
-  EXPECT_NEAR(s.model->material().eta.minCoeff(), 0.3, 1e-12);
+  EXPECT_NEAR(s->mass[g.vertex(0, 2).idx()], 2 * s->mass[g.vertex(0, 0).idx()], 1e-12);
+  EXPECT_NEAR(s->elastic->stretch().eta().maxCoeff(), 0.6, 1e-12);
+  EXPECT_NEAR(s->elastic->stretch().eta().minCoeff(), 0.3, 1e-12);
   EXPECT_EQ(error_of(R"({"surface": {"rows": 3, "cols": 3}, "material": {"density": {"per_node": [1, 2]}}})"),
             "s.json: material.density: per_node has 2 values for 9 grid nodes");
   EXPECT_NE(error_of(R"({"surface": {}, "material": {"density": {"per_node": [0]}}})").find("per_node[0] must be a number > 0"),
@@ -106,11 +107,11 @@ TEST(Scene, JsonSyntaxErrorsGiveTheLine) {
 TEST(Scene, MeshSurfaceResolvesBesideTheSceneAndWelds) {
   const Scene s = parse_scene(R"({"surface": {"mesh": "uv_sphere_seams.obj"}, "fixed": [{"vertex": 0}]})",
                               std::string(MALHA_DATA_DIR) + "/scene.json");
-  const app::SimulationSetup setup = app::build_simulation(s);
-  EXPECT_TRUE(setup.closed) << "the default weld closes the duplicated UV seams";
-  EXPECT_EQ(setup.mesh.num_vertices(), 86u);
-  EXPECT_EQ(setup.output_soup.num_vertices(), 117u) << "frames keep the file's vertex layout";
-  EXPECT_TRUE(setup.seam_pairs.empty());
+  const std::shared_ptr<const Problem> p = build_problem(s);
+  EXPECT_TRUE(p->closed) << "the default weld closes the duplicated UV seams";
+  EXPECT_EQ(p->mesh.num_vertices(), 86u);
+  EXPECT_EQ(p->output_soup.num_vertices(), 117u) << "frames keep the file's vertex layout";
+  EXPECT_TRUE(p->seam_pairs.empty());
 }
 
 }  // namespace

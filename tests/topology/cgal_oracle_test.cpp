@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "io/mesh_io.hpp"
-#include "topology/mesh_report.hpp"
+#include "topology/surface.hpp"
 
 namespace {
 

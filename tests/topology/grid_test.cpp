@@ -8,7 +8,7 @@
 #include "tests/topology/mesh_invariants.hpp"
 #include "topology/error.hpp"
 #include "topology/grid.hpp"
-#include "topology/mesh_report.hpp"
+#include "topology/surface.hpp"
 
 namespace malha {
 namespace {
@@ -102,6 +102,21 @@ TEST(Grid, UnweldedKeepsSeamNodesApartButCoincident) {
     EXPECT_LT((g.positions.row(g.vertex(m, 0).idx()) - g.positions.row(g.vertex(m, 6).idx())).norm(), 1e-12);
   }
   for (char q : g.node_is_quadrature) EXPECT_TRUE(q);
+}
+
+TEST(Grid, SeamRecordListsExactlyTheCoincidentVertexPairs) {
+  // The generator's own record of its seams against a geometric oracle: every pair of
+  // distinct vertices that coincide at rest. Welded grids have none.
+  for (GridKind kind : {GridKind::plane, GridKind::cylinder, GridKind::sphere, GridKind::torus}) {
+    SCOPED_TRACE(to_string(kind));
+    const GridSurface open = grid(kind, SeamTreatment::terzopoulos, 5, 8);
+    EXPECT_EQ(open.seam_pairs, coincident_pairs(open.positions, 1e-9));
+    EXPECT_EQ(open.seam_pairs.empty(), kind == GridKind::plane);
+    EXPECT_TRUE(grid(kind, SeamTreatment::welded, 5, 8).seam_pairs.empty());
+  }
+  // A sphere's pole row is one point: 8 columns + the closing one give 8 pairs per pole, and
+  // each of the 3 interior rows closes with one pair.
+  EXPECT_EQ(grid(GridKind::sphere, SeamTreatment::terzopoulos, 5, 8).seam_pairs.size(), 2u * 8u + 3u);
 }
 
 TEST(Grid, SpacingIsRestArcLength) {

@@ -4,7 +4,7 @@
 #include "io/mesh_io.hpp"
 #include "tests/topology/mesh_invariants.hpp"
 #include "topology/error.hpp"
-#include "topology/mesh_report.hpp"
+#include "topology/surface.hpp"
 
 namespace malha {
 namespace {

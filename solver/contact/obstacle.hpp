@@ -1,0 +1,108 @@
+#pragma once
+// Rigid obstacles given only as samples (MODEL.md section 4.3): a CGAL point set of surface
+// samples with outward normals and a spatial search tree built once per obstacle, so any
+// geometry works. CGAL stays inside obstacle.cpp.
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "solver/contact/rigid_motion.hpp"
+#include "solver/types.hpp"
+#include "topology/enum_names.hpp"
+#include "topology/halfedge_mesh.hpp"
+
+namespace malha {
+
+/// How an obstacle pushes the surface away.
+enum class ContactForce {
+  samples,      ///< the paper's: a rigid sphere of radius epsilon around every sample
+  terzopoulos,  ///< Terzopoulos's: exp(-h(r)/decay) along the deformable surface's own normal,
+                ///< from the implicit function h of an analytic obstacle (sphere, plane)
+};
+template <>
+struct EnumNames<ContactForce> {
+  static constexpr std::pair<ContactForce, const char*> table[] = {{ContactForce::samples, "samples"},
+                                                                   {ContactForce::terzopoulos, "terzopoulos"}};
+};
+
+/// Force constants. Force on a node of mass m at distance d from the nearest sample sphere
+/// (d = |p - s| - epsilon, negative inside it):
+///   f = m * strength * (exp(-d / decay) - exp(-cutoff_decays)) along (p - s) / |p - s|
+/// for d < cutoff_decays * decay, zero beyond (the subtraction makes it continuous there).
+/// A node at rest on top of an obstacle sits where f balances gravity:
+///   d = decay * ln(strength / g), i.e. gap = epsilon + decay * ln(strength / g).
+struct ContactParameters {
+  double epsilon = 0.02;      ///< radius of the rigid sphere around each sample
+  double strength = 980.0;    ///< acceleration at contact (100 g by default)
+  double decay = 0.0;         ///< exponential length; 0 means epsilon / 10
+  double cutoff_decays = 8;   ///< no force beyond this many decay lengths
+  double friction = 0;        ///< Coulomb coefficient
+  ContactForce force = ContactForce::samples;
+
+  double decay_length() const { return decay > 0 ? decay : epsilon / 10; }
+  double cutoff() const { return cutoff_decays * decay_length(); }
+};
+
+/// The nearest sample to a query point, within the force's reach.
+struct SampleContact {
+  bool found = false;
+  double gap = 0;               ///< |p - s| - epsilon
+  double signed_distance = 0;   ///< (p - s) . n_s: negative behind the sample (inside)
+  Eigen::Vector3d direction{0, 0, 0};  ///< unit vector from the sample towards p
+  Eigen::Vector3d normal{0, 0, 0};
+};
+
+class Obstacle {
+ public:
+  /// Analytic shapes, sampled with spacing <= `spacing` (0: epsilon). Throws Error for
+  /// non-positive sizes, epsilon <= 0, or a spacing too sparse for epsilon (> sqrt(2) epsilon:
+  /// a node could slip between the sample spheres).
+  static Obstacle sphere(const Eigen::Vector3d& center, double radius, const ContactParameters& p, double spacing = 0);
+  static Obstacle box(const Eigen::Vector3d& center, const Eigen::Vector3d& size, const ContactParameters& p, double spacing = 0);
+  /// A square plate of side `size` through `point` with unit `normal` (samples on one layer).
+  static Obstacle plane(const Eigen::Vector3d& point, const Eigen::Vector3d& normal, double size,
+                        const ContactParameters& p, double spacing = 0);
+  /// Vertices plus samples on every face, dense enough for epsilon (or the vertices alone with
+  /// `vertices_only`, which must then be dense enough). A closed mesh is oriented outward
+  /// whatever its file says. Throws Error for an empty mesh or samples too sparse.
+  static Obstacle mesh(const HalfedgeMesh& mesh, const Points& positions, const ContactParameters& p,
+                       double spacing = 0, bool vertices_only = false);
+
+  const ContactParameters& parameters() const { return params_; }
+  /// Samples in the search tree (after thinning to one per (epsilon/4)^3 cell) and before.
+  std::size_t num_samples() const;
+  std::size_t num_input_samples() const;
+  /// Rigid motion over time from the modelled pose (default: static), rotating about
+  /// reference_point(): a sphere's or box's centre, a plane's point, a mesh's bounding-box centre.
+  void set_motion(const std::vector<double>& times, const std::vector<Eigen::Vector3d>& offsets,
+                  const std::vector<Eigen::Vector3d>& rotations);
+  Eigen::Vector3d reference_point() const { return reference_; }
+  /// Velocity of the obstacle's surface point at `world`, over [t, t + dt].
+  Eigen::Vector3d velocity(const Eigen::Vector3d& world, double t, double dt) const {
+    return motion_.velocity(world, t, dt);
+  }
+
+  /// Nearest sample to world point p at time t, if within epsilon + cutoff of its sphere
+  /// (direction and normal in world coordinates).
+  /// Visits only tree nodes near p; a point outside the bounding box grown by the reach
+  /// returns at once.
+  SampleContact nearest(const Eigen::Vector3d& p, double t) const;
+  /// Signed distance to the nearest sample's tangent plane (unbounded search), for reports.
+  double signed_distance(const Eigen::Vector3d& p, double t) const;
+  /// The implicit function h (signed distance to the analytic surface); nullopt for meshes and boxes.
+  std::optional<double> implicit(const Eigen::Vector3d& p, double t) const;
+
+ private:
+  struct Impl;
+  static Obstacle from_samples(Points samples, Points normals, const ContactParameters& p);
+  std::shared_ptr<const Impl> impl_;
+  ContactParameters params_;
+  RigidMotion motion_;
+  Eigen::Vector3d reference_{0, 0, 0};
+  // Analytic description for the implicit force.
+  enum class Shape { sphere, plane, other } shape_ = Shape::other;
+  Eigen::Vector3d center_{0, 0, 0}, normal_{0, 1, 0};
+  double radius_ = 0;
+};
+
+}  // namespace malha

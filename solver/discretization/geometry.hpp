@@ -1,0 +1,25 @@
+#pragma once
+// Surface geometry the model needs each step: vertex normals (curvature, pressure) and the
+// rest areas that lump mass. Faces are general polygons, fan-triangulated from their first corner.
+#include <cstdint>
+#include <vector>
+
+#include "solver/types.hpp"
+#include "topology/halfedge_mesh.hpp"
+
+namespace malha {
+
+/// Sum over each vertex's faces of (face area vector) / (face corners): p times this is the
+/// force a uniform pressure p puts on the vertex; its norm is the vertex's area share.
+Points vertex_area_vectors(const FaceList& faces, const Points& R);
+
+/// Unit area-weighted vertex normals (zero where a vertex has no area).
+Points vertex_normals(const FaceList& faces, const Points& R);
+
+/// Each vertex's share of the surface area: |face area| / corners summed over its faces.
+Eigen::VectorXd vertex_areas(const FaceList& faces, const Points& R);
+
+/// Volume enclosed by a closed, outward-oriented surface (divergence theorem).
+double enclosed_volume(const FaceList& faces, const Points& R);
+
+}  // namespace malha

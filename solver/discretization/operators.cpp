@@ -1,0 +1,110 @@
+#include "solver/discretization/operators.hpp"
+
+#include <Eigen/Geometry>
+
+#include "topology/error.hpp"
+
+namespace malha {
+
+namespace {
+using Triplets = std::vector<Eigen::Triplet<double, int>>;
+
+void add_row(Triplets& t, int row, std::initializer_list<std::pair<Vertex, double>> terms) {
+  for (const auto& [v, c] : terms) {
+    if (!v.valid()) return;  // natural boundary condition: the whole row is zero
+  }
+  for (const auto& [v, c] : terms) t.emplace_back(row, static_cast<int>(v.idx()), c);
+}
+
+RowSparseMatrix from_triplets(std::size_t rows, std::size_t cols, const Triplets& t) {
+  RowSparseMatrix m(static_cast<int>(rows), static_cast<int>(cols));
+  m.setFromTriplets(t.begin(), t.end());  // sums repeated DOFs (e.g. a step onto the same pole)
+  m.prune(0.0);                           // and drops the exact zeros that leaves
+  m.makeCompressed();
+  return m;
+}
+}  // namespace
+
+DifferenceOperators grid_operators(const GridSurface& g, bool with_bending) {
+  DifferenceOperators ops;
+  ops.num_dofs = g.mesh.num_vertices();
+  ops.has_bending = with_bending;
+  const double h1 = g.h1, h2 = g.h2;
+  std::vector<NodeStencil> stencil;
+  if (with_bending) {
+    stencil.resize(g.num_nodes());
+    for (int m = 0; m < g.node_rows; ++m)
+      for (int n = 0; n < g.node_cols; ++n) stencil[g.node(m, n)] = node_stencil(g, m, n);
+  }
+  Triplets d[2], h11, h22, h12;
+  int row = 0;
+  for (int m = 0; m + 1 < g.node_rows; ++m)
+    for (int n = 0; n + 1 < g.node_cols; ++n) {
+      const Vertex v00 = g.vertex(m, n), v10 = g.vertex(m + 1, n), v01 = g.vertex(m, n + 1), v11 = g.vertex(m + 1, n + 1);
+      for (int i = 0; i < 2; ++i)
+        for (int j = 0; j < 2; ++j) {
+          // Corner (m + i, n + j): the cell's a1 edge on side j and a2 edge on side i.
+          const Vertex a1_from = j ? v01 : v00, a1_to = j ? v11 : v10;
+          const Vertex a2_from = i ? v10 : v00, a2_to = i ? v11 : v01;
+          add_row(d[0], row, {{a1_to, 1.0 / h1}, {a1_from, -1.0 / h1}});
+          add_row(d[1], row, {{a2_to, 1.0 / h2}, {a2_from, -1.0 / h2}});
+          const Vertex corner = g.vertex(m + i, n + j);
+          ops.row_dof.push_back(corner.idx());
+          if (with_bending) {
+            const NodeStencil& s = stencil[g.node(m + i, n + j)];
+            add_row(h11, row, {{s.next[0], 1 / (h1 * h1)}, {s.center, -2 / (h1 * h1)}, {s.prev[0], 1 / (h1 * h1)}});
+            add_row(h22, row, {{s.next[1], 1 / (h2 * h2)}, {s.center, -2 / (h2 * h2)}, {s.prev[1], 1 / (h2 * h2)}});
+            const double c = 1 / (h1 * h2);
+            add_row(h12, row, {{v11, c}, {v10, -c}, {v01, -c}, {v00, c}});
+          }
+          ++row;
+        }
+    }
+  const std::size_t rows = ops.row_dof.size();
+  ops.weight = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(rows), 0.25 * h1 * h2);
+  for (int k = 0; k < 2; ++k) ops.D[k] = from_triplets(rows, ops.num_dofs, d[k]);
+  if (with_bending) {
+    ops.H11 = from_triplets(rows, ops.num_dofs, h11);
+    ops.H22 = from_triplets(rows, ops.num_dofs, h22);
+    ops.H12 = from_triplets(rows, ops.num_dofs, h12);
+  }
+  return ops;
+}
+
+DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest) {
+  DifferenceOperators ops;
+  ops.num_dofs = mesh.num_vertices();
+  Triplets d[2];
+  std::vector<double> weights;
+  int row = 0;
+  for (Face f : mesh.faces()) {
+    const std::vector<Vertex> vs = mesh.vertices(f);
+    for (std::size_t k = 1; k + 1 < vs.size(); ++k) {
+      const Vertex tri[3] = {vs[0], vs[k], vs[k + 1]};
+      const Eigen::Vector3d a = rest.row(tri[0].idx()), b = rest.row(tri[1].idx()), c = rest.row(tri[2].idx());
+      const Eigen::Vector3d n = (b - a).cross(c - a);
+      const double area = 0.5 * n.norm();
+      if (!(area > 1e-14 * (b - a).squaredNorm()) || !(area > 0))
+        throw Error("face " + std::to_string(f.idx()) + " has a triangle of zero rest area");
+      const Eigen::Vector3d e1 = (b - a).normalized(), e2 = n.normalized().cross(e1);
+      // Rest coordinates in the triangle's frame; gradients of the three hat functions.
+      const Eigen::Vector2d p[3] = {{0, 0}, {(b - a).dot(e1), (b - a).dot(e2)}, {(c - a).dot(e1), (c - a).dot(e2)}};
+      for (int i = 0; i < 3; ++i) {
+        const Eigen::Vector2d& pj = p[(i + 1) % 3];
+        const Eigen::Vector2d& pk = p[(i + 2) % 3];
+        // grad phi_i is perpendicular to the opposite edge, |grad| = 1 / height.
+        const Eigen::Vector2d grad = Eigen::Vector2d(pj.y() - pk.y(), pk.x() - pj.x()) / (2 * area);
+        d[0].emplace_back(row, static_cast<int>(tri[i].idx()), grad.x());
+        d[1].emplace_back(row, static_cast<int>(tri[i].idx()), grad.y());
+      }
+      weights.push_back(area);
+      ops.row_dof.push_back(tri[0].idx());
+      ++row;
+    }
+  }
+  for (int k = 0; k < 2; ++k) ops.D[k] = from_triplets(ops.row_dof.size(), ops.num_dofs, d[k]);
+  ops.weight = Eigen::Map<const Eigen::VectorXd>(weights.data(), static_cast<Eigen::Index>(weights.size()));
+  return ops;
+}
+
+}  // namespace malha

@@ -1,0 +1,39 @@
+#include "solver/integrators/integrator.hpp"
+
+#include "solver/integrators/implicit_euler.hpp"
+#include "solver/integrators/paper_scheme.hpp"
+
+namespace malha {
+
+std::optional<OptionRefusal> integrator_refusal(const Problem& p, const IntegratorOptions& o) {
+  if (o.constraints == ConstraintMethod::paper_rows && requires_symmetric(o.solver))
+    return OptionRefusal{"solver", "'" + to_string(o.solver) +
+                                       "' needs a symmetric matrix, but paper_rows makes it unsymmetric: use umfpack or eigen-lu"};
+  if (o.kind == IntegratorKind::implicit) {
+    const BendingTerm* b = p.elastic->bending();
+    if (b && !b->has_hessian())
+      return OptionRefusal{"integrator", "the implicit integrator takes bending only as constant_beta (xi-based bending has no potential)"};
+    if (p.elastic->stretch().tension_field())
+      return OptionRefusal{"integrator", "compression: tension_field belongs to the paper's integrator"};
+    if (o.constraints != ConstraintMethod::elimination)
+      return OptionRefusal{"integrator", "the implicit integrator holds fixed points by elimination, not paper_rows"};
+  }
+  return std::nullopt;
+}
+
+void check_integrator_inputs(const Problem& p, const IntegratorOptions& o) {
+  const auto n = static_cast<Eigen::Index>(p.num_dofs());
+  if (!(o.dt > 0)) throw Error("time step dt must be > 0");
+  if (p.mass.size() != n || p.damping.size() != n) throw Error("mass and damping need one value per DOF");
+  if (!(p.mass.minCoeff() > 0)) throw Error("every DOF needs a positive mass (a vertex with no area and no density?)");
+  if (!(p.damping.minCoeff() >= 0)) throw Error("damping must be >= 0");
+  if (p.fixed.size() >= p.num_dofs()) throw Error("every vertex is fixed: nothing to simulate");
+  if (const std::optional<OptionRefusal> r = integrator_refusal(p, o)) throw Error(r->key + ": " + r->what);
+}
+
+std::unique_ptr<Integrator> make_integrator(std::shared_ptr<const Problem> problem, const IntegratorOptions& options) {
+  if (options.kind == IntegratorKind::implicit) return std::make_unique<ImplicitEuler>(std::move(problem), options);
+  return std::make_unique<PaperScheme>(std::move(problem), options);
+}
+
+}  // namespace malha

@@ -1,0 +1,57 @@
+#pragma once
+// What every time integrator offers the simulation loop, and the statistics they collect.
+// Integrators are peers: each reads assemble -> reduce (DofMap) -> solve -> scatter over the
+// same terms, and a new one is one more file here plus a line in make_integrator().
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "solver/problem.hpp"
+
+namespace malha {
+
+/// What the steps so far cost and how they went: one struct for every integrator.
+struct RunStatistics {
+  double assembly = 0, factorization = 0, solve = 0;  ///< seconds
+  long steps = 0;
+  /// Linear systems solved: one per step for the paper's scheme, one per Newton iteration
+  /// for the implicit one.
+  long linear_solves = 0;
+  /// Steps whose nonlinear iteration stopped at its cap before converging.
+  long unconverged_steps = 0;
+  int symbolic_analyses = 0;
+  /// The step at which Cholesky found the matrix not positive definite and LU took over, or -1.
+  long fallback_step = -1;
+  LinearSolverKind active_solver = LinearSolverKind::cholmod_supernodal;
+};
+
+class Integrator {
+ public:
+  virtual ~Integrator() = default;
+  /// Advances `s` by dt under the external forces F (evaluated at s.t by the caller).
+  /// Throws SolverError when the system is singular or the result is not finite.
+  virtual void step(State& s, const Points& F) = 0;
+  /// Changes the step length (substeps near contact); the pattern and its analysis stay.
+  virtual void set_dt(double dt) = 0;
+  const RunStatistics& statistics() const { return stats_; }
+
+ protected:
+  RunStatistics stats_;
+};
+
+/// Why an integrator cannot take a problem: the option's key and the reason.
+struct OptionRefusal {
+  std::string key, what;
+};
+/// The rules each integrator states for itself (the implicit ones need a Hessian of every
+/// term and elimination; the paper's rows need an unsymmetric solver), or nullopt.
+std::optional<OptionRefusal> integrator_refusal(const Problem& problem, const IntegratorOptions& options);
+
+/// Checks what every integrator needs: dt > 0, one positive mass and one damping >= 0 per DOF,
+/// at least one free DOF, and integrator_refusal(). Throws Error.
+void check_integrator_inputs(const Problem& problem, const IntegratorOptions& options);
+
+/// The integrator options.kind names, sharing the problem.
+std::unique_ptr<Integrator> make_integrator(std::shared_ptr<const Problem> problem, const IntegratorOptions& options);
+
+}  // namespace malha

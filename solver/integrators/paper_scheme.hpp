@@ -1,0 +1,47 @@
+#pragma once
+// The paper's time stepping (MODEL.md section 3, eqs. 22-25), weights lagged one step:
+//   A_t = K(R_t) + M/dt^2 + C/(2 dt)
+//   g_t = F_t + (M/dt^2 + C/(2 dt)) R_t + (M/dt - C/2) V_t
+//   A_t R_{t+dt} = g_t,   V_{t+dt} = (R_{t+dt} - R_t) / dt
+// One factorization per step serves x, y and z. Fixed points by elimination (the DOF map) or
+// by the paper's rows. The pattern of A never changes, so symbolic analysis runs once.
+#include <memory>
+
+#include "solver/integrators/dof_map.hpp"
+#include "solver/integrators/integrator.hpp"
+
+namespace malha {
+
+class PaperScheme final : public Integrator {
+ public:
+  /// Throws Error for a non-positive dt, a non-positive mass, every DOF fixed, or paper_rows
+  /// with a symmetric-only solver.
+  PaperScheme(std::shared_ptr<const Problem> problem, const IntegratorOptions& options);
+  /// The same with a linear solver of the caller's (options.solver is then ignored).
+  PaperScheme(std::shared_ptr<const Problem> problem, IntegratorOptions options, std::unique_ptr<LinearSolver> solver);
+
+  void step(State& s, const Points& F) override;
+  void set_dt(double dt) override;
+  const IntegratorOptions& options() const { return options_; }
+
+ private:
+  FactorStatus factorize(const SparseMatrix& A);
+  /// Numeric factorization of A, then A x = b; both timed. `solved` is false on any failure.
+  FactorStatus factor_and_solve(const SparseMatrix& A, const Eigen::MatrixXd& b, Eigen::MatrixXd& x, bool& solved);
+
+  std::shared_ptr<const Problem> problem_;
+  const ElasticModel& model_;
+  IntegratorOptions options_;
+  DofMap dofs_;
+  Eigen::VectorXd lhs_diag_;       // M/dt^2 + C/(2 dt)
+  Eigen::VectorXd velocity_coef_;  // M/dt - C/2
+  SparseMatrix A_;                 // full system on the fixed pattern
+  EliminatedSystem eliminated_;
+  // Paper rows: value slots of A to zero (off-diagonal entries of fixed rows).
+  std::vector<int> zeroed_;
+  std::unique_ptr<LinearSolver> solver_, fallback_;
+  double divergence_limit_ = 0;  // largest believable one-step move
+  int analyses_before_fallback_ = 0;
+};
+
+}  // namespace malha

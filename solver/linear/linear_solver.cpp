@@ -1,0 +1,90 @@
+#include "solver/linear/linear_solver.hpp"
+
+#include <Eigen/CholmodSupport>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseLU>
+#include <Eigen/UmfPackSupport>
+
+#include "topology/error.hpp"
+
+namespace malha {
+
+bool requires_symmetric(LinearSolverKind k) {
+  return k != LinearSolverKind::umfpack && k != LinearSolverKind::eigen_lu;
+}
+
+namespace {
+
+// CHOLMOD's simplicial LDL^T factors an indefinite matrix without complaint (no pivoting, D
+// may turn negative); reading D lets it report "not positive definite" like LL^T does, so the
+// stepper can switch to LU, which pivots, instead of trusting an unstable factorization.
+class CheckedCholmodLDLT : public Eigen::CholmodSimplicialLDLT<SparseMatrix> {
+ public:
+  bool positive_pivots() const {
+    const cholmod_factor* L = this->m_cholmodFactor;
+    if (!L || L->is_super || L->is_ll || L->itype != CHOLMOD_INT) return true;
+    const int* p = static_cast<const int*>(L->p);
+    const double* x = static_cast<const double*>(L->x);
+    for (std::size_t j = 0; j < L->n; ++j)
+      if (!(x[p[j]] > 0)) return false;  // D_j is the first entry of column j
+    return true;
+  }
+};
+
+template <class Impl>
+bool positive_pivots(const Impl&) {
+  return true;
+}
+bool positive_pivots(const CheckedCholmodLDLT& f) { return f.positive_pivots(); }
+bool positive_pivots(const Eigen::SimplicialLDLT<SparseMatrix>& f) { return (f.vectorD().array() > 0).all(); }
+
+// One adapter for every Eigen-style solver: they share analyzePattern/factorize/solve.
+template <class Impl, LinearSolverKind Kind, bool Cholesky>
+class EigenStyleSolver final : public LinearSolver {
+ public:
+  EigenStyleSolver() {
+    // CHOLMOD prints "not positive definite" itself; that outcome is a status here.
+    if constexpr (Kind == LinearSolverKind::cholmod_supernodal || Kind == LinearSolverKind::cholmod_simplicial)
+      impl_.cholmod().print = 0;
+  }
+  LinearSolverKind kind() const override { return Kind; }
+  void analyze(const SparseMatrix& A) override {
+    impl_.analyzePattern(A);
+    ++analyses_;
+  }
+  FactorStatus factorize(const SparseMatrix& A) override {
+    impl_.factorize(A);
+    if (impl_.info() == Eigen::Success && positive_pivots(impl_)) return FactorStatus::ok;
+    return Cholesky ? FactorStatus::not_positive_definite : FactorStatus::singular;
+  }
+  bool solve(const Eigen::MatrixXd& B, Eigen::MatrixXd& X) override {
+    X = impl_.solve(B);
+    return impl_.info() == Eigen::Success && X.allFinite();
+  }
+
+ private:
+  Impl impl_;
+};
+
+// CHOLMOD supernodal with an LL^T final factor; simplicial kept as LDL^T (no square roots).
+using CholSuper = EigenStyleSolver<Eigen::CholmodSupernodalLLT<SparseMatrix>,
+                                   LinearSolverKind::cholmod_supernodal, true>;
+using CholSimp = EigenStyleSolver<CheckedCholmodLDLT, LinearSolverKind::cholmod_simplicial, true>;
+using Umf = EigenStyleSolver<Eigen::UmfPackLU<SparseMatrix>, LinearSolverKind::umfpack, false>;
+using EigLdlt = EigenStyleSolver<Eigen::SimplicialLDLT<SparseMatrix>, LinearSolverKind::eigen_ldlt, true>;
+using EigLu = EigenStyleSolver<Eigen::SparseLU<SparseMatrix>, LinearSolverKind::eigen_lu, false>;
+
+}  // namespace
+
+std::unique_ptr<LinearSolver> make_linear_solver(LinearSolverKind kind) {
+  switch (kind) {
+    case LinearSolverKind::cholmod_supernodal: return std::make_unique<CholSuper>();
+    case LinearSolverKind::cholmod_simplicial: return std::make_unique<CholSimp>();
+    case LinearSolverKind::umfpack: return std::make_unique<Umf>();
+    case LinearSolverKind::eigen_ldlt: return std::make_unique<EigLdlt>();
+    case LinearSolverKind::eigen_lu: return std::make_unique<EigLu>();
+  }
+  throw Error("unknown linear solver");
+}
+
+}  // namespace malha

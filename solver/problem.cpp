@@ -1,0 +1,270 @@
+#include "solver/problem.hpp"
+
+#include <algorithm>
+#include <limits>
+
+#include "solver/discretization/operators.hpp"
+#include "solver/integrators/integrator.hpp"
+#include "topology/surface.hpp"
+
+namespace malha {
+
+namespace {
+
+// Per-node fields arrive per layout point (grid node or file vertex): averaged onto DOFs.
+Eigen::VectorXd dof_field(const std::vector<double>& field, const std::vector<std::uint32_t>& layout_dof, std::size_t num_dofs,
+                          bool grid, const std::string& key) {
+  if (field.size() != layout_dof.size())
+    throw OptionError(key, "per_node has " + std::to_string(field.size()) + " values for " +
+                               std::to_string(layout_dof.size()) + (grid ? " grid nodes" : " file vertices"));
+  const auto n = static_cast<Eigen::Index>(num_dofs);
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(n), count = Eigen::VectorXd::Zero(n);
+  for (std::size_t k = 0; k < field.size(); ++k) {
+    sum[layout_dof[k]] += field[k];
+    count[layout_dof[k]] += 1;
+  }
+  return sum.cwiseQuotient(count.cwiseMax(1.0));
+}
+
+// Each quadrature row takes its corner's value (grids) or the mean over its triangle (meshes).
+Eigen::VectorXd row_field(const Eigen::VectorXd& per_dof, const DifferenceOperators& ops, bool grid) {
+  const std::size_t rows = ops.num_rows();
+  Eigen::VectorXd out(static_cast<Eigen::Index>(rows));
+  for (int q = 0; q < static_cast<int>(rows); ++q) {
+    std::vector<int> cols{static_cast<int>(ops.row_dof[static_cast<std::size_t>(q)])};
+    if (grid) {
+      out[q] = per_dof[cols[0]];
+      continue;
+    }
+    for (int d = 0; d < 2; ++d)
+      for (RowSparseMatrix::InnerIterator it(ops.D[d], q); it; ++it) cols.push_back(static_cast<int>(it.col()));
+    std::sort(cols.begin(), cols.end());
+    cols.erase(std::unique(cols.begin(), cols.end()), cols.end());
+    double v = 0;
+    for (int c : cols) v += per_dof[c];
+    out[q] = v / static_cast<double>(cols.size());
+  }
+  return out;
+}
+
+Eigen::Vector3d v3(const std::array<double, 3>& a) { return Eigen::Vector3d(a[0], a[1], a[2]); }
+Eigen::RowVector3d row3(const std::array<double, 3>& a) { return Eigen::RowVector3d(a[0], a[1], a[2]); }
+
+Obstacle build_obstacle(const ObstacleOptions& o) {
+  try {
+    Obstacle ob = [&] {
+      switch (o.shape) {
+        case ObstacleShape::sphere: return Obstacle::sphere(v3(o.center), o.radius, o.contact, o.spacing);
+        case ObstacleShape::box: return Obstacle::box(v3(o.center), v3(o.box_size), o.contact, o.spacing);
+        case ObstacleShape::plane: return Obstacle::plane(v3(o.center), v3(o.normal), o.plane_size, o.contact, o.spacing);
+        case ObstacleShape::mesh: break;
+      }
+      BuildOptions bo;
+      bo.weld_tolerance = o.mesh_weld;
+      const Surface surf = build_surface(o.mesh, bo);
+      return Obstacle::mesh(surf.mesh, surf.positions, o.contact, o.spacing, o.vertices_only);
+    }();
+    if (!o.times.empty()) {
+      std::vector<Eigen::Vector3d> offsets, rotations;
+      for (const auto& d : o.offsets) offsets.push_back(v3(d));
+      for (const auto& d : o.rotations) rotations.push_back(v3(d));
+      ob.set_motion(o.times, offsets, rotations);
+    }
+    return ob;
+  } catch (const InputError&) {
+    throw;
+  } catch (const OptionError&) {
+    throw;
+  } catch (const Error& e) {
+    throw OptionError(o.key_path, e.what());
+  }
+}
+
+}  // namespace
+
+State Problem::initial_state() const {
+  State st{rest, Points::Zero(rest.rows(), 3), 0.0};
+  st.V.rowwise() = initial_velocity;
+  for (const FixedPoint& p : fixed.points()) {
+    st.R.row(p.dof) = p.path.at(0.0);
+    st.V.row(p.dof).setZero();
+  }
+  return st;
+}
+
+double Problem::max_seam_gap(const Points& R) const {
+  double gap = 0;
+  for (const auto& [a, b] : seam_pairs) gap = std::max(gap, (R.row(a) - R.row(b)).norm());
+  return gap;
+}
+
+PolygonSoup Problem::output_frame(const Points& R) const {
+  PolygonSoup out = output_soup;
+  for (std::size_t i = 0; i < output_dof.size(); ++i) out.positions.row(static_cast<Eigen::Index>(i)) = R.row(output_dof[i]);
+  return out;
+}
+
+std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
+  auto p = std::make_shared<Problem>();
+  Problem& s = *p;
+  const MaterialOptions& mo = o.material;
+  const bool bending = mo.constant_beta.has_value() || mo.xi[0] > 0 || mo.xi[1] > 0 || mo.xi[2] > 0 ||
+                       std::any_of(mo.xi_per_node.begin(), mo.xi_per_node.end(), [](double x) { return x > 0; });
+  std::vector<std::uint32_t> file_to_dof;
+  std::vector<std::uint32_t> layout_dof;  // grid nodes or file vertices -> DOF
+  DifferenceOperators ops;
+  if (const GridSpec* spec = std::get_if<GridSpec>(&o.surface)) {
+    try {
+      s.grid = make_grid(*spec);
+    } catch (const Error& e) {
+      throw OptionError("surface", e.what());
+    }
+    const GridSurface& g = *s.grid;
+    s.mesh = g.mesh;
+    s.rest = g.positions;
+    s.seam_pairs = g.seam_pairs;
+    ops = grid_operators(g, bending);
+    s.output_soup = g.soup;
+    s.output_dof.resize(g.mesh.num_vertices());
+    for (std::uint32_t v = 0; v < s.output_dof.size(); ++v) s.output_dof[v] = v;
+    file_to_dof = s.output_dof;
+    s.description = to_string(g.spec.kind) + " " + std::to_string(g.spec.rows) + "x" + std::to_string(g.spec.cols) + " " +
+                    to_string(g.spec.seams);
+    layout_dof = g.node_vertex;
+  } else {
+    const MeshSurfaceOptions& m = std::get<MeshSurfaceOptions>(o.surface);
+    if (bending)
+      throw OptionError("material", "bending (xi or constant_beta) is not available on imported meshes yet; use a generated surface");
+    BuildOptions bo;
+    bo.weld_tolerance = m.weld;
+    Surface surf;
+    try {
+      // Topology the solver cannot take (not orientable, degenerate triangles) is the mesh's fault.
+      surf = build_surface(m.soup, bo);
+      ops = mesh_operators(surf.mesh, surf.positions);
+    } catch (const InputError&) {
+      throw;
+    } catch (const Error& e) {
+      throw InputError(m.file, 0, e.what());
+    }
+    s.mesh = std::move(surf.mesh);
+    s.rest = std::move(surf.positions);
+    s.seam_pairs = std::move(surf.seam_pairs);
+    s.output_soup = m.soup;
+    s.output_dof = surf.file_to_vertex;
+    file_to_dof = surf.file_to_vertex;
+    layout_dof = surf.file_to_vertex;
+    s.description = "mesh " + m.file + " (" + std::to_string(s.mesh.num_vertices()) + " vertices)";
+  }
+  s.closed = s.mesh.boundary_loops().empty();
+  s.faces = face_list(s.mesh);
+  const std::size_t rows = ops.num_rows(), n = s.mesh.num_vertices();
+  const bool grid = s.grid.has_value();
+
+  Material mat;
+  mat.eta.resize(static_cast<Eigen::Index>(rows), 3);
+  mat.xi.resize(static_cast<Eigen::Index>(rows), 3);
+  for (int k = 0; k < 3; ++k) {
+    mat.eta.col(k).setConstant(mo.eta[static_cast<std::size_t>(k)]);
+    mat.xi.col(k).setConstant(mo.xi[static_cast<std::size_t>(k)]);
+  }
+  if (!mo.eta_per_node.empty())
+    mat.eta.colwise() = row_field(dof_field(mo.eta_per_node, layout_dof, n, grid, "material.eta"), ops, grid);
+  if (!mo.xi_per_node.empty())
+    mat.xi.colwise() = row_field(dof_field(mo.xi_per_node, layout_dof, n, grid, "material.xi"), ops, grid);
+  mat.constant_beta = mo.constant_beta;
+  mat.tension_field = mo.compression == Compression::tension_field;
+  if (!grid && (mo.eta[0] != mo.eta[1] || mo.eta[1] != mo.eta[2]))
+    throw OptionError("material.eta", "imported meshes have no parameter directions: give one eta for all components");
+  auto elastic = std::make_shared<ElasticModel>(std::move(ops), std::move(mat), s.rest, s.faces);
+  const DifferenceOperators& dops = elastic->operators();
+  s.elastic = elastic;
+  s.mass_lumping = mo.mass_lumping;
+  const Eigen::VectorXd density = mo.density_per_node.empty()
+                                      ? Eigen::VectorXd::Constant(static_cast<Eigen::Index>(n), mo.density)
+                                      : dof_field(mo.density_per_node, layout_dof, n, grid, "material.density");
+  const Eigen::VectorXd damping = mo.damping_per_node.empty()
+                                      ? Eigen::VectorXd::Constant(static_cast<Eigen::Index>(n), mo.damping)
+                                      : dof_field(mo.damping_per_node, layout_dof, n, grid, "material.damping");
+  s.mass = lump(density, mo.mass_lumping, dops, s.faces, s.rest);
+  s.damping = lump(damping, mo.mass_lumping, dops, s.faces, s.rest);
+
+  // The DOF a reference names.
+  auto resolve = [&](const NodeRef& ref) -> std::uint32_t {
+    switch (ref.by) {
+      case NodeRef::By::node: {
+        if (!grid) throw OptionError(ref.key_path + ".node", "grid indices need a generated surface; use 'vertex' or 'nearest'");
+        const GridSurface& g = *s.grid;
+        if (ref.m < 0 || ref.n < 0 || ref.m >= g.node_rows || ref.n >= g.node_cols)
+          throw OptionError(ref.key_path + ".node", "[" + std::to_string(ref.m) + ", " + std::to_string(ref.n) +
+                                                        "] is outside the " + std::to_string(g.node_rows) + " x " +
+                                                        std::to_string(g.node_cols) + " node grid");
+        return g.vertex(static_cast<int>(ref.m), static_cast<int>(ref.n)).idx();
+      }
+      case NodeRef::By::vertex:
+        if (ref.vertex < 0 || static_cast<std::size_t>(ref.vertex) >= file_to_dof.size())
+          throw OptionError(ref.key_path + ".vertex", std::to_string(ref.vertex) + " is not a vertex (there are " +
+                                                          std::to_string(file_to_dof.size()) + ")");
+        return file_to_dof[static_cast<std::size_t>(ref.vertex)];
+      case NodeRef::By::nearest: {
+        Eigen::Index best = 0;
+        (s.rest.rowwise() - row3(ref.near)).rowwise().squaredNorm().minCoeff(&best);
+        return static_cast<std::uint32_t>(best);
+      }
+    }
+    return 0;
+  };
+
+  s.gravity = row3(o.gravity);
+  s.loads.add(std::make_unique<GravityTerm>(s.mass, s.gravity));
+  if (o.pressure != 0) {
+    if (!s.closed) throw OptionError("pressure", "a uniform pressure needs a closed surface");
+    s.loads.add(std::make_unique<PressureTerm>(o.pressure, s.faces));
+  }
+  if (!o.forces.empty()) {
+    std::vector<std::pair<std::uint32_t, Eigen::RowVector3d>> nodal;
+    for (const ForceOptions& f : o.forces) nodal.emplace_back(resolve(f.at), row3(f.force));
+    s.loads.add(std::make_unique<NodalForcesTerm>(std::move(nodal)));
+  }
+
+  std::vector<FixedPoint> fixed;
+  for (const FixedOptions& f : o.fixed) {
+    const std::uint32_t dof = resolve(f.at);
+    for (const FixedPoint& q : fixed)
+      if (q.dof == dof) throw OptionError(f.at.key_path, "holds the same vertex as an earlier fixed point");
+    const Eigen::RowVector3d r0 = s.rest.row(dof);
+    if (f.times.empty()) {
+      fixed.push_back({dof, Trajectory(r0)});
+    } else {
+      std::vector<Eigen::RowVector3d> pos;
+      for (const auto& d : f.offsets) pos.push_back(r0 + row3(d));
+      try {
+        fixed.push_back({dof, Trajectory(f.times, pos)});
+      } catch (const Error& e) {
+        throw OptionError(f.at.key_path + ".path", e.what());
+      }
+    }
+  }
+  s.fixed = FixedPoints(std::move(fixed), n);
+  for (const ObstacleOptions& ob : o.obstacles) s.obstacles.push_back(build_obstacle(ob));
+  s.initial_velocity = row3(o.initial_velocity);
+
+  IntegratorOptions& io = s.integrator;
+  io.kind = o.integrator;
+  io.dt = o.dt;
+  io.constraints = o.constraints;
+  // Automatic choice, from apps/bench/bench_step.cpp: CHOLMOD's simplicial LDL^T is fastest
+  // for the 9-point stretch stencil at every size measured (16^2 to 256^2); bending's 25-point
+  // stencil makes supernodes big enough for the supernodal LL^T to win from 128^2 on (at 64^2
+  // the two traded places between runs). The paper's rows make the matrix unsymmetric: LU.
+  if (o.solver) io.solver = *o.solver;
+  else if (io.constraints == ConstraintMethod::paper_rows) io.solver = LinearSolverKind::umfpack;
+  else io.solver = elastic->has_bending() && n >= 16384 ? LinearSolverKind::cholmod_supernodal : LinearSolverKind::cholmod_simplicial;
+  if (const std::optional<OptionRefusal> r = integrator_refusal(s, io)) throw OptionError(r->key, r->what);
+  // What every integrator checks again, refused here, before anyone acts on the problem.
+  if (s.fixed.size() >= n) throw OptionError("fixed", "every vertex is fixed: nothing to simulate");
+  if (!(s.mass.minCoeff() > 0)) throw OptionError("surface", "a vertex has no area to carry mass (isolated vertex?)");
+  return p;
+}
+
+}  // namespace malha

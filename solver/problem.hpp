@@ -1,0 +1,78 @@
+#pragma once
+// A problem the solver owns (DESIGN.md): the surface and its discretization, the elastic
+// terms, masses and damping, external loads, fixed points and their paths, obstacles and the
+// integrator's options, built once from typed options. A running simulation shares it; nothing
+// in it changes while one runs.
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "solver/contact/obstacle.hpp"
+#include "solver/discretization/lumping.hpp"
+#include "solver/integrators/integrator_options.hpp"
+#include "solver/problem_options.hpp"
+#include "solver/state.hpp"
+#include "solver/terms/elastic_model.hpp"
+#include "solver/terms/loads.hpp"
+#include "topology/grid.hpp"
+
+namespace malha {
+
+/// Bad options: the message is `KEY.PATH: what is wrong` (the scene reader adds the file).
+class OptionError : public Error {
+ public:
+  OptionError(const std::string& key_path, const std::string& what)
+      : Error(key_path.empty() ? what : key_path + ": " + what), key_path_(key_path) {}
+  const std::string& key_path() const { return key_path_; }
+
+ private:
+  std::string key_path_;
+};
+
+struct Problem {
+  // The surface.
+  std::string description;          ///< e.g. "sphere 17x16 welded"
+  std::optional<GridSurface> grid;  ///< generated surfaces only
+  HalfedgeMesh mesh;
+  Points rest;                      ///< rest positions, one row per DOF
+  FaceList faces;
+  bool closed = false;
+  /// DOF pairs that coincide at rest but are separate DOFs (unwelded seams): their distance
+  /// is the seam gap. Empty when every seam is welded.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> seam_pairs;
+  /// Output frames: faces over output vertices and the DOF of each output vertex (the grid's
+  /// vertices for generators; the file's own vertex layout for meshes).
+  PolygonSoup output_soup;
+  std::vector<std::uint32_t> output_dof;
+
+  // The model.
+  std::shared_ptr<const ElasticModel> elastic;
+  Eigen::VectorXd mass, damping;  ///< per DOF, integrated over each DOF's area
+  MassLumping mass_lumping = MassLumping::area;
+  Eigen::RowVector3d gravity = {0, -9.8, 0};
+  ExternalLoads loads;
+  FixedPoints fixed;
+  std::vector<Obstacle> obstacles;
+  Eigen::RowVector3d initial_velocity = Eigen::RowVector3d::Zero();
+
+  // How it is integrated.
+  IntegratorOptions integrator;
+
+  std::size_t num_dofs() const { return mesh.num_vertices(); }
+  /// Rest positions (fixed points where their paths start) and the initial velocity on every
+  /// free DOF, at t = 0.
+  State initial_state() const;
+  /// Largest distance between DOFs that coincide at rest (0 when none).
+  double max_seam_gap(const Points& R) const;
+  /// Positions in the output layout.
+  PolygonSoup output_frame(const Points& R) const;
+};
+
+/// Builds and checks a problem. Throws OptionError naming the option's key path for
+/// references that do not exist and combinations the solver refuses, and InputError naming a
+/// mesh file for meshes the solver cannot take (not orientable, degenerate triangles).
+std::shared_ptr<const Problem> build_problem(const ProblemOptions& options);
+
+}  // namespace malha

@@ -1,0 +1,72 @@
+#include "solver/terms/elastic_model.hpp"
+
+#include <algorithm>
+#include <string>
+
+#include "solver/linear/sparse_slots.hpp"
+#include "topology/error.hpp"
+
+namespace malha {
+
+Material Material::uniform(std::size_t rows, double eta, double xi) {
+  Material m;
+  m.eta = Eigen::MatrixX3d::Constant(static_cast<Eigen::Index>(rows), 3, eta);
+  m.xi = Eigen::MatrixX3d::Constant(static_cast<Eigen::Index>(rows), 3, xi);
+  return m;
+}
+
+ElasticModel::ElasticModel(DifferenceOperators ops, Material material, const Points& rest, FaceList faces)
+    : ops_(std::make_shared<const DifferenceOperators>(std::move(ops))), rest_(rest) {
+  const auto rows = static_cast<Eigen::Index>(ops_->num_rows());
+  if (rest.rows() != static_cast<Eigen::Index>(ops_->num_dofs)) throw Error("rest shape size does not match the DOFs");
+  stretch_ = std::make_unique<StretchTerm>(ops_, std::move(material.eta), material.tension_field, rest);
+  terms_.push_back(stretch_.get());
+  if (material.xi.size() == 0) material.xi = Eigen::MatrixX3d::Zero(rows, 3);
+  if (material.xi.rows() != rows) throw Error("material's bending values do not match the quadrature points");
+  if (material.needs_bending()) {
+    bending_ = std::make_unique<BendingTerm>(ops_, std::move(material.xi), material.constant_beta, rest, std::move(faces));
+    terms_.push_back(bending_.get());
+  }
+  // The pattern: the mass and damping diagonal plus every entry a term can fill.
+  const int n = static_cast<int>(ops_->num_dofs);
+  std::vector<std::pair<int, int>> entries;
+  for (const ElasticTerm* t : terms_) t->pattern_entries(entries);
+  std::vector<Eigen::Triplet<double, int>> trip;
+  trip.reserve(entries.size() + static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) trip.emplace_back(i, i, 1.0);
+  for (const auto& [a, b] : entries) trip.emplace_back(a, b, 1.0);
+  pattern_.resize(n, n);
+  pattern_.setFromTriplets(trip.begin(), trip.end());
+  pattern_.makeCompressed();
+  pattern_.coeffs().setZero();
+  diag_.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) diag_[static_cast<std::size_t>(i)] = slot_of(pattern_, i, i);
+  stretch_->bind(pattern_);
+  if (bending_) bending_->bind(pattern_);
+}
+
+void ElasticModel::assemble(const Points& R, SparseMatrix& K) const {
+  double* value = K.valuePtr();
+  std::fill(value, value + K.nonZeros(), 0.0);
+  for (const ElasticTerm* t : terms_) t->add_lagged_stiffness(R, value);
+}
+
+SparseMatrix ElasticModel::stiffness(const Points& R) const {
+  SparseMatrix K = pattern_;
+  assemble(R, K);
+  return K;
+}
+
+Points ElasticModel::elastic_force(const Points& R) const { return stiffness(R) * R; }
+
+bool ElasticModel::has_hessian() const {
+  for (const ElasticTerm* t : terms_)
+    if (!t->has_hessian()) return false;
+  return true;
+}
+
+void ElasticModel::add_hessian(const Points& R, BlockHessian& H) const {
+  for (const ElasticTerm* t : terms_) t->add_hessian(R, H);
+}
+
+}  // namespace malha

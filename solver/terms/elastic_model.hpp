@@ -1,0 +1,77 @@
+#pragma once
+// The surface's internal elastic energy (MODEL.md sections 1-2) as a list of terms, stretch
+// and (when a scene asks for it) bending, on one scalar pattern fixed at set-up:
+//   K(r) = sum_ij D_i^T diag(w alpha_ij) D_j + sum_ij H_ij^T diag(w beta_ij) H_ij
+// with w the quadrature weights, so e = K(r) r is the elastic force on each DOF (force, not
+// force per area). Each step only refills values on the pattern.
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "solver/discretization/operators.hpp"
+#include "solver/terms/bending.hpp"
+#include "solver/terms/stretch.hpp"
+
+namespace malha {
+
+/// Per-quadrature-point material. Columns are the tensor components 11, 12 (= 21), 22.
+struct Material {
+  Eigen::MatrixX3d eta;  ///< stretch stiffness eta_ij
+  Eigen::MatrixX3d xi;   ///< bending stiffness xi_ij (all zero: bending is not built)
+  /// The paper's Figure 6: a constant beta_ij in place of xi (B - B0). Meant for flat rest
+  /// shapes: the constant-beta force pulls every surface toward flat.
+  std::optional<double> constant_beta;
+  /// Tension-field membrane (StretchTerm). Off (the paper's model) by default.
+  bool tension_field = false;
+
+  static Material uniform(std::size_t rows, double eta, double xi = 0.0);
+  bool needs_bending() const { return constant_beta.has_value() || (xi.size() > 0 && xi.maxCoeff() != 0.0); }
+};
+
+class ElasticModel {
+ public:
+  /// `rest` gives G0 and B0; `faces` supply normals for curvature. Throws Error when the
+  /// material's size does not match the operators or bending is asked of operators without it.
+  ElasticModel(DifferenceOperators ops, Material material, const Points& rest, FaceList faces);
+
+  std::size_t num_dofs() const { return ops_->num_dofs; }
+  const DifferenceOperators& operators() const { return *ops_; }
+  bool has_bending() const { return bending_ != nullptr; }
+  const StretchTerm& stretch() const { return *stretch_; }
+  /// The bending term, or null when the scene has none (then it costs nothing).
+  const BendingTerm* bending() const { return bending_.get(); }
+  /// Every term, stretch first.
+  const std::vector<const ElasticTerm*>& terms() const { return terms_; }
+  const Points& rest_positions() const { return rest_; }
+
+  /// The fixed sparsity pattern of K: every entry any step can fill, diagonal included.
+  const SparseMatrix& pattern() const { return pattern_; }
+  /// Position of each diagonal entry in pattern().valuePtr().
+  const std::vector<int>& diagonal_index() const { return diag_; }
+
+  /// Refills `K` (a copy of pattern()) with the lagged K(R) of every term. No allocation.
+  void assemble(const Points& R, SparseMatrix& K) const;
+  /// K(R) on the fixed pattern.
+  SparseMatrix stiffness(const Points& R) const;
+  /// The elastic force e = K(R) R (the sign of MODEL.md: it enters the left-hand side).
+  Points elastic_force(const Points& R) const;
+
+  double stretch_energy(const Points& R) const { return stretch_->energy(R); }
+  double bending_energy(const Points& R) const { return bending_ ? bending_->energy(R) : 0.0; }
+  double energy(const Points& R) const { return stretch_energy(R) + bending_energy(R); }
+  /// Whether every term has a Hessian (the implicit integrators need one).
+  bool has_hessian() const;
+  /// Adds every term's (projected) Hessian at R to H.
+  void add_hessian(const Points& R, BlockHessian& H) const;
+
+ private:
+  std::shared_ptr<const DifferenceOperators> ops_;
+  std::unique_ptr<StretchTerm> stretch_;
+  std::unique_ptr<BendingTerm> bending_;
+  std::vector<const ElasticTerm*> terms_;
+  Points rest_;
+  SparseMatrix pattern_;
+  std::vector<int> diag_;
+};
+
+}  // namespace malha

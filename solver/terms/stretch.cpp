@@ -1,0 +1,194 @@
+#include "solver/terms/stretch.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "solver/linear/sparse_slots.hpp"
+#include "topology/error.hpp"
+
+namespace malha {
+
+namespace {
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+}
+
+StretchTerm::StretchTerm(std::shared_ptr<const DifferenceOperators> ops, Eigen::MatrixX3d eta, bool tension_field,
+                         const Points& rest)
+    : ops_(std::move(ops)), eta_(std::move(eta)), tension_field_(tension_field) {
+  const auto rows = static_cast<Eigen::Index>(ops_->num_rows());
+  if (eta_.rows() != rows)
+    throw Error("material has " + std::to_string(eta_.rows()) + " stretch values for " + std::to_string(rows) +
+                " quadrature points");
+  G0_ = metric(rest);
+  products_ = OperatorProducts({{&ops_->D[0], &ops_->D[0], 0, 1.0},
+                                {&ops_->D[0], &ops_->D[1], 1, 1.0},
+                                {&ops_->D[1], &ops_->D[0], 1, 1.0},  // D2^T alpha21 D1, alpha21 = alpha12
+                                {&ops_->D[1], &ops_->D[1], 2, 1.0}});
+}
+
+Eigen::MatrixX3d StretchTerm::metric(const Points& R) const {
+  // G_ij = D_i r . D_j r row by row, straight from the compressed rows: this runs every step,
+  // and two sparse products into temporaries followed by row-wise reductions cost three times
+  // as much.
+  const RowSparseMatrix& A = ops_->D[0];
+  const RowSparseMatrix& B = ops_->D[1];
+  const auto rows = static_cast<Eigen::Index>(ops_->num_rows());
+  Eigen::MatrixX3d G(rows, 3);
+  const double* x = R.data();
+  const Eigen::Index n = R.rows();
+  auto apply = [&](const RowSparseMatrix& D, Eigen::Index q, double g[3]) {
+    g[0] = g[1] = g[2] = 0;
+    for (int k = D.outerIndexPtr()[q]; k < D.outerIndexPtr()[q + 1]; ++k) {
+      const Eigen::Index c = D.innerIndexPtr()[k];
+      const double v = D.valuePtr()[k];
+      g[0] += v * x[c];
+      g[1] += v * x[c + n];
+      g[2] += v * x[c + 2 * n];
+    }
+  };
+  for (Eigen::Index q = 0; q < rows; ++q) {
+    double a[3], b[3];
+    apply(A, q, a);
+    apply(B, q, b);
+    G(q, 0) = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+    G(q, 1) = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    G(q, 2) = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
+  }
+  return G;
+}
+
+Eigen::MatrixX3d StretchTerm::alpha(const Points& R) const {
+  Eigen::MatrixX3d alpha = eta_.cwiseProduct(metric(R) - G0_);
+  if (tension_field_)
+    for (Eigen::Index q = 0; q < alpha.rows(); ++q) {
+      // Eigen-decomposition of the symmetric 2x2 [a b; b c], negative eigenvalues set to 0.
+      const double a = alpha(q, 0), b = alpha(q, 1), c = alpha(q, 2);
+      const double mean = 0.5 * (a + c), radius = std::hypot(0.5 * (a - c), b);
+      const double l1 = mean + radius, l2 = mean - radius;
+      if (l2 >= 0) continue;
+      if (l1 <= 0) {
+        alpha.row(q).setZero();
+        continue;
+      }
+      // Keep only the l1 part: l1 u u^T with u the unit eigenvector of l1.
+      Eigen::Vector2d u = std::abs(b) > 1e-300 ? Eigen::Vector2d(b, l1 - a) : (a >= c ? Eigen::Vector2d(1, 0) : Eigen::Vector2d(0, 1));
+      u.normalize();
+      alpha(q, 0) = l1 * u.x() * u.x();
+      alpha(q, 1) = l1 * u.x() * u.y();
+      alpha(q, 2) = l1 * u.y() * u.y();
+    }
+  return alpha;
+}
+
+double StretchTerm::energy(const Points& R) const {
+  const Eigen::MatrixX3d d = metric(R) - G0_;
+  const Eigen::MatrixX3d e = eta_.cwiseProduct(d.cwiseProduct(d));
+  return 0.25 * (ops_->weight.array() * (e.col(0) + 2 * e.col(1) + e.col(2)).array()).sum();
+}
+
+void StretchTerm::bind(const SparseMatrix& pattern) {
+  pattern_ = pattern;
+  // alpha11 depends only on the row of D1 (and eta11), alpha22 on D2's: equal keys mean
+  // equal coefficients, so the cell corners that share an edge share one group.
+  products_.bind(pattern, ops_->weight, [this](std::uint32_t q, std::uint8_t slot, std::string& key) {
+    if (slot == 1) return false;
+    const RowSparseMatrix& op = ops_->D[slot == 0 ? 0 : 1];
+    const double material = eta_(q, slot);
+    key.assign(reinterpret_cast<const char*>(&slot), 1);
+    key.append(reinterpret_cast<const char*>(&material), sizeof material);
+    for (RowSparseMatrix::InnerIterator it(op, static_cast<int>(q)); it; ++it) {
+      const int c = static_cast<int>(it.col());
+      const double v = it.value();
+      key.append(reinterpret_cast<const char*>(&c), sizeof c);
+      key.append(reinterpret_cast<const char*>(&v), sizeof v);
+    }
+    return true;
+  });
+  // Per quadrature row: the DOFs its two differences touch and the pattern slots between them.
+  row_start_.assign(1, 0);
+  pair_start_.assign(1, 0);
+  row_dofs_.clear();
+  row_coef_.clear();
+  row_pairs_.clear();
+  for (int q = 0; q < static_cast<int>(ops_->num_rows()); ++q) {
+    std::vector<std::pair<int, std::array<double, 2>>> local;
+    for (int d = 0; d < 2; ++d)
+      for (RowSparseMatrix::InnerIterator it(ops_->D[d], q); it; ++it) {
+        auto f = std::find_if(local.begin(), local.end(), [&](const auto& e) { return e.first == it.col(); });
+        if (f == local.end()) {
+          local.push_back({static_cast<int>(it.col()), {0.0, 0.0}});
+          f = local.end() - 1;
+        }
+        f->second[static_cast<std::size_t>(d)] += it.value();
+      }
+    for (const auto& [dof, c] : local) {
+      row_dofs_.push_back(dof);
+      row_coef_.push_back(c[0]);
+      row_coef_.push_back(c[1]);
+    }
+    for (const auto& [a, ca] : local)
+      for (const auto& [b, cb] : local) row_pairs_.push_back(slot_of(pattern, a, b));
+    row_start_.push_back(static_cast<int>(row_dofs_.size()));
+    pair_start_.push_back(static_cast<int>(row_pairs_.size()));
+  }
+}
+
+void StretchTerm::add_lagged_stiffness(const Points& R, double* values) const {
+  const Eigen::MatrixX3d a = alpha(R);
+  products_.add_to(values, [&](std::uint32_t q, std::uint8_t slot) { return a(q, slot); });
+}
+
+void StretchTerm::add_force(const Points& R, Points& F) const {
+  SparseMatrix K = pattern_;
+  K.coeffs().setZero();
+  add_lagged_stiffness(R, K.valuePtr());
+  F -= K * R;
+}
+
+void StretchTerm::add_hessian(const Points& x, BlockHessian& H) const {
+  const DifferenceOperators& ops = *ops_;
+  const Eigen::MatrixX3d d1 = ops.D[0] * x, d2 = ops.D[1] * x;
+  for (int q = 0; q < static_cast<int>(ops.num_rows()); ++q) {
+    const Eigen::Vector3d g[2] = {d1.row(q).transpose(), d2.row(q).transpose()};
+    const double eta[2][2] = {{eta_(q, 0), eta_(q, 1)}, {eta_(q, 1), eta_(q, 2)}};
+    double alpha[2][2];
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j) alpha[i][j] = eta[i][j] * (g[i].dot(g[j]) - G0_(q, i + j));
+    // d^2 E / dg_k dg_l = w [alpha_kl I + delta_kl sum_j eta_kj g_j g_j^T + eta_kl g_l g_k^T]
+    Mat6 Hq = Mat6::Zero();
+    for (int k = 0; k < 2; ++k)
+      for (int l = 0; l < 2; ++l) {
+        Eigen::Matrix3d b = alpha[k][l] * Eigen::Matrix3d::Identity() + eta[k][l] * g[l] * g[k].transpose();
+        if (k == l)
+          for (int j = 0; j < 2; ++j) b += eta[k][j] * g[j] * g[j].transpose();
+        Hq.block<3, 3>(3 * k, 3 * l) = b;
+      }
+    Hq *= ops.weight[q];
+    // With equal eta the non-alpha part is positive semi-definite, so a positive
+    // semi-definite alpha needs no projection; otherwise clamp negative eigenvalues.
+    const bool isotropic = eta[0][0] == eta[0][1] && eta[0][1] == eta[1][1];
+    const bool alpha_psd = alpha[0][0] >= 0 && alpha[1][1] >= 0 && alpha[0][0] * alpha[1][1] >= alpha[0][1] * alpha[0][1];
+    if (!(isotropic && alpha_psd)) {
+      Eigen::SelfAdjointEigenSolver<Mat6> es(Hq);
+      const Eigen::Matrix<double, 6, 1> lam = es.eigenvalues().cwiseMax(0.0);
+      Hq = es.eigenvectors() * lam.asDiagonal() * es.eigenvectors().transpose();
+    }
+    const int m = row_start_[static_cast<std::size_t>(q) + 1] - row_start_[static_cast<std::size_t>(q)];
+    const double* c = row_coef_.data() + 2 * row_start_[static_cast<std::size_t>(q)];
+    const int* pairs = row_pairs_.data() + pair_start_[static_cast<std::size_t>(q)];
+    for (int a = 0; a < m; ++a)
+      for (int b = 0; b < m; ++b) {
+        const int k = pairs[a * m + b];
+        if (!H.active(k)) continue;
+        // 3x3 block: sum_{k,l} c_a^k c_b^l Hq_{kl}
+        Eigen::Matrix3d blk = Eigen::Matrix3d::Zero();
+        for (int i = 0; i < 2; ++i)
+          for (int j = 0; j < 2; ++j) blk += c[2 * a + i] * c[2 * b + j] * Hq.block<3, 3>(3 * i, 3 * j);
+        H.add(k, blk);
+      }
+  }
+}
+
+}  // namespace malha

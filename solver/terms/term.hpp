@@ -1,0 +1,47 @@
+#pragma once
+// A physical term of the model (DESIGN.md: energies as terms). Every term gives its energy and
+// its force; the elastic terms also give the stiffness each integrator needs: the paper's
+// lagged-weight matrix K (eq. 22) and the Hessian of their energy (its positive semi-definite
+// projection where the energy is not convex). A new energy is one new Term and its
+// finite-difference test (tests/solver/term_test.cpp); no integrator changes.
+#include <string>
+
+#include "solver/types.hpp"
+#include "solver/terms/block_hessian.hpp"
+
+namespace malha {
+
+class Term {
+ public:
+  virtual ~Term() = default;
+  virtual std::string name() const = 0;
+  /// The term's energy at positions R (one row per DOF).
+  virtual double energy(const Points& R) const = 0;
+  /// Whether force() is exactly -d energy / dR. False for the paper's xi-bending, whose
+  /// frozen-normal force has no potential (MODEL.md section 6); its energy() is then MODEL.md's
+  /// energy expression, reported but not differentiated.
+  virtual bool is_potential() const = 0;
+  /// Adds the term's force at R to F (rows x 3).
+  virtual void add_force(const Points& R, Points& F) const = 0;
+};
+
+/// A term of the surface's internal elastic energy, assembled on the scalar pattern that the
+/// elastic model shares among its terms (one entry per DOF pair, the same for x, y and z).
+class ElasticTerm : public Term {
+ public:
+  /// Every (row, col) of the scalar pattern this term can fill, appended to `entries`.
+  virtual void pattern_entries(std::vector<std::pair<int, int>>& entries) const = 0;
+  /// Precomputes where the term writes in the final pattern (called once, after every term
+  /// has given its entries).
+  virtual void bind(const SparseMatrix& pattern) = 0;
+  /// The paper's lagged-weight matrix (eq. 22): adds K_term(R) to `values` (pattern order),
+  /// with K_term(R) R = -force(R).
+  virtual void add_lagged_stiffness(const Points& R, double* values) const = 0;
+  /// Whether add_hessian is available (a term without a potential has no Hessian).
+  virtual bool has_hessian() const = 0;
+  /// Adds the Hessian of energy() at R, projected onto the positive semi-definite matrices
+  /// where it is not, to H.
+  virtual void add_hessian(const Points& R, BlockHessian& H) const = 0;
+};
+
+}  // namespace malha

@@ -1,0 +1,106 @@
+// The implicit (backward Euler, Newton) integrator against the paper's lagged scheme.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "solver/simulation.hpp"
+#include "tests/solver/problems.hpp"
+
+namespace malha {
+namespace {
+
+// Figure 1's light sheet (density 0.02) held at two corners.
+std::string sheet(const char* integrator, double dt, const char* extra = "") {
+  return std::string(R"({"surface": {"kind": "plane", "rows": 13, "cols": 13},
+    "material": {"density": 0.02, "damping": 0.04)") + extra + R"(}, "dt": )" + std::to_string(dt) +
+         R"(, "integrator": ")" + integrator + R"(", "fixed": [{"node": [12, 0]}, {"node": [12, 12]}]})";
+}
+
+struct Result {
+  State state;
+  std::shared_ptr<const Problem> setup;
+};
+
+Result run(const std::string& json, double T) {
+  Result r{State{}, testing::problem_from_json(json, "t.json")};
+  Simulation sim(r.setup);
+  r.state = r.setup->initial_state();
+  const long steps = std::lround(T / r.setup->integrator.dt);
+  for (long k = 0; k < steps; ++k) sim.advance(r.state);
+  return r;
+}
+
+TEST(ImplicitStepper, StableAtThePapersTimeStepWhereTheLaggedSchemeDiverges) {
+  EXPECT_THROW(run(sheet("paper", 0.03), 3.0), SolverError);
+  const Result r = run(sheet("implicit", 0.03), 3.0);
+  EXPECT_TRUE(r.state.R.allFinite());
+  const double ke = 0.5 * (r.setup->mass.array() * r.state.V.rowwise().squaredNorm().array()).sum();
+  EXPECT_LT(ke, 0.01 * r.setup->mass.sum() * 9.8) << "settling, not ringing";
+}
+
+TEST(ImplicitStepper, SettlesWhereThePapersSchemeSettles) {
+  // Both schemes solve the same static problem in the end; the paper's needs its small dt.
+  // Hung along its whole top edge the sheet is in tension everywhere, so the equilibrium is
+  // unique (a compressed membrane without bending has a whole family of wrinkled ones).
+  auto hung = [](const char* integrator, double dt) {
+    std::string fixed;
+    for (int k = 0; k < 13; ++k) fixed += std::string(k ? ", " : "") + "{\"node\": [12, " + std::to_string(k) + "]}";
+    return std::string(R"({"surface": {"kind": "plane", "rows": 13, "cols": 13},
+      "material": {"density": 0.02, "damping": 0.04}, "dt": )") + std::to_string(dt) + R"(, "integrator": ")" +
+           integrator + R"(", "fixed": [)" + fixed + "]}";
+  };
+  const Result a = run(hung("paper", 0.005), 8.0), b = run(hung("implicit", 0.03), 8.0);
+  const double diff = (a.state.R - b.state.R).rowwise().norm().maxCoeff();
+  EXPECT_LT(diff, 1e-3) << "equilibria differ by " << diff;
+  for (const FixedPoint& p : b.setup->fixed.points()) EXPECT_EQ(b.state.R.row(p.dof), b.setup->rest.row(p.dof));
+}
+
+TEST(ImplicitStepper, TimeStepRefinementIsFirstOrder) {
+  auto at = [](double dt) {
+    const Result r = run(sheet("implicit", dt), 0.6);
+    return Eigen::RowVector3d(r.state.R.row(r.setup->grid->vertex(6, 6).idx()));
+  };
+  const Eigen::RowVector3d a = at(0.008), b = at(0.004), c = at(0.002);
+  const double e1 = (a - b).norm(), e2 = (b - c).norm(), order = std::log2(e1 / e2);
+  RecordProperty("implicit_time_order", std::to_string(order));
+  EXPECT_GT(order, 0.8) << "differences " << e1 << ", " << e2;
+  EXPECT_LT(order, 1.5);
+}
+
+TEST(ImplicitStepper, DampedFreeMotionLosesEnergyMonotonically) {
+  const std::shared_ptr<const Problem> s = testing::problem_from_json(R"({
+    "surface": {"kind": "plane", "rows": 9, "cols": 9}, "integrator": "implicit", "dt": 0.05,
+    "material": {"density": 0.02, "damping": 0.01}, "gravity": [0, 0, 0] })", "t.json");
+  Simulation sim(s);
+  State x = s->initial_state();
+  x.R.col(0) *= 1.3;
+  auto energy = [&](const State& y) {
+    return testing::kinetic_energy(*s, y.V) + s->elastic->stretch_energy(y.R);
+  };
+  double e = energy(x);
+  const double e0 = e;
+  for (int k = 0; k < 60; ++k) {
+    sim.advance(x);
+    ASSERT_LE(energy(x), e * (1 + 1e-9)) << "energy rose at step " << k;
+    e = energy(x);
+  }
+  EXPECT_LT(e, 0.5 * e0);
+}
+
+TEST(ImplicitStepper, RefusesWhatItCannotIntegrate) {
+  auto msg = [](const std::string& json) {
+    try {
+      testing::problem_from_json(json, "t.json");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(msg(sheet("implicit", 0.03, R"(, "xi": 0.1)")).find("constant_beta"), std::string::npos);
+  EXPECT_NE(msg(sheet("implicit", 0.03, R"(, "compression": "tension_field")")).find("tension_field"), std::string::npos);
+  // Constant beta is a true energy: the implicit integrator takes it.
+  EXPECT_EQ(msg(sheet("implicit", 0.03, R"(, "constant_beta": 100)")), "");
+}
+
+}  // namespace
+}  // namespace malha

@@ -1,0 +1,307 @@
+// The paper's time stepping with fixed points: exactness of elimination, the row method's
+// predicted drift, closed seams, symmetry, energy decay, convergence, and solver agreement.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "solver/discretization/geometry.hpp"
+#include "solver/integrators/paper_scheme.hpp"
+#include "tests/solver/problems.hpp"
+
+namespace malha {
+namespace {
+
+using ProblemPtr = std::shared_ptr<const Problem>;
+
+ProblemPtr setup(const std::string& json) { return testing::problem_from_json(json); }
+
+State initial(const ProblemPtr& s) { return State{s->rest, Points::Zero(s->rest.rows(), 3), 0.0}; }
+
+void run(const ProblemPtr& s, PaperScheme& st, State& x, int steps) {
+  for (int k = 0; k < steps; ++k) st.step(x, s->loads.force(x.R));
+}
+
+const char* kSheet = R"({
+  "surface": {"kind": "plane", "rows": 9, "cols": 9},
+  "fixed": [{"node": [8, 0]}, {"node": [8, 8]}], "steps": 40 })";
+
+TEST(Stepper, EliminationHoldsFixedPointsExactly) {
+  const ProblemPtr s = setup(kSheet);
+  PaperScheme st(s, s->integrator);
+  State x = initial(s);
+  for (int k = 0; k < 40; ++k) {
+    run(s, st, x, 1);
+    for (const FixedPoint& p : s->fixed.points()) ASSERT_EQ(x.R.row(p.dof), s->rest.row(p.dof)) << "step " << k;
+  }
+  EXPECT_GT((x.R - s->rest).cwiseAbs().maxCoeff(), 0.1) << "the free nodes fell";
+  EXPECT_EQ(st.statistics().symbolic_analyses, 1);
+}
+
+TEST(Stepper, PaperRowMethodDriftsExactlyAsPredicted) {
+  const ProblemPtr s = setup(kSheet);
+  IntegratorOptions o = s->integrator;
+  o.constraints = ConstraintMethod::paper_rows;
+  o.solver = LinearSolverKind::umfpack;
+  PaperScheme st(s, o);
+  State x = initial(s);
+  const double dt = o.dt;
+  double worst_drift = 0;
+  for (int k = 0; k < 20; ++k) {
+    const SparseMatrix K = s->elastic->stiffness(x.R);
+    run(s, st, x, 1);
+    for (const FixedPoint& p : s->fixed.points()) {
+      // Row i: (K_ii + L_i) r_i = L_i r_i0 with L_i = m/dt^2 + c/(2 dt): r_i moves toward the
+      // origin by K_ii / (K_ii + L_i) of its target.
+      const double kii = K.coeff(p.dof, p.dof);
+      const double L = s->mass[p.dof] / (dt * dt) + s->damping[p.dof] / (2 * dt);
+      const Eigen::RowVector3d target = p.path.at(x.t);
+      const Eigen::RowVector3d predicted = L / (kii + L) * target;
+      EXPECT_LT((x.R.row(p.dof) - predicted).norm(), 1e-10 * (1 + target.norm()));
+      worst_drift = std::max(worst_drift, (x.R.row(p.dof) - target).norm());
+    }
+    // The summary's drift figure measures the same thing.
+    double step_drift = 0;
+    for (const FixedPoint& p : s->fixed.points()) step_drift = std::max(step_drift, (x.R.row(p.dof) - p.path.at(x.t)).norm());
+    EXPECT_DOUBLE_EQ(s->fixed.max_drift(x.R, x.t), step_drift);
+  }
+  EXPECT_GT(worst_drift, 1e-6) << "under load the kept diagonal lets the node drift";
+}
+
+TEST(Stepper, PrescribedPathIsFollowedExactly) {
+  const ProblemPtr s = setup(R"({
+    "surface": {"kind": "plane", "rows": 7, "cols": 7},
+    "fixed": [{"node": [6, 0], "path": [[0, 0, 0, 0], [0.3, 0, 0.2, 0]]}, {"node": [6, 6]}] })");
+  PaperScheme st(s, s->integrator);
+  State x = initial(s);
+  run(s, st, x, 5);  // t = 0.15: half way up
+  const FixedPoint& p = s->fixed.points()[0];
+  EXPECT_EQ(x.R.row(p.dof), p.path.at(x.t));
+  EXPECT_NEAR(x.R(p.dof, 1) - s->rest(p.dof, 1), 0.1, 1e-12);
+}
+
+struct SeamCase {
+  const char* kind;
+  const char* fixed;
+};
+
+class ClosedSurfaces : public ::testing::TestWithParam<SeamCase> {};
+
+TEST_P(ClosedSurfaces, WeldedStaysClosedUnweldedOpens) {
+  const SeamCase c = GetParam();
+  auto scene = [&](const char* seams) {
+    return std::string(R"({"surface": {"kind": ")") + c.kind + R"(", "rows": 9, "cols": 12, "seams": ")" + seams +
+           R"("}, "fixed": [{"node": )" + c.fixed + "}]}";
+  };
+  const ProblemPtr w = setup(scene("welded"));
+  const ProblemPtr t = setup(scene("terzopoulos"));
+  EXPECT_TRUE(w->seam_pairs.empty());
+  EXPECT_FALSE(t->seam_pairs.empty());
+  PaperScheme sw(w, w->integrator);
+  PaperScheme stz(t, t->integrator);
+  State xw = initial(w), xt = initial(t);
+  double gap_w = 0;
+  for (int k = 0; k < 60; ++k) {
+    run(w, sw, xw, 1);
+    run(t, stz, xt, 1);
+    gap_w = std::max(gap_w, w->max_seam_gap(xw.R));
+  }
+  EXPECT_EQ(gap_w, 0.0) << "a welded seam is one DOF: its gap is exactly zero";
+  // Every node that coincided at rest still does: the welded layout's nodes share vertices.
+  for (std::size_t k = 0; k < w->grid->num_nodes(); ++k) ASSERT_LT(w->grid->node_vertex[k], w->mesh.num_vertices());
+  EXPECT_TRUE(w->closed || std::string(c.kind) == "cylinder");
+  if (std::string(c.kind) == "sphere") {
+    for (Edge e : w->mesh.edges()) ASSERT_FALSE(w->mesh.is_boundary(e)) << "every edge keeps two faces";
+  }
+  const double gap_t = t->max_seam_gap(xt.R);
+  EXPECT_GT(gap_t, 0.1) << "Terzopoulos's unwelded seam opens under load";
+}
+
+INSTANTIATE_TEST_SUITE_P(Kinds, ClosedSurfaces,
+                         ::testing::Values(SeamCase{"cylinder", "[8, 0]"}, SeamCase{"sphere", "[0, 0]"}),
+                         [](const auto& p) { return std::string(p.param.kind); });
+
+TEST(Stepper, SymmetricSheetStaysMirrorSymmetric) {
+  const ProblemPtr s = setup(R"({
+    "surface": {"kind": "plane", "rows": 9, "cols": 11},
+    "fixed": [{"node": [8, 0]}, {"node": [8, 10]}] })");
+  PaperScheme st(s, s->integrator);
+  State x = initial(s);
+  run(s, st, x, 80);
+  const GridSurface& g = *s->grid;
+  double worst = 0, moved = 0;
+  for (int m = 0; m < g.node_rows; ++m)
+    for (int n = 0; n < g.node_cols; ++n) {
+      const Eigen::RowVector3d a = x.R.row(g.vertex(m, n).idx());
+      const Eigen::RowVector3d b = x.R.row(g.vertex(m, g.node_cols - 1 - n).idx());
+      worst = std::max({worst, std::abs(a.x() + b.x()), std::abs(a.y() - b.y()), std::abs(a.z() - b.z())});
+      moved = std::max(moved, (a - Eigen::RowVector3d(s->rest.row(g.vertex(m, n).idx()))).norm());
+    }
+  EXPECT_GT(moved, 0.1);
+  EXPECT_LT(worst, 1e-9 * (1 + moved)) << "mirror symmetry x -> -x broken by " << worst;
+}
+
+TEST(Stepper, DampedFreeMotionLosesEnergyMonotonically) {
+  const ProblemPtr s = setup(R"({
+    "surface": {"kind": "plane", "rows": 9, "cols": 9},
+    "material": {"damping": 2.0}, "gravity": [0, 0, 0] })");
+  PaperScheme st(s, s->integrator);
+  State x = initial(s);
+  x.R.col(0) *= 1.15;  // released from a stretched state
+  auto energy = [&](const State& y) {
+    return 0.5 * (s->mass.array() * y.V.rowwise().squaredNorm().array()).sum() + s->elastic->stretch_energy(y.R);
+  };
+  double e = energy(x);
+  const double e0 = e;
+  for (int k = 0; k < 150; ++k) {
+    run(s, st, x, 1);
+    const double en = energy(x);
+    ASSERT_LE(en, e * (1 + 1e-12)) << "energy rose at step " << k;
+    e = en;
+  }
+  EXPECT_LT(e, 0.2 * e0);
+}
+
+// The bottom-edge midpoint of a sheet hung along its top edge, at time T.
+Eigen::RowVector3d hanging_sheet(int n, double dt, double T) {
+  std::string fixed;
+  for (int k = 0; k < n; ++k) fixed += (k ? ", " : "") + std::string("{\"node\": [") + std::to_string(n - 1) + ", " + std::to_string(k) + "]}";
+  const ProblemPtr s = setup(R"({"surface": {"kind": "plane", "rows": )" + std::to_string(n) +
+                                       R"(, "cols": )" + std::to_string(n) + R"(}, "dt": )" + std::to_string(dt) +
+                                       R"(, "material": {"damping": 0.2}, "fixed": [)" + fixed + "]}");
+  PaperScheme st(s, s->integrator);
+  State x = initial(s);
+  run(s, st, x, static_cast<int>(std::lround(T / dt)));
+  return x.R.row(s->grid->vertex((n - 1) / 2, (n - 1) / 4).idx());
+}
+
+TEST(Stepper, GridRefinementConverges) {
+  const double dt = 0.002, T = 1.5;
+  const Eigen::RowVector3d a = hanging_sheet(5, dt, T), b = hanging_sheet(9, dt, T), c = hanging_sheet(17, dt, T);
+  const double e1 = (a - b).norm(), e2 = (b - c).norm();
+  const double order = std::log2(e1 / e2);
+  RecordProperty("grid_order", std::to_string(order));
+  RecordProperty("grid_differences", std::to_string(e1) + " " + std::to_string(e2));
+  EXPECT_GT(order, 0.8) << "differences " << e1 << ", " << e2 << ": measured order " << order;
+  EXPECT_LT(e2, e1);
+}
+
+TEST(Stepper, TimeStepRefinementConverges) {
+  // The lagged weights make the scheme first order in time.
+  const double T = 0.6;
+  const Eigen::RowVector3d a = hanging_sheet(9, 0.002, T), b = hanging_sheet(9, 0.001, T), c = hanging_sheet(9, 0.0005, T);
+  const double e1 = (a - b).norm(), e2 = (b - c).norm();
+  const double order = std::log2(e1 / e2);
+  RecordProperty("time_order", std::to_string(order));
+  RecordProperty("time_differences", std::to_string(e1) + " " + std::to_string(e2));
+  EXPECT_GT(order, 0.8) << "differences " << e1 << ", " << e2 << ": measured order " << order;
+}
+
+TEST(Stepper, NodalForceChangesMomentumByExactlyItsImpulse) {
+  // Elastic forces are internal (every difference operator annihilates constants), so with no
+  // damping the total momentum grows by exactly F t.
+  const ProblemPtr s = setup(R"({
+    "surface": {"kind": "plane", "rows": 7, "cols": 7}, "gravity": [0, 0, 0],
+    "material": {"damping": 0}, "forces": [{"node": [3, 0], "force": [0.5, 2.0, -1.0]}] })");
+  PaperScheme st(s, s->integrator);
+  State x = initial(s);
+  run(s, st, x, 25);
+  const Eigen::RowVector3d momentum = (s->mass.asDiagonal() * x.V).colwise().sum();
+  const Eigen::RowVector3d impulse = Eigen::RowVector3d(0.5, 2.0, -1.0) * x.t;
+  EXPECT_LT((momentum - impulse).norm(), 1e-10 * impulse.norm()) << momentum << " vs " << impulse;
+  EXPECT_GT((x.R - s->rest).cwiseAbs().maxCoeff(), 0.01) << "the pushed node dragged the sheet";
+}
+
+TEST(Stepper, PressureInflatesAClosedSphere) {
+  const ProblemPtr s = setup(R"({
+    "surface": {"kind": "sphere", "rows": 9, "cols": 12}, "gravity": [0, 0, 0], "pressure": 0.5 })");
+  PaperScheme st(s, s->integrator);
+  State x = initial(s);
+  const double v0 = enclosed_volume(s->faces, x.R);
+  run(s, st, x, 20);
+  const double v1 = enclosed_volume(s->faces, x.R);
+  EXPECT_GT(v1, 1.05 * v0) << "volume " << v0 << " -> " << v1;
+  EXPECT_LT((x.R.colwise().mean()).norm(), 1e-9) << "a uniform pressure does not move the centre";
+}
+
+TEST(Stepper, LinearSolversAgreeOnTheSameStep) {
+  const ProblemPtr s = setup(kSheet);
+  State x0 = initial(s);
+  {
+    PaperScheme warm(s, s->integrator);
+    run(s, warm, x0, 10);  // a loaded, non-trivial state
+  }
+  std::vector<Points> results;
+  for (LinearSolverKind k : {LinearSolverKind::cholmod_supernodal, LinearSolverKind::cholmod_simplicial,
+                             LinearSolverKind::umfpack, LinearSolverKind::eigen_ldlt, LinearSolverKind::eigen_lu}) {
+    IntegratorOptions o = s->integrator;
+    o.solver = k;
+    PaperScheme st(s, o);
+    State x = x0;
+    run(s, st, x, 1);
+    EXPECT_EQ(st.statistics().active_solver, k) << "no fallback on a positive definite system";
+    results.push_back(x.R);
+  }
+  for (std::size_t i = 1; i < results.size(); ++i)
+    EXPECT_LT((results[i] - results[0]).cwiseAbs().maxCoeff(), 1e-10) << "solver " << i;
+}
+
+// One step from a sheet compressed to half its size: K's negative weights beat M/dt^2, so
+// Cholesky must find the matrix not positive definite and hand over to LU.
+void expect_fallback(const ProblemPtr& s, LinearSolverKind kind) {
+  IntegratorOptions o = s->integrator;
+  o.solver = kind;
+  PaperScheme st(s, o);
+  State x = initial(s);
+  x.R *= 0.5;
+  try {
+    run(s, st, x, 1);
+  } catch (const SolverError&) {
+    // Diverging later is allowed; the switch must have happened and be reported.
+  }
+  EXPECT_EQ(st.statistics().active_solver, LinearSolverKind::umfpack);
+  EXPECT_EQ(st.statistics().fallback_step, 0);
+}
+
+TEST(Stepper, IndefiniteSystemFallsBackToLuAndSaysSo) {
+  const ProblemPtr s = setup(R"({
+    "surface": {"kind": "plane", "rows": 9, "cols": 9},
+    "material": {"density": 0.001, "damping": 0}, "gravity": [0, 0, 0], "dt": 0.1 })");
+  for (LinearSolverKind kind : {LinearSolverKind::cholmod_supernodal, LinearSolverKind::cholmod_simplicial,
+                                LinearSolverKind::eigen_ldlt}) {
+    SCOPED_TRACE(to_string(kind));
+    expect_fallback(s, kind);
+  }
+}
+
+TEST(Stepper, NonFiniteInputStopsWithAClearError) {
+  const ProblemPtr s = setup(kSheet);
+  PaperScheme st(s, s->integrator);
+  State x = initial(s);
+  Points F = s->loads.force(x.R);
+  F(3, 1) = std::nan("");
+  try {
+    st.step(x, F);
+    FAIL() << "a NaN force must stop the run";
+  } catch (const SolverError& e) {
+    EXPECT_NE(std::string(e.what()).find("step 1"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Stepper, SingularFactorizationIsAStatus) {
+  SparseMatrix A(2, 2);
+  A.insert(0, 0) = 1.0;
+  A.insert(1, 0) = 1.0;
+  A.insert(0, 1) = 1.0;
+  A.insert(1, 1) = 1.0;  // rank one
+  A.makeCompressed();
+  auto lu = make_linear_solver(LinearSolverKind::umfpack);
+  lu->analyze(A);
+  EXPECT_EQ(lu->factorize(A), FactorStatus::singular);
+  auto chol = make_linear_solver(LinearSolverKind::cholmod_supernodal);
+  chol->analyze(A);
+  A.coeffRef(1, 1) = -1.0;
+  EXPECT_EQ(chol->factorize(A), FactorStatus::not_positive_definite);
+}
+
+}  // namespace
+}  // namespace malha

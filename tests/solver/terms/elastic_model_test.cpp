@@ -1,0 +1,131 @@
+// The elastic model: zero force on the rest shape and on rigid motions of it; the stretch force
+// is the exact gradient of 1/4 sum w eta (G - G0)^2; K's pattern is fixed at set-up.
+#include <gtest/gtest.h>
+
+#include "tests/fixtures.hpp"
+
+#include <Eigen/Geometry>
+#include <random>
+
+#include "solver/discretization/operators.hpp"
+#include "solver/terms/elastic_model.hpp"
+
+namespace malha {
+namespace {
+
+GridSurface grid(GridKind kind, SeamTreatment seams, int rows, int cols) {
+  return testing::make_test_grid(kind, seams, rows, cols);
+}
+
+ElasticModel model_for(const GridSurface& g, double eta, double xi) {
+  DifferenceOperators ops = grid_operators(g, xi != 0);
+  Material m = Material::uniform(ops.num_rows(), eta, xi);
+  return ElasticModel(std::move(ops), std::move(m), g.positions, face_list(g.mesh));
+}
+
+Points rigid_motion(const Points& R) {
+  const Eigen::Matrix3d Q = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  return (R * Q.transpose()).rowwise() + Eigen::RowVector3d(0.3, -1.2, 2.0);
+}
+
+struct Case {
+  GridKind kind;
+  SeamTreatment seams;
+  double xi;
+};
+
+class RestForce : public ::testing::TestWithParam<Case> {};
+
+TEST_P(RestForce, ZeroOnRestShapeAndRigidMotions) {
+  const Case c = GetParam();
+  const GridSurface g = grid(c.kind, c.seams, 9, 12);
+  const ElasticModel model = model_for(g, 0.3, c.xi);
+  const double scale = 1e-12 * (1 + c.xi) * model.operators().weight.sum();
+  const Points e0 = model.elastic_force(g.positions);
+  EXPECT_LT(e0.cwiseAbs().maxCoeff(), scale);
+  const Points e1 = model.elastic_force(rigid_motion(g.positions));
+  EXPECT_LT(e1.cwiseAbs().maxCoeff(), 1e3 * scale) << "a rigid motion must not load the surface";
+  // And a non-rigid deformation does.
+  Points stretched = g.positions;
+  stretched.col(0) *= 1.2;
+  EXPECT_GT(model.elastic_force(stretched).cwiseAbs().maxCoeff(), 1e-4);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Surfaces, RestForce,
+    ::testing::Values(Case{GridKind::plane, SeamTreatment::welded, 0.0}, Case{GridKind::plane, SeamTreatment::welded, 0.5},
+                      Case{GridKind::cylinder, SeamTreatment::welded, 0.5}, Case{GridKind::sphere, SeamTreatment::welded, 0.5},
+                      Case{GridKind::sphere, SeamTreatment::terzopoulos, 0.5}, Case{GridKind::torus, SeamTreatment::welded, 0.5}),
+    [](const auto& p) {
+      return to_string(p.param.kind) + "_" + to_string(p.param.seams) + (p.param.xi > 0 ? "_bending" : "_stretch");
+    });
+
+TEST(ElasticModel, StretchForceIsTheGradientOfTheStretchEnergy) {
+  for (GridKind kind : {GridKind::plane, GridKind::sphere, GridKind::torus}) {
+    const GridSurface g = grid(kind, SeamTreatment::welded, 7, 8);
+    DifferenceOperators ops = grid_operators(g, false);
+    Material m;
+    m.eta.resize(static_cast<Eigen::Index>(ops.num_rows()), 3);
+    m.eta.col(0).setConstant(0.3);
+    m.eta.col(1).setConstant(0.2);
+    m.eta.col(2).setConstant(0.5);
+    const ElasticModel model(std::move(ops), m, g.positions, face_list(g.mesh));
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-0.05, 0.05);
+    Points R = g.positions;
+    for (Eigen::Index i = 0; i < R.size(); ++i) R.data()[i] += u(rng);
+    const Points e = model.elastic_force(R);
+    const double h = 1e-6;
+    double worst = 0, largest = 0;
+    for (Eigen::Index i = 0; i < R.rows(); ++i)
+      for (int k = 0; k < 3; ++k) {
+        Points Rp = R, Rm = R;
+        Rp(i, k) += h;
+        Rm(i, k) -= h;
+        const double fd = (model.stretch_energy(Rp) - model.stretch_energy(Rm)) / (2 * h);
+        worst = std::max(worst, std::abs(fd - e(i, k)));
+        largest = std::max(largest, std::abs(e(i, k)));
+      }
+    EXPECT_GT(largest, 1e-3) << "the perturbed surface is loaded";
+    EXPECT_LT(worst, 1e-6 * std::max(1.0, largest)) << to_string(kind);
+  }
+}
+
+TEST(ElasticModel, WithoutXiNoBendingOperatorsAreBuilt) {
+  const GridSurface g = grid(GridKind::plane, SeamTreatment::welded, 8, 8);
+  const ElasticModel stretch = model_for(g, 0.3, 0.0);
+  EXPECT_FALSE(stretch.has_bending());
+  EXPECT_EQ(stretch.operators().H11.nonZeros(), 0);
+  const ElasticModel bend = model_for(g, 0.3, 1.0);
+  EXPECT_TRUE(bend.has_bending());
+  // Bending widens the stencil: the pattern of K grows.
+  EXPECT_GT(bend.pattern().nonZeros(), stretch.pattern().nonZeros());
+}
+
+TEST(ElasticModel, RestMetricOfAFlatSheetIsTheIdentity) {
+  // Arc-length parameters: every cell corner of a flat sheet sees G0 = I.
+  const GridSurface g = grid(GridKind::plane, SeamTreatment::welded, 5, 6);
+  const ElasticModel m = model_for(g, 0.3, 0.0);
+  const Eigen::MatrixX3d& G0 = m.stretch().rest_metric();
+  EXPECT_EQ(G0.rows(), 4 * 4 * 5);
+  EXPECT_NEAR((G0.col(0).array() - 1).abs().maxCoeff(), 0.0, 1e-12);
+  EXPECT_NEAR(G0.col(1).cwiseAbs().maxCoeff(), 0.0, 1e-12);
+  EXPECT_NEAR((G0.col(2).array() - 1).abs().maxCoeff(), 0.0, 1e-12);
+  // The weights add up to the sheet's area.
+  EXPECT_NEAR(m.operators().weight.sum(), 1.0, 1e-12);
+}
+
+TEST(ElasticModel, MeshOperatorsHaveIdentityRestMetric) {
+  const GridSurface g = grid(GridKind::sphere, SeamTreatment::welded, 9, 10);
+  const DifferenceOperators ops = mesh_operators(g.mesh, g.positions);
+  const ElasticModel m(ops, Material::uniform(ops.num_rows(), 0.3), g.positions, face_list(g.mesh));
+  const Eigen::MatrixX3d& G0 = m.stretch().rest_metric();
+  EXPECT_NEAR((G0.col(0).array() - 1).abs().maxCoeff(), 0.0, 1e-12);
+  EXPECT_NEAR(G0.col(1).cwiseAbs().maxCoeff(), 0.0, 1e-12);
+  EXPECT_NEAR((G0.col(2).array() - 1).abs().maxCoeff(), 0.0, 1e-12);
+  EXPECT_NEAR(ops.weight.sum(), 4 * 3.14159265358979 * 0.25, 0.2);
+  EXPECT_LT(m.elastic_force(rigid_motion(g.positions)).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+}  // namespace
+}  // namespace malha

@@ -1,0 +1,173 @@
+// One finite-difference check for every term (DESIGN.md: energies as terms): the force is
+// minus the gradient of the energy wherever the term says it is a potential, and is measurably
+// not where it says it is not; an elastic term's lagged matrix gives its force; its Hessian is
+// the Jacobian of its gradient (in tension, where no projection acts).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "solver/discretization/geometry.hpp"
+#include "solver/integrators/dof_map.hpp"
+#include "tests/solver/problems.hpp"
+
+namespace malha {
+namespace {
+
+using ProblemPtr = std::shared_ptr<const Problem>;
+
+Points perturbed(const Points& R, double amplitude, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-amplitude, amplitude);
+  Points out = R;
+  for (Eigen::Index i = 0; i < out.size(); ++i) out.data()[i] += u(rng);
+  return out;
+}
+
+Points force_of(const Term& t, const Points& R) {
+  Points F = Points::Zero(R.rows(), 3);
+  t.add_force(R, F);
+  return F;
+}
+
+// Largest |force + dE/dR| over all coordinates (central differences) and the largest force.
+std::pair<double, double> gradient_mismatch(const Term& t, const Points& R, double h) {
+  const Points F = force_of(t, R);
+  double worst = 0, largest = 0;
+  for (Eigen::Index i = 0; i < R.rows(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      Points Rp = R, Rm = R;
+      Rp(i, k) += h;
+      Rm(i, k) -= h;
+      const double dE = (t.energy(Rp) - t.energy(Rm)) / (2 * h);
+      worst = std::max(worst, std::abs(F(i, k) + dE));
+      largest = std::max(largest, std::abs(F(i, k)));
+    }
+  return {worst, largest};
+}
+
+void expect_potential(const Term& t, const Points& R, double h = 1e-6, double rel = 1e-6) {
+  SCOPED_TRACE(t.name());
+  ASSERT_TRUE(t.is_potential());
+  const auto [worst, largest] = gradient_mismatch(t, R, h);
+  EXPECT_GT(largest, 1e-6) << "the state loads the term";
+  EXPECT_LT(worst, rel * std::max(1.0, largest)) << "force is not -grad energy";
+}
+
+// K_term(R) R = -force(R): the paper's lagged matrix reproduces the term's force.
+void expect_lagged_matrix_gives_force(const ElasticTerm& t, const SparseMatrix& pattern, const Points& R) {
+  SCOPED_TRACE(t.name());
+  SparseMatrix K = pattern;
+  K.coeffs().setZero();
+  t.add_lagged_stiffness(R, K.valuePtr());
+  const Points F = force_of(t, R);
+  EXPECT_LT((K * R + F).cwiseAbs().maxCoeff(), 1e-12 * std::max(1.0, F.cwiseAbs().maxCoeff()));
+}
+
+// H v = (grad(R + e v) - grad(R - e v)) / 2e for random directions v, every DOF free.
+void expect_hessian_is_jacobian(const ElasticTerm& t, const SparseMatrix& pattern, const Points& R) {
+  SCOPED_TRACE(t.name());
+  ASSERT_TRUE(t.has_hessian());
+  const int n = static_cast<int>(R.rows());
+  std::vector<int> all(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) all[static_cast<std::size_t>(i)] = i;
+  BlockHessian H(pattern, all, n);
+  H.set_zero();
+  t.add_hessian(R, H);
+  const double e = 1e-6;
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const Points v = perturbed(Points::Zero(n, 3), 1.0, seed);
+    const Points dg = (force_of(t, R - e * v) - force_of(t, R + e * v)) / (2 * e);  // d(grad) along v
+    Eigen::VectorXd vv(3 * n);
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k) vv[3 * i + k] = v(i, k);
+    const Eigen::VectorXd Hv = H.matrix() * vv;
+    double worst = 0, largest = 0;
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k) {
+        worst = std::max(worst, std::abs(Hv[3 * i + k] - dg(i, k)));
+        largest = std::max(largest, std::abs(dg(i, k)));
+      }
+    EXPECT_GT(largest, 1e-3);
+    EXPECT_LT(worst, 1e-5 * largest) << "seed " << seed;
+  }
+}
+
+const char* kSurfaces[] = {
+    R"({"surface": {"kind": "plane", "rows": 6, "cols": 7}, "material": {"eta": [0.3, 0.2, 0.5]}})",
+    R"({"surface": {"kind": "sphere", "rows": 6, "cols": 8}, "material": {"eta": [0.3, 0.2, 0.5]}})",
+    R"({"surface": {"kind": "torus", "rows": 5, "cols": 7}, "material": {"eta": [0.3, 0.2, 0.5]}})",
+    R"({"surface": {"mesh": "tetrahedron.obj"}})",
+};
+
+TEST(Terms, StretchForceIsMinusTheGradientOfItsEnergyAndItsLaggedMatrixGivesIt) {
+  for (const char* json : kSurfaces) {
+    SCOPED_TRACE(json);
+    const ProblemPtr p = testing::problem_from_json(json, std::string(MALHA_DATA_DIR) + "/t.json");
+    const Points R = perturbed(p->rest, 0.05, 7);
+    expect_potential(p->elastic->stretch(), R);
+    expect_lagged_matrix_gives_force(p->elastic->stretch(), p->elastic->pattern(), R);
+  }
+}
+
+TEST(Terms, StretchHessianIsTheJacobianOfItsGradientInTension) {
+  // Isotropic and stretched by 20% in every direction: alpha is positive definite at every
+  // row, so the projection leaves the Hessian exact.
+  for (const char* json : {R"({"surface": {"kind": "plane", "rows": 6, "cols": 7}})",
+                           R"({"surface": {"kind": "sphere", "rows": 6, "cols": 8}})"}) {
+    SCOPED_TRACE(json);
+    const ProblemPtr p = testing::problem_from_json(json);
+    const Points R = perturbed(1.2 * p->rest, 0.005, 3);
+    ASSERT_GT(p->elastic->stretch().alpha(R).col(0).minCoeff(), 0.0);
+    expect_hessian_is_jacobian(p->elastic->stretch(), p->elastic->pattern(), R);
+  }
+}
+
+TEST(Terms, ConstantBetaBendingIsAPotentialWithAnExactHessian) {
+  const ProblemPtr p = testing::problem_from_json(
+      R"({"surface": {"kind": "plane", "rows": 6, "cols": 6}, "material": {"constant_beta": 2.0}})");
+  ASSERT_NE(p->elastic->bending(), nullptr);
+  const BendingTerm& b = *p->elastic->bending();
+  const Points R = perturbed(p->rest, 0.05, 11);
+  expect_potential(b, R);
+  expect_lagged_matrix_gives_force(b, p->elastic->pattern(), R);
+  expect_hessian_is_jacobian(b, p->elastic->pattern(), R);
+}
+
+TEST(Terms, XiBendingSaysItIsNoPotentialAndIsNone) {
+  // MODEL.md section 6: beta = xi (B - B0) in H^T diag(beta) H is not the gradient of any
+  // energy. The term says so, and the finite differences of its reported energy disagree with
+  // its force by a large fraction of the force.
+  const ProblemPtr p = testing::problem_from_json(
+      R"({"surface": {"kind": "plane", "rows": 6, "cols": 6}, "material": {"xi": 1.0}})");
+  const BendingTerm& b = *p->elastic->bending();
+  EXPECT_FALSE(b.is_potential());
+  EXPECT_FALSE(b.has_hessian());
+  const auto [worst, largest] = gradient_mismatch(b, perturbed(p->rest, 0.05, 5), 1e-6);
+  EXPECT_GT(worst, 0.1 * largest);
+  expect_lagged_matrix_gives_force(b, p->elastic->pattern(), perturbed(p->rest, 0.05, 5));
+}
+
+TEST(Terms, LoadsAreMinusTheGradientsOfTheirPotentials) {
+  // Gravity and nodal forces on a sheet; pressure on a closed triangle mesh.
+  const ProblemPtr sheet = testing::problem_from_json(R"({"surface": {"kind": "plane", "rows": 4, "cols": 4},
+    "gravity": [0.5, -9.8, 1.0], "forces": [{"node": [1, 2], "force": [0.3, -0.2, 0.7]}]})");
+  ASSERT_EQ(sheet->loads.terms().size(), 2u);
+  for (const auto& t : sheet->loads.terms()) expect_potential(*t, perturbed(sheet->rest, 0.1, 2));
+  const ProblemPtr tet = testing::problem_from_json(R"({"surface": {"mesh": "tetrahedron.obj"}, "pressure": 0.7})",
+                                                    std::string(MALHA_DATA_DIR) + "/t.json");
+  ASSERT_EQ(tet->loads.terms().size(), 2u);
+  expect_potential(*tet->loads.terms()[1], perturbed(tet->rest, 0.05, 9));
+}
+
+TEST(Terms, PressureOnNonPlanarQuadsSaysItIsNoPotential) {
+  // The per-corner share of a quad's vector area is not the gradient of the enclosed volume
+  // once the quad is not planar: the term says so and the differences show it.
+  const ProblemPtr p = testing::problem_from_json(R"({"surface": {"kind": "sphere", "rows": 6, "cols": 8}, "pressure": 1.0})");
+  const Term& pressure = *p->loads.terms()[1];
+  EXPECT_FALSE(pressure.is_potential());
+  const auto [worst, largest] = gradient_mismatch(pressure, perturbed(p->rest, 0.05, 4), 1e-6);
+  EXPECT_GT(worst, 1e-3 * largest);
+}
+
+}  // namespace
+}  // namespace malha
