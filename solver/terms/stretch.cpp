@@ -91,9 +91,10 @@ double StretchTerm::energy(const Points& R) const {
 void StretchTerm::bind(const SparseMatrix& pattern) {
   pattern_ = pattern;
   // alpha11 depends only on the row of D1 (and eta11), alpha22 on D2's: equal keys mean
-  // equal coefficients, so the cell corners that share an edge share one group.
+  // equal coefficients, so the cell corners that share an edge share one group. Not so with
+  // the tension field: its projected alpha11 depends on the row's alpha12 and alpha22 too.
   products_.bind(pattern, ops_->weight, [this](std::uint32_t q, std::uint8_t slot, std::string& key) {
-    if (slot == 1) return false;
+    if (slot == 1 || tension_field_) return false;
     const RowSparseMatrix& op = ops_->D[slot == 0 ? 0 : 1];
     const double material = eta_(q, slot);
     key.assign(reinterpret_cast<const char*>(&slot), 1);

@@ -120,9 +120,11 @@ INSTANTIATE_TEST_SUITE_P(Kinds, ClosedSurfaces,
                          ::testing::Values(SeamCase{"cylinder", "[8, 0]"}, SeamCase{"sphere", "[0, 0]"}),
                          [](const auto& p) { return std::string(p.param.kind); });
 
-TEST(Stepper, SymmetricSheetStaysMirrorSymmetric) {
-  const ProblemPtr s = setup(R"({
-    "surface": {"kind": "plane", "rows": 9, "cols": 11},
+class MirrorSymmetry : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(MirrorSymmetry, SymmetricSheetStaysMirrorSymmetric) {
+  const ProblemPtr s = setup(std::string(R"({
+    "surface": {"kind": "plane", "rows": 9, "cols": 11}, "material": {"compression": ")") + GetParam() + R"("},
     "fixed": [{"node": [8, 0]}, {"node": [8, 10]}] })");
   PaperScheme st(s, s->integrator);
   State x = initial(s);
@@ -139,6 +141,8 @@ TEST(Stepper, SymmetricSheetStaysMirrorSymmetric) {
   EXPECT_GT(moved, 0.1);
   EXPECT_LT(worst, 1e-9 * (1 + moved)) << "mirror symmetry x -> -x broken by " << worst;
 }
+
+INSTANTIATE_TEST_SUITE_P(Compression, MirrorSymmetry, ::testing::Values("paper", "tension_field"));
 
 TEST(Stepper, DampedFreeMotionLosesEnergyMonotonically) {
   const ProblemPtr s = setup(R"({

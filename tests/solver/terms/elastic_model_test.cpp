@@ -5,6 +5,7 @@
 #include "tests/fixtures.hpp"
 
 #include <Eigen/Geometry>
+#include <Eigen/Eigenvalues>
 #include <random>
 
 #include "solver/discretization/operators.hpp"
@@ -125,6 +126,59 @@ TEST(ElasticModel, MeshOperatorsHaveIdentityRestMetric) {
   EXPECT_NEAR((G0.col(2).array() - 1).abs().maxCoeff(), 0.0, 1e-12);
   EXPECT_NEAR(ops.weight.sum(), 4 * 3.14159265358979 * 0.25, 0.2);
   EXPECT_LT(m.elastic_force(rigid_motion(g.positions)).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+}  // namespace
+}  // namespace malha
+
+namespace malha {
+namespace {
+
+// K assembled on the shared pattern against the direct sum sum_ij D_i^T diag(w alpha_ij) D_j,
+// and its smallest eigenvalue.
+struct StiffnessCheck {
+  double difference, largest, smallest_eigenvalue;
+};
+StiffnessCheck check_stiffness(const ElasticModel& m, const Points& R) {
+  const DifferenceOperators& ops = m.operators();
+  const Eigen::MatrixX3d a = m.stretch().alpha(R);
+  auto diag = [&](int c) {
+    const Eigen::VectorXd d = ops.weight.cwiseProduct(a.col(c));
+    SparseMatrix W(d.size(), d.size());
+    for (Eigen::Index i = 0; i < d.size(); ++i) W.insert(i, i) = d[i];
+    return W;
+  };
+  const SparseMatrix D1 = ops.D[0], D2 = ops.D[1];
+  const SparseMatrix direct = SparseMatrix(D1.transpose()) * diag(0) * D1 + SparseMatrix(D1.transpose()) * diag(1) * D2 +
+                              SparseMatrix(D2.transpose()) * diag(1) * D1 + SparseMatrix(D2.transpose()) * diag(2) * D2;
+  const Eigen::MatrixXd K(m.stiffness(R)), Kd(direct);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(K);
+  return {(K - Kd).cwiseAbs().maxCoeff(), Kd.cwiseAbs().maxCoeff(), es.eigenvalues().minCoeff()};
+}
+
+TEST(ElasticModel, TensionFieldStiffnessIsTheDirectSumAndPositiveSemidefinite) {
+  // A sheet squeezed along x and sheared at random: compression and tension side by side, so
+  // the projection acts row by row.
+  const GridSurface g = grid(GridKind::plane, SeamTreatment::welded, 9, 9);
+  DifferenceOperators ops = grid_operators(g, false);
+  Material mat = Material::uniform(ops.num_rows(), 0.3);
+  mat.tension_field = true;
+  const ElasticModel m(std::move(ops), mat, g.positions, face_list(g.mesh));
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-0.03, 0.03);
+  Points R = g.positions;
+  R.col(0) *= 0.8;
+  R.col(2) *= 1.1;
+  for (Eigen::Index i = 0; i < R.size(); ++i) R.data()[i] += u(rng);
+  const StiffnessCheck c = check_stiffness(m, R);
+  EXPECT_GT(c.largest, 0.1);
+  EXPECT_LT(c.difference, 1e-12 * c.largest) << "rows that share an edge have their own projected alpha";
+  EXPECT_GT(c.smallest_eigenvalue, -1e-12 * c.largest) << "the projected K is positive semi-definite";
+  // The paper's alpha goes negative under compression: K is indefinite there.
+  const ElasticModel paper(grid_operators(g, false), Material::uniform(4 * 8 * 8, 0.3), g.positions, face_list(g.mesh));
+  const StiffnessCheck p = check_stiffness(paper, R);
+  EXPECT_LT(p.difference, 1e-12 * p.largest);
+  EXPECT_LT(p.smallest_eigenvalue, -1e-4 * p.largest);
 }
 
 }  // namespace
