@@ -270,6 +270,7 @@ void read_surface(ObjectReader r, Scene& s) {
 }
 
 void read_material(ObjectReader r, MaterialOptions& s) {
+  s.metric = r.choice("metric", s.metric);
   if (!per_node(r, "eta", s.eta_per_node, false)) s.eta = tensor3(r, "eta", s.eta);
   if (!per_node(r, "xi", s.xi_per_node, false)) s.xi = tensor3(r, "xi", s.xi);
   if (r.has("constant_beta")) {

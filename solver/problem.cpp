@@ -176,9 +176,6 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   mat.tension_field = mo.compression == Compression::tension_field;
   if (!grid && (mo.eta[0] != mo.eta[1] || mo.eta[1] != mo.eta[2]))
     throw OptionError("material.eta", "imported meshes have no parameter directions: give one eta for all components");
-  auto elastic = std::make_shared<ElasticModel>(std::move(ops), std::move(mat), s.rest, s.faces);
-  const DifferenceOperators& dops = elastic->operators();
-  s.elastic = elastic;
   s.mass_lumping = mo.mass_lumping;
   const Eigen::VectorXd density = mo.density_per_node.empty()
                                       ? Eigen::VectorXd::Constant(static_cast<Eigen::Index>(n), mo.density)
@@ -186,8 +183,14 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   const Eigen::VectorXd damping = mo.damping_per_node.empty()
                                       ? Eigen::VectorXd::Constant(static_cast<Eigen::Index>(n), mo.damping)
                                       : dof_field(mo.damping_per_node, layout_dof, n, grid, "material.damping");
-  s.mass = lump(density, mo.mass_lumping, dops, s.faces, s.rest);
-  s.damping = lump(damping, mo.mass_lumping, dops, s.faces, s.rest);
+  // Lumped on the parameter-space weights (the paper's sums) before the physical metric turns
+  // them into rest areas.
+  s.mass = lump(density, mo.mass_lumping, ops, s.faces, s.rest);
+  s.damping = lump(damping, mo.mass_lumping, ops, s.faces, s.rest);
+  // Meshes are differentiated in orthonormal frames of their rest triangles already.
+  if (grid && mo.metric == Metric::physical) to_rest_frame(ops, s.rest);
+  auto elastic = std::make_shared<ElasticModel>(std::move(ops), std::move(mat), s.rest, s.faces);
+  s.elastic = elastic;
 
   // The DOF a reference names.
   auto resolve = [&](const NodeRef& ref) -> std::uint32_t {

@@ -34,7 +34,19 @@ struct EnumNames<Compression> {
                                                                   {Compression::tension_field, "tension_field"}};
 };
 
+/// What the material constants mean on a curved grid (MODEL.md section 6).
+enum class Metric {
+  physical,  ///< strain in an orthonormal rest frame, rows weighted by rest area: eta, xi and
+             ///< density are material constants per unit rest area (default)
+  paper,     ///< the paper's parametric sums: G - G0 un-normalised, rows weighted by h1 h2 / 4
+};
+template <>
+struct EnumNames<Metric> {
+  static constexpr std::pair<Metric, const char*> table[] = {{Metric::physical, "physical"}, {Metric::paper, "paper"}};
+};
+
 struct MaterialOptions {
+  Metric metric = Metric::physical;
   std::array<double, 3> eta{0.3, 0.3, 0.3}, xi{0, 0, 0};  ///< components 11, 12, 22
   std::optional<double> constant_beta;
   Compression compression = Compression::paper;

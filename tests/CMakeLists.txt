@@ -45,6 +45,7 @@ add_test(NAME cli.no_command_exits_2 COMMAND ${EXPECT} 2 "subcommand" $<TARGET_F
 add_executable(solver_tests
   solver/terms/elastic_model_test.cpp
   solver/terms/term_test.cpp
+  solver/terms/membrane_test.cpp
   solver/integrators/dof_map_test.cpp
   solver/integrators/paper_scheme_test.cpp
   solver/integrators/implicit_euler_test.cpp

@@ -1,6 +1,7 @@
 #include "solver/discretization/operators.hpp"
 
 #include <Eigen/Geometry>
+#include <cmath>
 
 #include "topology/error.hpp"
 
@@ -69,6 +70,44 @@ DifferenceOperators grid_operators(const GridSurface& g, bool with_bending) {
     ops.H12 = from_triplets(rows, ops.num_dofs, h12);
   }
   return ops;
+}
+
+void to_rest_frame(DifferenceOperators& ops, const Points& rest) {
+  const std::size_t rows = ops.num_rows();
+  const Eigen::MatrixX3d g1 = ops.D[0] * rest, g2 = ops.D[1] * rest;
+  Triplets d[2], h11, h12, h22;
+  auto add = [](Triplets& t, int q, const RowSparseMatrix& A, double c) {
+    if (c == 0.0) return;
+    for (RowSparseMatrix::InnerIterator it(A, q); it; ++it) t.emplace_back(q, static_cast<int>(it.col()), c * it.value());
+  };
+  for (int q = 0; q < static_cast<int>(rows); ++q) {
+    const double G11 = g1.row(q).squaredNorm(), G12 = g1.row(q).dot(g2.row(q)), G22 = g2.row(q).squaredNorm();
+    const double det = G11 * G22 - G12 * G12;
+    if (!(G11 > 0) || !(det > 1e-12 * G11 * G22)) {
+      ops.weight[q] = 0;  // a cell corner with no rest area: the cell's other corners carry it
+      continue;
+    }
+    const double L11 = std::sqrt(G11), L21 = G12 / L11, L22 = std::sqrt(det) / L11;
+    const double m11 = 1 / L11, m21 = -L21 / (L11 * L22), m22 = 1 / L22;  // L^-1
+    ops.weight[q] *= L11 * L22;                                               // sqrt(det G0)
+    add(d[0], q, ops.D[0], m11);
+    add(d[1], q, ops.D[0], m21);
+    add(d[1], q, ops.D[1], m22);
+    if (ops.has_bending) {
+      add(h11, q, ops.H11, m11 * m11);
+      add(h12, q, ops.H11, m11 * m21);
+      add(h12, q, ops.H12, m11 * m22);
+      add(h22, q, ops.H11, m21 * m21);
+      add(h22, q, ops.H12, 2 * m21 * m22);
+      add(h22, q, ops.H22, m22 * m22);
+    }
+  }
+  for (int k = 0; k < 2; ++k) ops.D[k] = from_triplets(rows, ops.num_dofs, d[k]);
+  if (ops.has_bending) {
+    ops.H11 = from_triplets(rows, ops.num_dofs, h11);
+    ops.H12 = from_triplets(rows, ops.num_dofs, h12);
+    ops.H22 = from_triplets(rows, ops.num_dofs, h22);
+  }
 }
 
 DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest) {

@@ -39,6 +39,16 @@ struct DifferenceOperators {
 /// the surface is zero.
 DifferenceOperators grid_operators(const GridSurface& grid, bool with_bending);
 
+/// The physical metric (MODEL.md section 6): re-expresses every row's differences in an
+/// orthonormal frame of the rest surface and weights the row by its rest area. With G0 = L L^T
+/// at a row (Cholesky, L lower triangular), D' = L^-1 [D1; D2], H' = L^-1 [H11 H12; H12 H22] L^-T
+/// and w' = w sqrt(det G0), so the rest metric becomes the identity, eta and xi become
+/// stiffness per unit rest area along the rest surface's a1 direction and across it, and
+/// a curved grid is one material everywhere. Rows whose rest cell has no area there (the
+/// corners of a cell at a pole, where the a2 edge has shrunk to a point) get weight 0 and no
+/// entries: the cell's other corners carry it.
+void to_rest_frame(DifferenceOperators& ops, const Points& rest);
+
 /// First-difference operators of a general mesh: one row per triangle (polygons are fanned
 /// from their first corner), differentiating the linear interpolant in an orthonormal frame of
 /// the rest triangle, weighted by its rest area. The rest metric is then the identity, so the

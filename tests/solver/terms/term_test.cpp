@@ -117,7 +117,12 @@ TEST(Terms, StretchHessianIsTheJacobianOfItsGradientInTension) {
     SCOPED_TRACE(json);
     const ProblemPtr p = testing::problem_from_json(json);
     const Points R = perturbed(1.2 * p->rest, 0.005, 3);
-    ASSERT_GT(p->elastic->stretch().alpha(R).col(0).minCoeff(), 0.0);
+    const Eigen::MatrixX3d alpha = p->elastic->stretch().alpha(R);
+    const Eigen::VectorXd& w = p->elastic->operators().weight;
+    for (Eigen::Index q = 0; q < alpha.rows(); ++q) {
+      if (!(w[q] > 0)) continue;  // a pole corner: no rest area, no row
+      ASSERT_GT(alpha(q, 0) * alpha(q, 2) - alpha(q, 1) * alpha(q, 1), 0.0) << "row " << q << " is in tension";
+    }
     expect_hessian_is_jacobian(p->elastic->stretch(), p->elastic->pattern(), R);
   }
 }
