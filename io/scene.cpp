@@ -281,6 +281,7 @@ void read_material(ObjectReader r, MaterialOptions& s) {
       s.constant_beta = b.get<double>();
     }
   }
+  s.bending = r.choice("bending", s.bending);
   s.compression = r.choice("compression", s.compression);
   if (!per_node(r, "density", s.density_per_node, true)) s.density = r.number("density", s.density, 0, HUGE_VAL, true);
   if (!per_node(r, "damping", s.damping_per_node, false)) s.damping = r.number("damping", s.damping, 0);

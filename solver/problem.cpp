@@ -174,6 +174,7 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
     mat.xi.colwise() = row_field(dof_field(mo.xi_per_node, layout_dof, n, grid, "material.xi"), ops, grid);
   mat.constant_beta = mo.constant_beta;
   mat.tension_field = mo.compression == Compression::tension_field;
+  mat.bending = mo.bending;
   if (!grid && (mo.eta[0] != mo.eta[1] || mo.eta[1] != mo.eta[2]))
     throw OptionError("material.eta", "imported meshes have no parameter directions: give one eta for all components");
   s.mass_lumping = mo.mass_lumping;

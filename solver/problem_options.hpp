@@ -11,6 +11,7 @@
 #include "solver/contact/obstacle.hpp"
 #include "solver/discretization/lumping.hpp"
 #include "solver/integrators/integrator_options.hpp"
+#include "solver/terms/bending.hpp"
 #include "topology/grid.hpp"
 #include "topology/polygon_soup.hpp"
 
@@ -49,6 +50,7 @@ struct MaterialOptions {
   Metric metric = Metric::physical;
   std::array<double, 3> eta{0.3, 0.3, 0.3}, xi{0, 0, 0};  ///< components 11, 12, 22
   std::optional<double> constant_beta;
+  BendingForm bending = BendingForm::energy;
   Compression compression = Compression::paper;
   double density = 1.0, damping = 1.0;  ///< per unit rest area
   /// Per-node fields in place of the constants (empty: constant): one value per grid node

@@ -28,12 +28,13 @@ void ImplicitEuler::set_dt(double dt) {
   options_.dt = dt;
 }
 
-double ImplicitEuler::potential(const Points& x, const Points& R, const Points& V, const Points& F) const {
+double ImplicitEuler::potential(const Points& x, const Points& R, const Points& V, const Points& F,
+                                const std::vector<Points>& frozen) const {
   const double dt = options_.dt;
   const Points inertial = x - R - dt * V, moved = x - R;
   return 0.5 / (dt * dt) * problem_->mass.dot(inertial.rowwise().squaredNorm()) +
-         0.5 / dt * problem_->damping.dot(moved.rowwise().squaredNorm()) + model_.stretch_energy(x) +
-         model_.bending_energy(x) - (F.array() * x.array()).sum();
+         0.5 / dt * problem_->damping.dot(moved.rowwise().squaredNorm()) + model_.step_energy(x, frozen) -
+         (F.array() * x.array()).sum();
 }
 
 void ImplicitEuler::step(State& s, const Points& F) {
@@ -47,19 +48,20 @@ void ImplicitEuler::step(State& s, const Points& F) {
   const int nf = dofs_.num_free();
   const double tol = 1e-7 * size_;  // 0.1 micrometre on a metre-sized sheet
   const std::vector<int>& diag = model_.diagonal_index();
+  const std::vector<Points> frozen = model_.freeze(s.R);  // bending's normals, at the step's start
   bool converged = false;
   Eigen::MatrixXd b(3 * nf, 1), delta;
   for (int iter = 0; iter < 30 && !converged; ++iter) {
     // Assemble: the gradient of the incremental potential and its Hessian at x.
     auto t0 = Clock::now();
     const Points grad = (mass / (dt * dt)).asDiagonal() * (x - s.R - dt * s.V) + (damping / dt).asDiagonal() * (x - s.R) +
-                        model_.elastic_force(x) - F;
+                        model_.step_gradient(x, frozen) - F;
     // Reduce: free rows only (the fixed DOFs sit on their paths already).
     for (int f = 0; f < nf; ++f)
       for (int i = 0; i < 3; ++i) b(3 * f + i, 0) = -grad(free[static_cast<std::size_t>(f)], i);
     H_.set_zero();
     for (const int dof : free) H_.add_identity(diag[static_cast<std::size_t>(dof)], mass[dof] / (dt * dt) + damping[dof] / dt);
-    model_.add_hessian(x, H_);
+    model_.add_hessian(x, frozen, H_);
     stats_.assembly += since(t0);
     // Solve.
     t0 = Clock::now();
@@ -75,10 +77,10 @@ void ImplicitEuler::step(State& s, const Points& F) {
     Points dx = Points::Zero(x.rows(), 3);
     for (int f = 0; f < nf; ++f)
       for (int i = 0; i < 3; ++i) dx(free[static_cast<std::size_t>(f)], i) = delta(3 * f + i, 0);
-    const double phi0 = potential(x, s.R, s.V, F), slope = -(b.array() * delta.array()).sum();
+    const double phi0 = potential(x, s.R, s.V, F, frozen), slope = -(b.array() * delta.array()).sum();
     double step = 1.0;
     Points trial = x + dx;
-    for (int ls = 0; ls < 20 && potential(trial, s.R, s.V, F) > phi0 + 1e-4 * step * slope; ++ls) {
+    for (int ls = 0; ls < 20 && potential(trial, s.R, s.V, F, frozen) > phi0 + 1e-4 * step * slope; ++ls) {
       step *= 0.5;
       trial = x + step * dx;
     }

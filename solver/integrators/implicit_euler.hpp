@@ -24,7 +24,7 @@ class ImplicitEuler final : public Integrator {
   void set_dt(double dt) override;
 
  private:
-  double potential(const Points& x, const Points& R, const Points& V, const Points& F) const;
+  double potential(const Points& x, const Points& R, const Points& V, const Points& F, const std::vector<Points>& frozen) const;
 
   std::shared_ptr<const Problem> problem_;
   const ElasticModel& model_;

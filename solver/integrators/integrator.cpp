@@ -12,7 +12,8 @@ std::optional<OptionRefusal> integrator_refusal(const Problem& p, const Integrat
   if (o.kind == IntegratorKind::implicit) {
     const BendingTerm* b = p.elastic->bending();
     if (b && !b->has_hessian())
-      return OptionRefusal{"integrator", "the implicit integrator takes bending only as constant_beta (xi-based bending has no potential)"};
+      return OptionRefusal{"integrator", "the implicit integrator needs a bending energy: \"bending\": \"energy\" or constant_beta "
+                                         "(the paper's xi-bending has no potential)"};
     if (p.elastic->stretch().tension_field())
       return OptionRefusal{"integrator", "compression: tension_field belongs to the paper's integrator"};
     if (o.constraints != ConstraintMethod::elimination)

@@ -85,6 +85,7 @@ void PaperScheme::step(State& s, const Points& F) {
   const std::vector<int>& diag = model_.diagonal_index();
   for (std::size_t i = 0; i < diag.size(); ++i) a[diag[i]] += lhs_diag_[static_cast<Eigen::Index>(i)];
   Points g = F + lhs_diag_.asDiagonal() * s.R + velocity_coef_.asDiagonal() * s.V;  // eq. 24
+  if (model_.has_lagged_load()) model_.add_lagged_load(s.R, g);
 
   // Reduce, solve, scatter.
   const Points Xc = problem_->fixed.positions_at(t_next);

@@ -1,6 +1,9 @@
 #include "solver/terms/bending.hpp"
 
+#include <algorithm>
+
 #include "solver/discretization/geometry.hpp"
+#include "solver/linear/sparse_slots.hpp"
 #include "topology/error.hpp"
 
 namespace malha {
@@ -10,31 +13,38 @@ namespace {
 Eigen::VectorXd rowdot(const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b) {
   return (a.array() * b.array()).rowwise().sum();
 }
+// Each H_ij counted as often as it appears in sum_ij (H12 = H21).
+constexpr double kMultiplicity[3] = {1.0, 2.0, 1.0};
 }  // namespace
 
 BendingTerm::BendingTerm(std::shared_ptr<const DifferenceOperators> ops, Eigen::MatrixX3d xi,
-                         std::optional<double> constant_beta, const Points& rest, FaceList faces)
-    : ops_(std::move(ops)), xi_(std::move(xi)), constant_beta_(constant_beta), faces_(std::move(faces)) {
+                         std::optional<double> constant_beta, BendingForm form, const Points& rest, FaceList faces)
+    : ops_(std::move(ops)), xi_(std::move(xi)), constant_beta_(constant_beta), form_(form), faces_(std::move(faces)) {
   if (!ops_->has_bending) throw Error("bending requested but the operators were built without it");
   if (xi_.rows() != static_cast<Eigen::Index>(ops_->num_rows()))
     throw Error("material's bending values do not match the quadrature points");
   B0_ = curvature(rest);
-  products_ = OperatorProducts({{&ops_->H11, &ops_->H11, 0, 1.0},
-                                {&ops_->H12, &ops_->H12, 1, 2.0},  // H12 and H21 are the same operator
-                                {&ops_->H22, &ops_->H22, 2, 1.0}});
+  products_ = OperatorProducts({{&ops_->H11, &ops_->H11, 0, kMultiplicity[0]},
+                                {&ops_->H12, &ops_->H12, 1, kMultiplicity[1]},
+                                {&ops_->H22, &ops_->H22, 2, kMultiplicity[2]}});
 }
 
-Eigen::MatrixX3d BendingTerm::curvature(const Points& R) const {
-  const auto rows = static_cast<Eigen::Index>(ops_->num_rows());
-  Eigen::MatrixX3d B(rows, 3);
+Points BendingTerm::row_normals(const Points& R) const {
   const Points vn = vertex_normals(faces_, R);
-  Eigen::MatrixX3d n(rows, 3);
-  for (Eigen::Index q = 0; q < rows; ++q) n.row(q) = vn.row(ops_->row_dof[static_cast<std::size_t>(q)]);
+  Points n(static_cast<Eigen::Index>(ops_->num_rows()), 3);
+  for (Eigen::Index q = 0; q < n.rows(); ++q) n.row(q) = vn.row(ops_->row_dof[static_cast<std::size_t>(q)]);
+  return n;
+}
+
+Eigen::MatrixX3d BendingTerm::curvature(const Points& R, const Points& n) const {
+  Eigen::MatrixX3d B(n.rows(), 3);
   B.col(0) = rowdot(n, ops_->H11 * R);
   B.col(1) = rowdot(n, ops_->H12 * R);
   B.col(2) = rowdot(n, ops_->H22 * R);
   return B;
 }
+
+Eigen::MatrixX3d BendingTerm::curvature(const Points& R) const { return curvature(R, row_normals(R)); }
 
 void BendingTerm::bind(const SparseMatrix& pattern) {
   pattern_ = pattern;
@@ -60,11 +70,32 @@ void BendingTerm::bind(const SparseMatrix& pattern) {
     constant_values_.assign(static_cast<std::size_t>(pattern.nonZeros()), 0.0);
     const double beta = *constant_beta_;
     products_.add_to(constant_values_.data(), [beta](std::uint32_t, std::uint8_t) { return beta; });
+  } else if (form_ == BendingForm::energy) {
+    constant_values_.assign(static_cast<std::size_t>(pattern.nonZeros()), 0.0);
+    products_.add_to(constant_values_.data(), [this](std::uint32_t q, std::uint8_t slot) { return xi_(q, slot); });
+    const RowSparseMatrix* H[3] = {&ops_->H11, &ops_->H12, &ops_->H22};
+    for (int c = 0; c < 3; ++c) {
+      RowEntries& r = rows_[c];
+      r = RowEntries{};
+      r.start.push_back(0);
+      r.pair_start.push_back(0);
+      for (int q = 0; q < H[c]->outerSize(); ++q) {
+        for (RowSparseMatrix::InnerIterator it(*H[c], q); it; ++it) {
+          r.dofs.push_back(static_cast<int>(it.col()));
+          r.coef.push_back(it.value());
+        }
+        const int b = r.start.back(), e = static_cast<int>(r.dofs.size());
+        for (int i = b; i < e; ++i)
+          for (int j = b; j < e; ++j) r.pairs.push_back(slot_of(pattern, r.dofs[static_cast<std::size_t>(i)], r.dofs[static_cast<std::size_t>(j)]));
+        r.start.push_back(e);
+        r.pair_start.push_back(static_cast<int>(r.pairs.size()));
+      }
+    }
   }
 }
 
 void BendingTerm::add_lagged_stiffness(const Points& R, double* values) const {
-  if (constant_beta_) {
+  if (!constant_values_.empty()) {
     for (std::size_t k = 0; k < constant_values_.size(); ++k) values[k] += constant_values_[k];
     return;
   }
@@ -72,18 +103,78 @@ void BendingTerm::add_lagged_stiffness(const Points& R, double* values) const {
   products_.add_to(values, [&](std::uint32_t q, std::uint8_t slot) { return beta(q, slot); });
 }
 
-void BendingTerm::add_force(const Points& R, Points& F) const {
+void BendingTerm::add_lagged_load(const Points& R, Points& b) const {
+  if (linear() || form_ == BendingForm::paper) return;
+  // b = K_iso R + f(R): the implicit isotropic part cancels at R itself, leaving f(R).
   SparseMatrix K = pattern_;
-  K.coeffs().setZero();
-  add_lagged_stiffness(R, K.valuePtr());
-  F -= K * R;
+  std::copy(constant_values_.begin(), constant_values_.end(), K.valuePtr());
+  b += K * R;
+  add_force(R, b);
 }
 
-void BendingTerm::add_hessian(const Points&, BlockHessian& H) const {
-  // Constant beta: the energy is quadratic and the same for x, y and z, so its Hessian is
-  // K (x) I3, constant. (has_hessian() is false for xi-based bending.)
-  for (std::size_t k = 0; k < constant_values_.size(); ++k)
-    if (constant_values_[k] != 0.0) H.add_identity(static_cast<int>(k), constant_values_[k]);
+Points BendingTerm::freeze(const Points& R) const {
+  if (linear() || form_ == BendingForm::paper) return Points();
+  return row_normals(R);
+}
+
+double BendingTerm::step_energy(const Points& R, const Points& n) const {
+  if (linear() || form_ == BendingForm::paper) return energy(R);
+  const Eigen::MatrixX3d d = curvature(R, n) - B0_;
+  const Eigen::MatrixX3d e = xi_.cwiseProduct(d.cwiseProduct(d));
+  return 0.5 * (ops_->weight.array() * (e.col(0) + 2 * e.col(1) + e.col(2)).array()).sum();
+}
+
+void BendingTerm::add_step_gradient(const Points& R, const Points& n, Points& G) const {
+  if (linear() || form_ == BendingForm::paper) {
+    Points F = Points::Zero(R.rows(), 3);
+    add_force(R, F);
+    G -= F;
+    return;
+  }
+  // dE/dR = sum_ij H_ij^T (c_ij w xi_ij d_ij n), d = n . H r - B0.
+  const Eigen::MatrixX3d d = curvature(R, n) - B0_;
+  const RowSparseMatrix* H[3] = {&ops_->H11, &ops_->H12, &ops_->H22};
+  for (int c = 0; c < 3; ++c) {
+    const Eigen::VectorXd s = kMultiplicity[c] * ops_->weight.cwiseProduct(xi_.col(c)).cwiseProduct(d.col(c));
+    G += H[c]->transpose() * (s.asDiagonal() * n);
+  }
+}
+
+void BendingTerm::add_force(const Points& R, Points& F) const {
+  if (linear() || form_ == BendingForm::paper) {
+    SparseMatrix K = pattern_;
+    K.coeffs().setZero();
+    add_lagged_stiffness(R, K.valuePtr());
+    F -= K * R;
+    return;
+  }
+  Points G = Points::Zero(R.rows(), 3);
+  add_step_gradient(R, row_normals(R), G);
+  F -= G;
+}
+
+void BendingTerm::add_hessian(const Points&, const Points& n, BlockHessian& H) const {
+  if (linear()) {
+    // Constant beta: the energy is quadratic and the same for x, y and z, so its Hessian is
+    // K (x) I3, constant.
+    for (std::size_t k = 0; k < constant_values_.size(); ++k)
+      if (constant_values_[k] != 0.0) H.add_identity(static_cast<int>(k), constant_values_[k]);
+    return;
+  }
+  // Energy form, normals frozen: sum_ij H_ij^T diag(c w xi_ij) H_ij (x) n n^T per row.
+  for (int c = 0; c < 3; ++c) {
+    const RowEntries& r = rows_[c];
+    for (std::size_t q = 0; q + 1 < r.start.size(); ++q) {
+      const double s = kMultiplicity[c] * ops_->weight[static_cast<Eigen::Index>(q)] * xi_(static_cast<Eigen::Index>(q), c);
+      if (s == 0.0) continue;
+      const Eigen::Vector3d nq = n.row(static_cast<Eigen::Index>(q)).transpose();
+      const Eigen::Matrix3d nn = nq * nq.transpose();
+      const int b = r.start[q], m = r.start[q + 1] - b;
+      const int* pairs = r.pairs.data() + r.pair_start[q];
+      for (int i = 0; i < m; ++i)
+        for (int j = 0; j < m; ++j) H.add(pairs[i * m + j], (s * r.coef[static_cast<std::size_t>(b + i)] * r.coef[static_cast<std::size_t>(b + j)]) * nn);
+    }
+  }
 }
 
 double BendingTerm::energy(const Points& R) const {
@@ -92,6 +183,7 @@ double BendingTerm::energy(const Points& R) const {
     const Eigen::VectorXd e = sq(ops_->H11) + 2 * sq(ops_->H12) + sq(ops_->H22);
     return 0.5 * *constant_beta_ * ops_->weight.dot(e);
   }
+  if (form_ == BendingForm::energy) return step_energy(R, row_normals(R));
   const Eigen::MatrixX3d d = curvature(R) - B0_;
   const Eigen::MatrixX3d e = xi_.cwiseProduct(d.cwiseProduct(d));
   return 0.25 * (ops_->weight.array() * (e.col(0) + 2 * e.col(1) + e.col(2)).array()).sum();

@@ -1,51 +1,90 @@
 #pragma once
-// Bending (MODEL.md sections 1-2): second differences H_ij at every quadrature row and the
-// paper's lagged matrix sum_ij H_ij^T diag(w beta_ij) H_ij, in one of two forms:
-//  - xi-based, beta_ij = xi_ij (B_ij - B0_ij) with B = n . H r at the row's vertex normal:
-//    the paper's form, which has no potential (its force is quadratic in curvature);
-//    energy() reports 1/4 sum w xi (B - B0)^2 for the summary;
-//  - the paper's Figure 6: a constant beta in place of xi (B - B0). The force is then linear,
-//    the exact gradient of 1/2 sum w beta |H r|^2, which pulls every surface toward flat.
+// Bending (MODEL.md sections 1-2, 6) from the second differences H_ij at every quadrature row,
+// in one of three forms:
+//  - energy (default): E = 1/2 sum_q w_q sum_ij xi_ij (n_q . H_ij r - B0_ij)^2, B = n . H r the
+//    curvature at the row's vertex normal n_q. With the normals frozen its force
+//      f = -sum_ij H_ij^T (w xi_ij (n . H_ij r - B0_ij)) n
+//    is linear and restoring for either sign of curvature, and its Hessian
+//    sum_ij H_ij^T diag(w xi_ij) H_ij (x) n n^T is positive semi-definite. Implicit integrators
+//    freeze the normals at each step's start; the paper's scheme takes the isotropic part
+//    sum_ij H_ij^T diag(w xi_ij) H_ij implicitly and the rest as a lagged load;
+//  - paper: beta_ij = xi_ij (B_ij - B0_ij) in sum_ij H_ij^T diag(w beta_ij) H_ij, the paper's
+//    form, which has no potential (its force is quadratic in curvature and pushes the wrong
+//    way for one sign of it: every dynamic run diverges); energy() reports
+//    1/4 sum w xi (B - B0)^2;
+//  - constant beta (the paper's Figure 6): beta in place of xi (B - B0); the force is the exact
+//    gradient of 1/2 sum w beta |H r|^2, which pulls every surface toward flat.
 #include <memory>
 #include <optional>
 
 #include "solver/discretization/operators.hpp"
 #include "solver/terms/operator_products.hpp"
 #include "solver/terms/term.hpp"
+#include "topology/enum_names.hpp"
+#include "topology/polygon_soup.hpp"
 
 namespace malha {
+
+enum class BendingForm { energy, paper };
+template <>
+struct EnumNames<BendingForm> {
+  static constexpr std::pair<BendingForm, const char*> table[] = {{BendingForm::energy, "energy"}, {BendingForm::paper, "paper"}};
+};
 
 class BendingTerm final : public ElasticTerm {
  public:
   /// `xi` (rows x 3, columns 11, 12, 22) is ignored when `constant_beta` is given. Throws
   /// Error when the operators were built without second differences or sizes differ.
   BendingTerm(std::shared_ptr<const DifferenceOperators> ops, Eigen::MatrixX3d xi, std::optional<double> constant_beta,
-              const Points& rest, FaceList faces);
+              BendingForm form, const Points& rest, FaceList faces);
 
   std::string name() const override { return "bending"; }
   double energy(const Points& R) const override;
+  /// Exactly only for a constant beta; the energy form is the gradient of its energy with the
+  /// normals frozen (step_energy), the paper's form has no potential at all.
   bool is_potential() const override { return constant_beta_.has_value(); }
   void add_force(const Points& R, Points& F) const override;
 
   void pattern_entries(std::vector<std::pair<int, int>>& entries) const override { products_.pattern_entries(entries); }
   void bind(const SparseMatrix& pattern) override;
   void add_lagged_stiffness(const Points& R, double* values) const override;
-  bool has_hessian() const override { return constant_beta_.has_value(); }
-  void add_hessian(const Points& R, BlockHessian& H) const override;
+  void add_lagged_load(const Points& R, Points& b) const override;
+
+  Points freeze(const Points& R) const override;
+  double step_energy(const Points& R, const Points& frozen) const override;
+  void add_step_gradient(const Points& R, const Points& frozen, Points& G) const override;
+  bool has_hessian() const override { return constant_beta_.has_value() || form_ == BendingForm::energy; }
+  void add_hessian(const Points& R, const Points& frozen, BlockHessian& H) const override;
 
   /// Curvature B = n . H r (columns 11, 12, 22) at the rows' vertex normals.
   Eigen::MatrixX3d curvature(const Points& R) const;
   const Eigen::MatrixX3d& rest_curvature() const { return B0_; }
   std::optional<double> constant_beta() const { return constant_beta_; }
+  BendingForm form() const { return form_; }
+  /// The unit normal at every row's vertex (the normals the energy form freezes).
+  Points row_normals(const Points& R) const;
 
  private:
+  bool linear() const { return constant_beta_.has_value(); }
+  Eigen::MatrixX3d curvature(const Points& R, const Points& normals) const;
+
   std::shared_ptr<const DifferenceOperators> ops_;
   Eigen::MatrixX3d xi_, B0_;
   std::optional<double> constant_beta_;
+  BendingForm form_;
   FaceList faces_;
   OperatorProducts products_;
   SparseMatrix pattern_;
-  std::vector<double> constant_values_;  // K of a constant beta, in pattern order
+  // The constant matrix: K of a constant beta, or sum_ij H_ij^T diag(w xi_ij) H_ij of the
+  // energy form, in pattern order.
+  std::vector<double> constant_values_;
+  // Energy-form Hessian: per (operator, row) its entries' DOFs and coefficients and the
+  // pattern slots between every pair of them.
+  struct RowEntries {
+    std::vector<int> start, dofs, pair_start, pairs;
+    std::vector<double> coef;
+  };
+  RowEntries rows_[3];
 };
 
 }  // namespace malha

@@ -24,7 +24,8 @@ ElasticModel::ElasticModel(DifferenceOperators ops, Material material, const Poi
   if (material.xi.size() == 0) material.xi = Eigen::MatrixX3d::Zero(rows, 3);
   if (material.xi.rows() != rows) throw Error("material's bending values do not match the quadrature points");
   if (material.needs_bending()) {
-    bending_ = std::make_unique<BendingTerm>(ops_, std::move(material.xi), material.constant_beta, rest, std::move(faces));
+    bending_ = std::make_unique<BendingTerm>(ops_, std::move(material.xi), material.constant_beta, material.bending, rest,
+                                             std::move(faces));
     terms_.push_back(bending_.get());
   }
   // The pattern: the mass and damping diagonal plus every entry a term can fill.
@@ -57,7 +58,33 @@ SparseMatrix ElasticModel::stiffness(const Points& R) const {
   return K;
 }
 
-Points ElasticModel::elastic_force(const Points& R) const { return stiffness(R) * R; }
+void ElasticModel::add_lagged_load(const Points& R, Points& b) const {
+  for (const ElasticTerm* t : terms_) t->add_lagged_load(R, b);
+}
+
+Points ElasticModel::elastic_force(const Points& R) const {
+  Points F = Points::Zero(R.rows(), 3);
+  for (const ElasticTerm* t : terms_) t->add_force(R, F);
+  return -F;
+}
+
+std::vector<Points> ElasticModel::freeze(const Points& R) const {
+  std::vector<Points> frozen;
+  for (const ElasticTerm* t : terms_) frozen.push_back(t->freeze(R));
+  return frozen;
+}
+
+double ElasticModel::step_energy(const Points& R, const std::vector<Points>& frozen) const {
+  double e = 0;
+  for (std::size_t k = 0; k < terms_.size(); ++k) e += terms_[k]->step_energy(R, frozen[k]);
+  return e;
+}
+
+Points ElasticModel::step_gradient(const Points& R, const std::vector<Points>& frozen) const {
+  Points G = Points::Zero(R.rows(), 3);
+  for (std::size_t k = 0; k < terms_.size(); ++k) terms_[k]->add_step_gradient(R, frozen[k], G);
+  return G;
+}
 
 bool ElasticModel::has_hessian() const {
   for (const ElasticTerm* t : terms_)
@@ -65,8 +92,8 @@ bool ElasticModel::has_hessian() const {
   return true;
 }
 
-void ElasticModel::add_hessian(const Points& R, BlockHessian& H) const {
-  for (const ElasticTerm* t : terms_) t->add_hessian(R, H);
+void ElasticModel::add_hessian(const Points& R, const std::vector<Points>& frozen, BlockHessian& H) const {
+  for (std::size_t k = 0; k < terms_.size(); ++k) terms_[k]->add_hessian(R, frozen[k], H);
 }
 
 }  // namespace malha

@@ -23,6 +23,8 @@ struct Material {
   std::optional<double> constant_beta;
   /// Tension-field membrane (StretchTerm). Off (the paper's model) by default.
   bool tension_field = false;
+  /// Which xi-based bending (BendingTerm): the energy's gradient (default) or the paper's.
+  BendingForm bending = BendingForm::energy;
 
   static Material uniform(std::size_t rows, double eta, double xi = 0.0);
   bool needs_bending() const { return constant_beta.has_value() || (xi.size() > 0 && xi.maxCoeff() != 0.0); }
@@ -53,16 +55,27 @@ class ElasticModel {
   void assemble(const Points& R, SparseMatrix& K) const;
   /// K(R) on the fixed pattern.
   SparseMatrix stiffness(const Points& R) const;
-  /// The elastic force e = K(R) R (the sign of MODEL.md: it enters the left-hand side).
+  /// Adds every term's lagged load b(R) (the force the lagged matrix leaves out) to b.
+  void add_lagged_load(const Points& R, Points& b) const;
+  /// Whether some term has a lagged load (the paper's scheme then evaluates them).
+  bool has_lagged_load() const { return bending_ && bending_->form() == BendingForm::energy && !bending_->constant_beta(); }
+  /// The elastic force e = -sum of the terms' forces (the sign of MODEL.md: it enters the
+  /// left-hand side; K(R) R where every term's force is K R).
   Points elastic_force(const Points& R) const;
+
+  /// What the terms freeze over a step that starts at R (implicit integrators).
+  std::vector<Points> freeze(const Points& R) const;
+  double step_energy(const Points& R, const std::vector<Points>& frozen) const;
+  /// d step_energy / dR.
+  Points step_gradient(const Points& R, const std::vector<Points>& frozen) const;
 
   double stretch_energy(const Points& R) const { return stretch_->energy(R); }
   double bending_energy(const Points& R) const { return bending_ ? bending_->energy(R) : 0.0; }
   double energy(const Points& R) const { return stretch_energy(R) + bending_energy(R); }
   /// Whether every term has a Hessian (the implicit integrators need one).
   bool has_hessian() const;
-  /// Adds every term's (projected) Hessian at R to H.
-  void add_hessian(const Points& R, BlockHessian& H) const;
+  /// Adds every term's (projected) Hessian of step_energy at R to H.
+  void add_hessian(const Points& R, const std::vector<Points>& frozen, BlockHessian& H) const;
 
  private:
   std::shared_ptr<const DifferenceOperators> ops_;

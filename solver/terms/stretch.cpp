@@ -148,7 +148,14 @@ void StretchTerm::add_force(const Points& R, Points& F) const {
   F -= K * R;
 }
 
-void StretchTerm::add_hessian(const Points& x, BlockHessian& H) const {
+void StretchTerm::add_step_gradient(const Points& R, const Points&, Points& G) const {
+  SparseMatrix K = pattern_;
+  K.coeffs().setZero();
+  add_lagged_stiffness(R, K.valuePtr());
+  G += K * R;
+}
+
+void StretchTerm::add_hessian(const Points& x, const Points&, BlockHessian& H) const {
   const DifferenceOperators& ops = *ops_;
   const Eigen::MatrixX3d d1 = ops.D[0] * x, d2 = ops.D[1] * x;
   for (int q = 0; q < static_cast<int>(ops.num_rows()); ++q) {

@@ -28,7 +28,8 @@ class StretchTerm final : public ElasticTerm {
   void bind(const SparseMatrix& pattern) override;
   void add_lagged_stiffness(const Points& R, double* values) const override;
   bool has_hessian() const override { return !tension_field_; }
-  void add_hessian(const Points& R, BlockHessian& H) const override;
+  void add_step_gradient(const Points& R, const Points& frozen, Points& G) const override;
+  void add_hessian(const Points& R, const Points& frozen, BlockHessian& H) const override;
 
   /// Metric G (columns 11, 12, 22) at every quadrature row of positions R.
   Eigen::MatrixX3d metric(const Points& R) const;

@@ -37,11 +37,39 @@ class ElasticTerm : public Term {
   /// The paper's lagged-weight matrix (eq. 22): adds K_term(R) to `values` (pattern order),
   /// with K_term(R) R = -force(R).
   virtual void add_lagged_stiffness(const Points& R, double* values) const = 0;
+  /// The part of the force the lagged matrix leaves out, at R: the paper's scheme solves
+  /// (K(R_t) + M/dt^2 + ...) R_{t+dt} = F + b(R_t) + ..., so that -K(R) R + b(R) = force(R).
+  /// Zero (nothing added) for terms whose force is K(R) R.
+  virtual void add_lagged_load(const Points& R, Points& b) const {
+    (void)R;
+    (void)b;
+  }
+
+  // What implicit integrators use: the term's energy, gradient and Hessian with whatever the
+  // term holds fixed over one step (the bending term: its rows' normals at the step's start)
+  // frozen, so that a step's potential is exactly the function whose gradient and Hessian
+  // Newton's method sees.
+  /// The state frozen over a step that starts at R (empty for terms that freeze nothing).
+  virtual Points freeze(const Points& R) const {
+    (void)R;
+    return Points();
+  }
+  virtual double step_energy(const Points& R, const Points& frozen) const {
+    (void)frozen;
+    return energy(R);
+  }
+  /// Adds d step_energy / dR (minus the force) to G.
+  virtual void add_step_gradient(const Points& R, const Points& frozen, Points& G) const {
+    (void)frozen;
+    Points F = Points::Zero(R.rows(), 3);
+    add_force(R, F);
+    G -= F;
+  }
   /// Whether add_hessian is available (a term without a potential has no Hessian).
   virtual bool has_hessian() const = 0;
-  /// Adds the Hessian of energy() at R, projected onto the positive semi-definite matrices
-  /// where it is not, to H.
-  virtual void add_hessian(const Points& R, BlockHessian& H) const = 0;
+  /// Adds the Hessian of step_energy() at R, projected onto the positive semi-definite
+  /// matrices where it is not, to H.
+  virtual void add_hessian(const Points& R, const Points& frozen, BlockHessian& H) const = 0;
 };
 
 }  // namespace malha

@@ -96,7 +96,8 @@ TEST(ImplicitStepper, RefusesWhatItCannotIntegrate) {
     }
     return std::string();
   };
-  EXPECT_NE(msg(sheet("implicit", 0.03, R"(, "xi": 0.1)")).find("constant_beta"), std::string::npos);
+  EXPECT_NE(msg(sheet("implicit", 0.03, R"(, "xi": 0.1, "bending": "paper")")).find("no potential"), std::string::npos);
+  EXPECT_EQ(msg(sheet("implicit", 0.03, R"(, "xi": 0.1)")), "") << "the bending energy has a Hessian";
   EXPECT_NE(msg(sheet("implicit", 0.03, R"(, "compression": "tension_field")")).find("tension_field"), std::string::npos);
   // Constant beta is a true energy: the implicit integrator takes it.
   EXPECT_EQ(msg(sheet("implicit", 0.03, R"(, "constant_beta": 100)")), "");

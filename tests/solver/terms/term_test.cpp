@@ -53,14 +53,43 @@ void expect_potential(const Term& t, const Points& R, double h = 1e-6, double re
   EXPECT_LT(worst, rel * std::max(1.0, largest)) << "force is not -grad energy";
 }
 
-// K_term(R) R = -force(R): the paper's lagged matrix reproduces the term's force.
+// -K_term(R) R + b(R) = force(R): the paper's lagged matrix and load reproduce the term's force.
 void expect_lagged_matrix_gives_force(const ElasticTerm& t, const SparseMatrix& pattern, const Points& R) {
   SCOPED_TRACE(t.name());
   SparseMatrix K = pattern;
   K.coeffs().setZero();
   t.add_lagged_stiffness(R, K.valuePtr());
+  Points b = Points::Zero(R.rows(), 3);
+  t.add_lagged_load(R, b);
   const Points F = force_of(t, R);
-  EXPECT_LT((K * R + F).cwiseAbs().maxCoeff(), 1e-12 * std::max(1.0, F.cwiseAbs().maxCoeff()));
+  EXPECT_GT(F.cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT((K * R - b + F).cwiseAbs().maxCoeff(), 1e-12 * std::max(1.0, F.cwiseAbs().maxCoeff()));
+}
+
+Points step_gradient(const ElasticTerm& t, const Points& R, const Points& frozen) {
+  Points G = Points::Zero(R.rows(), 3);
+  t.add_step_gradient(R, frozen, G);
+  return G;
+}
+
+// With what the term freezes over a step held at `frozen`: the step gradient is the gradient
+// of the step energy (central differences).
+void expect_step_potential(const ElasticTerm& t, const Points& R, const Points& frozen) {
+  SCOPED_TRACE(t.name());
+  const Points G = step_gradient(t, R, frozen);
+  const double h = 1e-6;
+  double worst = 0, largest = 0;
+  for (Eigen::Index i = 0; i < R.rows(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      Points Rp = R, Rm = R;
+      Rp(i, k) += h;
+      Rm(i, k) -= h;
+      const double dE = (t.step_energy(Rp, frozen) - t.step_energy(Rm, frozen)) / (2 * h);
+      worst = std::max(worst, std::abs(G(i, k) - dE));
+      largest = std::max(largest, std::abs(G(i, k)));
+    }
+  EXPECT_GT(largest, 1e-6);
+  EXPECT_LT(worst, 1e-6 * std::max(1.0, largest));
 }
 
 // H v = (grad(R + e v) - grad(R - e v)) / 2e for random directions v, every DOF free.
@@ -72,11 +101,12 @@ void expect_hessian_is_jacobian(const ElasticTerm& t, const SparseMatrix& patter
   for (int i = 0; i < n; ++i) all[static_cast<std::size_t>(i)] = i;
   BlockHessian H(pattern, all, n);
   H.set_zero();
-  t.add_hessian(R, H);
+  const Points frozen = t.freeze(R);
+  t.add_hessian(R, frozen, H);
   const double e = 1e-6;
   for (unsigned seed : {1u, 2u, 3u}) {
     const Points v = perturbed(Points::Zero(n, 3), 1.0, seed);
-    const Points dg = (force_of(t, R - e * v) - force_of(t, R + e * v)) / (2 * e);  // d(grad) along v
+    const Points dg = (step_gradient(t, R + e * v, frozen) - step_gradient(t, R - e * v, frozen)) / (2 * e);
     Eigen::VectorXd vv(3 * n);
     for (int i = 0; i < n; ++i)
       for (int k = 0; k < 3; ++k) vv[3 * i + k] = v(i, k);
@@ -138,12 +168,53 @@ TEST(Terms, ConstantBetaBendingIsAPotentialWithAnExactHessian) {
   expect_hessian_is_jacobian(b, p->elastic->pattern(), R);
 }
 
+TEST(Terms, BendingEnergyIsAPotentialWithItsNormalsFrozen) {
+  // On a plane, a sphere and a torus (curved rest shapes: B0 != 0), in both metrics.
+  for (const char* json : {R"({"surface": {"kind": "plane", "rows": 6, "cols": 6}, "material": {"xi": [1.0, 0.5, 2.0]}})",
+                           R"({"surface": {"kind": "sphere", "rows": 6, "cols": 8}, "material": {"xi": 1.0}})",
+                           R"({"surface": {"kind": "torus", "rows": 6, "cols": 8}, "material": {"xi": 1.0, "metric": "paper"}})"}) {
+    SCOPED_TRACE(json);
+    const ProblemPtr p = testing::problem_from_json(json);
+    const BendingTerm& b = *p->elastic->bending();
+    ASSERT_EQ(b.form(), BendingForm::energy);
+    EXPECT_TRUE(b.has_hessian());
+    const Points R = perturbed(p->rest, 0.03, 13);
+    expect_step_potential(b, R, b.freeze(perturbed(p->rest, 0.03, 17)));
+    expect_lagged_matrix_gives_force(b, p->elastic->pattern(), R);
+    expect_hessian_is_jacobian(b, p->elastic->pattern(), R);
+    // The unfrozen force is the frozen gradient at the state's own normals.
+    Points F = Points::Zero(R.rows(), 3);
+    b.add_force(R, F);
+    EXPECT_LT((F + step_gradient(b, R, b.freeze(R))).cwiseAbs().maxCoeff(), 1e-12 * F.cwiseAbs().maxCoeff());
+  }
+}
+
+TEST(Terms, BendingEnergyRestoresABumpOfEitherSign) {
+  // A flat sheet with its centre node lifted or pushed by 0.01: the paper's xi-bending pushes
+  // one sign further out (its force is quadratic in curvature); the energy's force restores both.
+  auto centre_force = [](const char* form, double bump) {
+    const ProblemPtr p = testing::problem_from_json(std::string(R"({"surface": {"kind": "plane", "rows": 9, "cols": 9},
+      "material": {"eta": 0, "xi": 1.0, "bending": ")") + form + R"("}})");
+    const std::uint32_t c = p->grid->vertex(4, 4).idx();
+    Points R = p->rest;
+    R(c, 1) += bump;
+    Points F = Points::Zero(R.rows(), 3);
+    p->elastic->bending()->add_force(R, F);
+    return F(c, 1);
+  };
+  EXPECT_LT(centre_force("energy", 0.01), 0.0);
+  EXPECT_GT(centre_force("energy", -0.01), 0.0);
+  EXPECT_NEAR(centre_force("energy", 0.01), -centre_force("energy", -0.01), 1e-9) << "linear in the bump";
+  const double up = centre_force("paper", 0.01), down = centre_force("paper", -0.01);
+  EXPECT_TRUE(up > 0 || down < 0) << "the paper's form pushes one sign outward: " << up << ", " << down;
+}
+
 TEST(Terms, XiBendingSaysItIsNoPotentialAndIsNone) {
   // MODEL.md section 6: beta = xi (B - B0) in H^T diag(beta) H is not the gradient of any
   // energy. The term says so, and the finite differences of its reported energy disagree with
   // its force by a large fraction of the force.
   const ProblemPtr p = testing::problem_from_json(
-      R"({"surface": {"kind": "plane", "rows": 6, "cols": 6}, "material": {"xi": 1.0}})");
+      R"({"surface": {"kind": "plane", "rows": 6, "cols": 6}, "material": {"xi": 1.0, "bending": "paper"}})");
   const BendingTerm& b = *p->elastic->bending();
   EXPECT_FALSE(b.is_potential());
   EXPECT_FALSE(b.has_hessian());

@@ -1,0 +1,82 @@
+// The bending energy in motion: a plate clamped along one edge holds itself up as a cantilever
+// (and converges to Euler-Bernoulli's tip deflection as the grid is refined), a bump on a free
+// plate flattens out, and long runs stay bounded, with both integrators.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "solver/simulation.hpp"
+#include "tests/solver/problems.hpp"
+
+namespace malha {
+namespace {
+
+// Tip deflection (lowest node of the free edge m = 0) of an n x n unit plate clamped along
+// rows n-1 and n-2, after `T` seconds under gravity.
+double cantilever_tip(int n, double xi, const char* integrator, double dt, double T) {
+  std::string fixed;
+  for (int m : {n - 1, n - 2})
+    for (int c = 0; c < n; ++c)
+      fixed += std::string(fixed.empty() ? "" : ", ") + "{\"node\": [" + std::to_string(m) + ", " + std::to_string(c) + "]}";
+  const auto p = testing::problem_from_json(R"({"surface": {"kind": "plane", "rows": )" + std::to_string(n) + R"(, "cols": )" +
+                                            std::to_string(n) + R"(}, "material": {"xi": )" + std::to_string(xi) +
+                                            R"(, "density": 0.02, "damping": 0.2}, "dt": )" + std::to_string(dt) +
+                                            R"(, "integrator": ")" + integrator + R"(", "fixed": [)" + fixed + "]}");
+  Simulation sim(p);
+  State x = p->initial_state();
+  const long steps = std::lround(T / dt);
+  for (long k = 0; k < steps; ++k) sim.advance(x);
+  if (xi > 0) {
+    EXPECT_LT(testing::kinetic_energy(*p, x.V), 1e-12) << "settled";
+  }
+  double tip = 0;
+  for (int c = 0; c < n; ++c) tip = std::min(tip, x.R(p->grid->vertex(0, c).idx(), 1));
+  return tip;
+}
+
+TEST(Bending, ClampedPlateIsACantileverThatConvergesToEulerBernoulli) {
+  // Cylindrical bending along a1 with energy 1/2 xi B11^2 per unit area: a beam of stiffness
+  // D = xi per unit width under q = density * g, clamped at the second row (length L = 1 - h):
+  // tip deflection q L^4 / (8 D).
+  const double xi = 0.25, q = 0.02 * 9.8;
+  auto ratio = [&](int n, double tip) {
+    const double L = 1.0 - 1.0 / (n - 1);
+    return tip / (-q * std::pow(L, 4) / (8 * xi));
+  };
+  const double coarse = ratio(9, cantilever_tip(9, xi, "paper", 0.002, 6.0));
+  const double fine = ratio(17, cantilever_tip(17, xi, "paper", 0.002, 6.0));
+  RecordProperty("tip_over_euler_bernoulli", std::to_string(coarse) + " " + std::to_string(fine));
+  // Measured 1.313 and 1.150 (and 1.082 at 33 x 33): first order in h toward 1.
+  EXPECT_NEAR(coarse, 1.313, 0.01);
+  EXPECT_NEAR(fine, 1.150, 0.01);
+  EXPECT_NEAR(std::log2((coarse - 1) / (fine - 1)), 1.06, 0.15) << "order in h";
+  // Without bending the plate hangs from its clamp like cloth, a metre down.
+  EXPECT_LT(cantilever_tip(9, 0.0, "paper", 0.002, 3.0), -0.8);
+  // The implicit integrator reaches the same equilibrium.
+  EXPECT_NEAR(cantilever_tip(9, xi, "implicit", 0.01, 6.0), cantilever_tip(9, xi, "paper", 0.002, 6.0), 1e-8);
+}
+
+TEST(Bending, BumpFlattensAndLongRunsStayBounded) {
+  for (const auto& [integrator, dt] : {std::pair<const char*, double>{"paper", 0.002}, {"implicit", 0.02}}) {
+    SCOPED_TRACE(integrator);
+    const auto p = testing::problem_from_json(std::string(R"({"surface": {"kind": "plane", "rows": 9, "cols": 9},
+      "material": {"xi": 0.05, "density": 0.02, "damping": 0.05}, "gravity": [0, 0, 0], "dt": )") + std::to_string(dt) +
+                                              R"(, "integrator": ")" + integrator + R"("})");
+    Simulation sim(p);
+    State x = p->initial_state();
+    for (int m = 2; m <= 6; ++m)
+      for (int n = 2; n <= 6; ++n) x.R(p->grid->vertex(m, n).idx(), 1) += 0.02 * std::sin(3.14159265 * (m - 1) / 6) * std::sin(3.14159265 * (n - 1) / 6);
+    const double height0 = x.R.col(1).maxCoeff() - x.R.col(1).minCoeff();
+    double worst = 0;
+    for (long k = 0; k < std::lround(30 / dt); ++k) {  // 30 s
+      sim.advance(x);
+      worst = std::max(worst, x.R.col(1).maxCoeff() - x.R.col(1).minCoeff());
+    }
+    EXPECT_TRUE(x.R.allFinite());
+    EXPECT_LT(worst, 1.05 * height0) << "a damped plate never gets much higher than the bump it started as";
+    EXPECT_LT(x.R.col(1).maxCoeff() - x.R.col(1).minCoeff(), 1e-3 * height0) << "flat again";
+  }
+}
+
+}  // namespace
+}  // namespace malha
