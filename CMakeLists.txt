@@ -74,6 +74,7 @@ add_library(malha_solver
   solver/contact/collision.cpp
   solver/linear/linear_solver.cpp
   solver/problem.cpp
+  solver/energy_balance.cpp
   solver/simulation.cpp)
 add_library(malha::solver ALIAS malha_solver)
 target_link_libraries(malha_solver PUBLIC malha::topology PRIVATE malha_suitesparse CGAL::CGAL malha_warnings)

@@ -21,12 +21,29 @@ Simulation::Simulation(std::shared_ptr<const Problem> problem, const IntegratorO
   integrator_ = make_integrator(problem_, options);
 }
 
+void Simulation::begin(const State& s) {
+  balance_ = EnergyBalance(problem_, s);
+  started_ = true;
+}
+
 void Simulation::advance(State& s) {
   const Problem& p = *problem_;
+  if (!started_) begin(s);
   if (collisions_.empty()) {
-    integrator_->step(s, p.loads.force(s.R));
-    return;
+    const Points F = p.loads.force(s.R);
+    const State before = s;
+    integrator_->step(s, F);
+    balance_.substep(before, s, F, Points());
+  } else {
+    advance_with_contact(s);
   }
+  ++steps_;
+  if (const std::optional<std::string> why = balance_.divergence())
+    throw SolverError("step " + std::to_string(steps_) + " (t = " + std::to_string(s.t) + "): " + *why);
+}
+
+void Simulation::advance_with_contact(State& s) {
+  const Problem& p = *problem_;
   auto t0 = Clock::now();
   // One search per substep: this one was made after the last substep unless the caller moved
   // the state since.
@@ -41,12 +58,15 @@ void Simulation::advance(State& s) {
     const Points normals = collisions_.needs_normals() ? vertex_normals(p.faces, s.R) : Points();
     const Points C = collisions_.forces(s.R, s.V, p.mass, F, normals, s.t, h, search_);
     collision_seconds_ += since(t0);
-    const Points before = s.R;
+    const State before = s;
     integrator_->step(s, F + C);
+    balance_.substep(before, s, F, C);
     t0 = Clock::now();
     search_.update(collisions_.obstacles(), s.R, s.t);
-    projections_ += collisions_.project(s.R, s.V, before, s.t, h, held_, min_distance_, search_);
+    const long moved = collisions_.project(s.R, s.V, before.R, s.t, h, held_, min_distance_, search_);
     collision_seconds_ += since(t0);
+    if (moved) balance_.correction(s);
+    projections_ += moved;
   }
   if (k > 1) integrator_->set_dt(dt_);
   extra_substeps_ += k - 1;

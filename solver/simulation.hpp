@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "solver/contact/collision.hpp"
+#include "solver/energy_balance.hpp"
 #include "solver/integrators/integrator.hpp"
 
 namespace malha {
@@ -17,13 +18,18 @@ class Simulation {
   /// The same with other integrator options (for comparisons).
   Simulation(std::shared_ptr<const Problem> problem, const IntegratorOptions& options);
 
-  /// Advances by the scene's dt (one or more substeps). Throws SolverError as the integrator does.
+  /// Starts the energy balance at `s` (advance() does so at its first call otherwise).
+  void begin(const State& s);
+  /// Advances by the scene's dt (one or more substeps). Throws SolverError as the integrator
+  /// does, and when the energy balance shows the run diverged (EnergyBalance::divergence).
   void advance(State& s);
 
   const Problem& problem() const { return *problem_; }
   const Integrator& integrator() const { return *integrator_; }
   const RunStatistics& statistics() const { return integrator_->statistics(); }
   const Collisions& collisions() const { return collisions_; }
+  /// The energy balance since the first advance().
+  const EnergyBalance& energy() const { return balance_; }
   /// Substeps beyond one per scene step, summed over the run.
   long extra_substeps() const { return extra_substeps_; }
   double collision_seconds() const { return collision_seconds_; }
@@ -34,12 +40,17 @@ class Simulation {
   double min_obstacle_distance() const { return min_distance_; }
 
  private:
+  void advance_with_contact(State& s);
+
   std::shared_ptr<const Problem> problem_;
   std::unique_ptr<Integrator> integrator_;
   Collisions collisions_;
   ContactSearch search_;
+  EnergyBalance balance_;
+  bool started_ = false;
   std::vector<char> held_;  // fixed DOFs: the collision safety net leaves them where they are
   double dt_;
+  long steps_ = 0;  // scene steps advanced
   long extra_substeps_ = 0;
   double collision_seconds_ = 0;
   long projections_ = 0;

@@ -51,6 +51,7 @@ add_executable(solver_tests
   solver/integrators/paper_scheme_test.cpp
   solver/integrators/implicit_euler_test.cpp
   solver/contact/collision_test.cpp
+  solver/energy_balance_test.cpp
   io/scene_test.cpp)
 target_link_libraries(solver_tests PRIVATE malha::solver malha::io GTest::gtest_main malha_warnings)
 target_compile_definitions(solver_tests PRIVATE MALHA_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

@@ -35,7 +35,7 @@ void prepare_output(const SimulateOptions& o) {
     for (const auto& e : fs::directory_iterator(o.out)) {
       const std::string name = e.path().filename().string();
       if ((name.rfind("frame_", 0) == 0 && (e.path().extension() == ".obj" || e.path().extension() == ".off")) ||
-          name == "summary.json")
+          name == "summary.json" || name == "energy.csv")
         fs::remove(e.path());
     }
   }
@@ -53,6 +53,40 @@ void write_frame(const Problem& p, const io::Scene& scene, const std::string& di
 
 double kinetic_energy(const Eigen::VectorXd& mass, const Points& V) {
   return 0.5 * (mass.array() * V.rowwise().squaredNorm().array()).sum();
+}
+
+// DIR/energy.csv, one row per frame: the energy balance so far (EnergyBalance).
+class EnergyLog {
+ public:
+  explicit EnergyLog(std::string path)
+      : path_(std::move(path)),
+        text_("step,t,kinetic,stretch,bending,gravity,loads_work,contact_work,net_work,handle_work,damping_dissipated,residual\n") {}
+  void add(long step, double t, const EnergyLedger& e) {
+    char row[512];
+    std::snprintf(row, sizeof row, "%ld,%.9g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", step, t, e.kinetic,
+                  e.stretch, e.bending, e.gravity, e.loads_work, e.contact_work, e.net_work, e.handle_work,
+                  e.damping_dissipated, e.residual);
+    text_ += row;
+    io::write_file_atomically(path_, text_);
+  }
+
+ private:
+  std::string path_, text_;
+};
+
+nlohmann::json ledger_json(const EnergyBalance& b) {
+  const EnergyLedger& e = b.ledger();
+  return {{"kinetic", e.kinetic},
+          {"stretch", e.stretch},
+          {"bending", e.bending},
+          {"gravity", e.gravity},
+          {"loads_work", e.loads_work},
+          {"contact_work", e.contact_work},
+          {"net_work", e.net_work},
+          {"handle_work", e.handle_work},
+          {"damping_dissipated", e.damping_dissipated},
+          {"residual", e.residual},
+          {"checked", b.checked()}};
 }
 
 int run(const SimulateOptions& o) {
@@ -73,7 +107,10 @@ int run(const SimulateOptions& o) {
   State st = s.initial_state();
   const auto t0 = std::chrono::steady_clock::now();
   long frames = 0;
+  sim.begin(st);
+  EnergyLog energy_log((fs::path(o.out) / "energy.csv").string());
   write_frame(s, scene, o.out, frames++, st.R);
+  energy_log.add(0, st.t, sim.energy().ledger());
   double max_drift = 0, max_gap = s.max_seam_gap(st.R);
   // Exact node-obstacle distance at every frame; between frames the simulation tracks the
   // nodes in contact.
@@ -92,6 +129,7 @@ int run(const SimulateOptions& o) {
     max_gap = std::max(max_gap, s.max_seam_gap(st.R));
     if (k % scene.output_every == 0 || k == scene.steps) {
       write_frame(s, scene, o.out, frames++, st.R);
+      energy_log.add(k, st.t, sim.energy().ledger());
       if (!collisions.empty()) frame_distance = std::min(frame_distance, collisions.min_distance(st.R, st.t));
     }
   }
@@ -128,6 +166,7 @@ int run(const SimulateOptions& o) {
   j["seam_pairs"] = s.seam_pairs.size();
   j["kinetic_energy"] = kinetic_energy(s.mass, st.V);
   j["elastic_energy"] = s.elastic->energy(st.R);
+  j["energy"] = ledger_json(sim.energy());
   j["finite"] = error.empty();
   j["error"] = error.empty() ? nlohmann::json(nullptr) : nlohmann::json(error);
   j["obstacles"] = collisions.obstacles().size();

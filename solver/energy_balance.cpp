@@ -1,0 +1,90 @@
+#include "solver/energy_balance.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace malha {
+
+namespace {
+double kinetic(const Eigen::VectorXd& m, const Points& V) { return 0.5 * m.dot(V.rowwise().squaredNorm()); }
+double dot(const Points& a, const Points& b) { return (a.array() * b.array()).sum(); }
+}  // namespace
+
+EnergyBalance::EnergyBalance(std::shared_ptr<const Problem> problem, const State& s) : problem_(std::move(problem)) {
+  const Problem& p = *problem_;
+  // The bending energy's force is its gradient with the normals frozen; the balance charges
+  // the normals' turning to the residual, which stays second order in the step.
+  const BendingTerm* b = p.elastic->bending();
+  checked_ = p.elastic->stretch().is_potential() && (!b || b->is_potential() || b->form() == BendingForm::energy);
+  for (const FixedPoint& f : p.fixed.points()) handles_move_ = handles_move_ || f.path.moves();
+  ledger_.kinetic = kinetic(p.mass, s.V);
+  elastic(s.R, ledger_.stretch, ledger_.bending);
+  ledger_.gravity = -(p.mass.transpose() * s.R).dot(p.gravity);
+  throughput_ = mechanical();
+  mechanical_at_least_ = mechanical();
+}
+
+double EnergyBalance::elastic(const Points& R, double& stretch, double& bending) const {
+  stretch = problem_->elastic->stretch_energy(R);
+  bending = problem_->elastic->bending_energy(R);
+  return stretch + bending;
+}
+
+void EnergyBalance::substep(const State& before, const State& after, const Points& F, const Points& C) {
+  const Problem& p = *problem_;
+  const Points dR = after.R - before.R;
+  const Points v_mean = 0.5 * (before.V + after.V);
+  const double old_mech = mechanical(), old_gravity = ledger_.gravity;
+  ledger_.kinetic = kinetic(p.mass, after.V);
+  elastic(after.R, ledger_.stretch, ledger_.bending);
+  ledger_.gravity = -(p.mass.transpose() * after.R).dot(p.gravity);
+  const double loads = dot(F - p.mass * p.gravity, dR);
+  const double contact = C.size() ? dot(C, dR) : 0.0;
+  const double damping = dot(p.damping.asDiagonal() * v_mean, dR);
+  double handles = 0;
+  if (handles_move_) {
+    // What the handle must push with for its DOF to follow the path: m a + c v + e - F - C.
+    const double dt = after.t - before.t;
+    const Points e = 0.5 * (p.elastic->elastic_force(before.R) + p.elastic->elastic_force(after.R));
+    for (const FixedPoint& f : p.fixed.points()) {
+      const Eigen::Index i = f.dof;
+      Eigen::RowVector3d push = p.mass[i] * (after.V.row(i) - before.V.row(i)) / dt + p.damping[i] * v_mean.row(i) + e.row(i) - F.row(i);
+      if (C.size()) push -= C.row(i);
+      handles += push.dot(dR.row(i));
+    }
+  }
+  ledger_.loads_work += loads;
+  ledger_.contact_work += contact;
+  ledger_.handle_work += handles;
+  ledger_.damping_dissipated += damping;
+  ledger_.residual += (mechanical() - old_mech) + (ledger_.gravity - old_gravity) - loads - contact - handles + damping;
+  throughput_ += std::abs(loads) + std::abs(contact) + std::abs(handles) + std::abs(damping) + std::abs(ledger_.gravity - old_gravity);
+  if (ledger_.residual < least_residual_) {
+    least_residual_ = ledger_.residual;
+    mechanical_at_least_ = mechanical();
+  }
+}
+
+void EnergyBalance::correction(const State& after) {
+  const Problem& p = *problem_;
+  const double old = mechanical() + ledger_.gravity;
+  ledger_.kinetic = kinetic(p.mass, after.V);
+  elastic(after.R, ledger_.stretch, ledger_.bending);
+  ledger_.gravity = -(p.mass.transpose() * after.R).dot(p.gravity);
+  const double w = mechanical() + ledger_.gravity - old;  // the net's work, by definition
+  ledger_.net_work += w;
+  throughput_ += std::abs(w);
+}
+
+std::optional<std::string> EnergyBalance::divergence() const {
+  if (!checked_) return std::nullopt;
+  const double created = ledger_.residual - least_residual_;
+  const double allowance = std::max(mechanical_at_least_, 1e-3 * throughput_);
+  if (!(created > allowance) && std::isfinite(created)) return std::nullopt;
+  std::ostringstream why;
+  why << "the energy balance shows " << created << " J created by the integrator that no work explains, more than the "
+      << allowance << " J of motion and deformation the surface had: the run diverged (try a smaller dt or the implicit integrator)";
+  return why.str();
+}
+
+}  // namespace malha

@@ -1,0 +1,98 @@
+// The energy balance (MODEL.md section 6): it closes on well-resolved runs, it shows the
+// energy the lagged scheme creates and backward Euler removes, and a run that creates more
+// energy than it had is stopped, not reported as finite.
+#include <gtest/gtest.h>
+
+#include "solver/simulation.hpp"
+#include "tests/solver/problems.hpp"
+
+namespace malha {
+namespace {
+
+// A free 9 x 9 sheet released from 10% stretch, no damping, no gravity.
+struct Released {
+  long steps_run;
+  std::string error;
+  double residual, initial;
+};
+Released release(const char* integrator, double dt, double T) {
+  const auto p = testing::problem_from_json(std::string(R"({"surface": {"kind": "plane", "rows": 9, "cols": 9},
+    "material": {"damping": 0, "density": 0.2}, "gravity": [0, 0, 0], "dt": )") + std::to_string(dt) + R"(, "integrator": ")" + integrator + R"("})");
+  Simulation sim(p);
+  State x = p->initial_state();
+  x.R.col(0) *= 1.1;
+  sim.begin(x);
+  const double e0 = sim.energy().ledger().stretch;
+  Released r{0, "", 0, e0};
+  try {
+    for (long k = 0; k < std::lround(T / dt); ++k) {
+      sim.advance(x);
+      ++r.steps_run;
+    }
+  } catch (const SolverError& e) {
+    r.error = e.what();
+  }
+  r.residual = sim.energy().ledger().residual;
+  return r;
+}
+
+TEST(EnergyBalance, TheLaggedSchemeCreatesEnergyAndIsStopped) {
+  // Inside the stability limit bench_stability reports, the undamped paper scheme gains energy
+  // at a rate first order in dt: the balance sees it and stops the run once it has created
+  // more than the sheet's own energy.
+  // (bench_stability: stable to dt >= 0.0438 for this sheet.)
+  const Released stopped = release("paper", 0.01, 80.0);
+  EXPECT_NE(stopped.error.find("energy balance"), std::string::npos) << stopped.error;
+  EXPECT_GT(stopped.residual, 0.9 * stopped.initial);
+  RecordProperty("paper_dt_0.01_stopped_after_steps", std::to_string(stopped.steps_run));
+  EXPECT_NEAR(0.01 * static_cast<double>(stopped.steps_run), 37.6, 1.0) << "measured: stopped at t = 37.6 s";
+  // Over the first 30 s: 1.35e-3 J created at dt = 0.01, 3.96e-4 J at 0.005 (measured order
+  // 1.77: faster than first order, since the created energy itself grows as it goes).
+  const Released coarse = release("paper", 0.01, 30.0), fine = release("paper", 0.005, 30.0);
+  EXPECT_EQ(coarse.error + fine.error, "");
+  RecordProperty("created_in_30s", std::to_string(coarse.residual) + " " + std::to_string(fine.residual));
+  EXPECT_GT(fine.residual, 0.0);
+  EXPECT_NEAR(std::log2(coarse.residual / fine.residual), 1.77, 0.15) << coarse.residual << " vs " << fine.residual;
+}
+
+TEST(EnergyBalance, BackwardEulerRemovesEnergyAndTheBalanceSaysHowMuch) {
+  const Released r = release("implicit", 0.01, 10.0);
+  EXPECT_EQ(r.error, "");
+  EXPECT_LT(r.residual, -0.5 * r.initial) << "numerical damping, no physical damping in the scene";
+  EXPECT_GT(r.residual, -r.initial);
+}
+
+TEST(EnergyBalance, ClosesOnAWellResolvedDampedRun) {
+  // Figure 1's sheet at a fifth of its step: the residual is a small fraction of the energy
+  // that went through the run (gravity's work, damping).
+  const auto p = testing::problem_from_json(R"({"surface": {"kind": "plane", "rows": 9, "cols": 9},
+    "material": {"density": 0.02, "damping": 0.04}, "dt": 0.001, "fixed": [{"node": [8, 0]}, {"node": [8, 8]}]})");
+  Simulation sim(p);
+  State x = p->initial_state();
+  for (int k = 0; k < 3000; ++k) sim.advance(x);
+  const EnergyLedger& e = sim.energy().ledger();
+  EXPECT_TRUE(sim.energy().checked());
+  EXPECT_GT(e.damping_dissipated, 0.01);
+  EXPECT_LT(std::abs(e.residual), 0.05 * std::abs(e.gravity)) << "residual " << e.residual << " of " << e.gravity;
+}
+
+TEST(EnergyBalance, HighSpeedBounceIsStoppedWhenItGainsEnergyAfterLeaving) {
+  // Figure 5 thrown at the sphere at 20 m/s: after the bounce the lagged scheme pumps energy
+  // into the free sheet (0.03 J -> 2.2 J over 5 s before the balance existed). Now the run
+  // stops with exit 3 and says why.
+  std::string json = io::read_file(std::string(MALHA_DATA_DIR) + "/scenes/figure5_plane_onto_sphere.json");
+  json.insert(json.rfind('}'), R"(, "initial_velocity": [0, -20, 0])");
+  const auto p = testing::problem_from_json(json);
+  Simulation sim(p);
+  State x = p->initial_state();
+  std::string error;
+  try {
+    for (int k = 0; k < 1200; ++k) sim.advance(x);
+  } catch (const SolverError& e) {
+    error = e.what();
+  }
+  EXPECT_NE(error.find("energy balance"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace malha
