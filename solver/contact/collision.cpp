@@ -130,8 +130,11 @@ long Collisions::project(Points& R, Points& V, const Points& R_before, double t,
       // obstacle moved by v_obstacle dt meanwhile).
       const Eigen::Vector3d before = R_before.row(i).transpose() + v_obstacle * dt;
       const double d_new = c.signed_distance, d_old = d_new + (before - r).dot(c.normal);
-      const double side = d_old >= 0 ? 1.0 : -1.0;
-      if (held[static_cast<std::size_t>(i)] || side * d_new >= floor || side * (d_new - d_old) >= 0) {
+      // A closed obstacle's inside is never the side a node belongs to, even if it came from
+      // there (a force that pulled it in, a step that overshot): outside is always +.
+      const double side = o.closed() || d_old >= 0 ? 1.0 : -1.0;
+      const bool inside = o.closed() && d_new < 0;  // put back even when already leaving
+      if (held[static_cast<std::size_t>(i)] || side * d_new >= floor || (side * (d_new - d_old) >= 0 && !inside)) {
         min_distance = std::min(min_distance, d_new);
         continue;
       }

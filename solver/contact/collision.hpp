@@ -53,8 +53,9 @@ class Collisions {
   int substeps(const Points& R, const Points& V, double accel, double t, double dt, const ContactSearch& search) const;
 
   /// The safety net behind the penalty force: a node that came within epsilon / 4 of an
-  /// obstacle's sampled surface (measured along the nearest sample's normal, on the side it
-  /// came from) is put back at epsilon / 4 and loses its approaching velocity. The penalty
+  /// obstacle's sampled surface (measured along the nearest sample's normal, on the outside of
+  /// a closed obstacle and on the side it came from of a plate) is put back at epsilon / 4 and
+  /// loses its approaching velocity. The penalty
   /// force's work is bounded where a node aims between samples, so without this a fast enough
   /// node slips through a thin plate. `search` is at (R, t) on entry and is brought up to date
   /// for the nodes put back. Returns how many nodes were put back, and lowers `min_distance` to

@@ -235,6 +235,7 @@ Obstacle Obstacle::plane(const Eigen::Vector3d& point, const Eigen::Vector3d& no
   sample_rectangle(point - a / 2 - b / 2, a, b, n, spacing, pts, nrm);
   Obstacle o = from_samples(to_points(pts), to_points(nrm), p);
   o.shape_ = Shape::plane;
+  o.closed_ = false;
   o.reference_ = point;
   o.center_ = point;
   o.normal_ = n;
@@ -273,7 +274,8 @@ Obstacle Obstacle::mesh(const HalfedgeMesh& mesh, const Points& positions, const
   };
   for (const Triangle& t : triangles) volume6 += positions.row(t.v[0]).dot(cross(t));
   // Outward orientation for closed meshes, whatever the file says.
-  const double sign = mesh.boundary_loops().empty() && volume6 < 0 ? -1.0 : 1.0;
+  const bool closed = mesh.boundary_loops().empty();
+  const double sign = closed && volume6 < 0 ? -1.0 : 1.0;
   Points vn = Points::Zero(positions.rows(), 3);
   for (const Triangle& t : triangles) {
     const Eigen::RowVector3d c = sign * cross(t).transpose();
@@ -294,7 +296,9 @@ Obstacle Obstacle::mesh(const HalfedgeMesh& mesh, const Points& positions, const
     if (longest > std::sqrt(2.0) * p.epsilon)
       throw Error("obstacle samples too sparse for epsilon: the longest edge " + std::to_string(longest) +
                   " > sqrt(2) * epsilon; sample the faces (\"sampling\": \"faces\") or raise epsilon");
-    return from_samples(to_points(pts), to_points(nrm), p);
+    Obstacle o = from_samples(to_points(pts), to_points(nrm), p);
+    o.closed_ = closed;
+    return o;
   }
   // Every triangle gets a barycentric lattice with k steps per edge, built from its vertices
   // in index order.
@@ -315,7 +319,9 @@ Obstacle Obstacle::mesh(const HalfedgeMesh& mesh, const Points& positions, const
         nrm.push_back(n);
       }
   }
-  return from_samples(to_points(pts), to_points(nrm), p);
+  Obstacle o = from_samples(to_points(pts), to_points(nrm), p);
+  o.closed_ = closed;
+  return o;
 }
 
 }  // namespace malha

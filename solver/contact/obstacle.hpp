@@ -69,6 +69,9 @@ class Obstacle {
                        double spacing = 0, bool vertices_only = false);
 
   const ContactParameters& parameters() const { return params_; }
+  /// Whether the obstacle encloses a solid (sphere, box, closed mesh): its inside is never a
+  /// place for a node, from whichever side the node came. A plane plate has two sides.
+  bool closed() const { return closed_; }
   /// Samples in the search tree (after thinning to one per (epsilon/4)^3 cell) and before.
   std::size_t num_samples() const;
   std::size_t num_input_samples() const;
@@ -103,6 +106,7 @@ class Obstacle {
   enum class Shape { sphere, plane, other } shape_ = Shape::other;
   Eigen::Vector3d center_{0, 0, 0}, normal_{0, 1, 0};
   double radius_ = 0;
+  bool closed_ = true;
 };
 
 }  // namespace malha

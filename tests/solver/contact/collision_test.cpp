@@ -224,3 +224,30 @@ TEST(Collision, BadObstacleInputIsAClearError) {
 
 }  // namespace
 }  // namespace malha
+
+namespace malha {
+namespace {
+
+TEST(Collision, NoNodeEverEndsInsideAClosedObstacle) {
+  // A free sheet thrown at the sphere at 20 and 40 m/s, with the paper's force and with
+  // Terzopoulos's, which pulls a surface that faces the obstacle into it: at every step every
+  // node is outside (the safety net's floor is epsilon / 4 outside, whichever side a node came
+  // from). Before, Terzopoulos's force left a node 3.5 cm (20 m/s) and 8.1 cm (40 m/s) inside.
+  for (const char* force : {"samples", "terzopoulos"})
+    for (int speed : {20, 40}) {
+      SCOPED_TRACE(std::string(force) + " at " + std::to_string(speed) + " m/s");
+      const std::string json = R"({"surface": {"kind": "plane", "rows": 17, "cols": 17},
+        "material": {"density": 0.02, "damping": 0.04}, "dt": 0.005, "initial_velocity": [0, -)" +
+                               std::to_string(speed) + R"(, 0],
+        "obstacles": [{"kind": "sphere", "center": [0, -0.5, 0], "radius": 0.3, "force": ")" + force + R"("}]})";
+      const auto p = testing::problem_from_json(json);
+      const Collisions exact(p->obstacles);
+      double lowest = 1e9;
+      const RunResult r = run_scene(json, "t.json", 40, [&](const State& s) { lowest = std::min(lowest, exact.min_distance(s.R, s.t)); });
+      EXPECT_GT(lowest, 0.0) << "a node ended a step inside the sphere";
+      EXPECT_GT(r.extra_substeps, 0);
+    }
+}
+
+}  // namespace
+}  // namespace malha
