@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 
+#include "solver/discretization/geometry.hpp"
 #include "solver/discretization/operators.hpp"
 #include "solver/integrators/integrator.hpp"
 #include "topology/surface.hpp"
@@ -158,6 +159,9 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   }
   s.closed = s.mesh.boundary_loops().empty();
   s.faces = face_list(s.mesh);
+  // Imported closed surfaces face outward whatever their file says (generated ones already do),
+  // so that a positive pressure inflates and normals point away from the inside.
+  if (!s.grid) s.reoriented_components = orient_outward(s.mesh, s.rest, s.faces);
   const std::size_t rows = ops.num_rows(), n = s.mesh.num_vertices();
   const bool grid = s.grid.has_value();
 

@@ -37,7 +37,8 @@ struct Problem {
   std::optional<GridSurface> grid;  ///< generated surfaces only
   HalfedgeMesh mesh;
   Points rest;                      ///< rest positions, one row per DOF
-  FaceList faces;
+  FaceList faces;                        ///< closed components oriented outward
+  std::size_t reoriented_components = 0;  ///< closed components whose file faced inward
   bool closed = false;
   /// DOF pairs that coincide at rest but are separate DOFs (unwelded seams): their distance
   /// is the seam gap. Empty when every seam is welded.

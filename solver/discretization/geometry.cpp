@@ -1,6 +1,7 @@
 #include "solver/discretization/geometry.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 
 namespace malha {
 
@@ -53,6 +54,32 @@ double enclosed_volume(const FaceList& f, const Points& R) {
       v += p0.dot(Eigen::RowVector3d(R.row(f.face_vertices[k])).cross(Eigen::RowVector3d(R.row(f.face_vertices[k + 1])))) / 6.0;
   }
   return v;
+}
+
+std::size_t orient_outward(const HalfedgeMesh& mesh, const Points& R, FaceList& f) {
+  VertexData<std::uint32_t> component;
+  const std::size_t n = mesh.connected_components(component);
+  std::vector<double> volume(n, 0.0);
+  std::vector<char> open(n, 0);
+  for (Halfedge h : mesh.halfedges())
+    if (mesh.is_boundary(h)) open[component[mesh.tip(h)]] = 1;
+  for (std::size_t face = 0; face < f.num_faces(); ++face) {
+    const std::uint32_t s = f.face_start[face], e = f.face_start[face + 1];
+    const Eigen::RowVector3d p0 = R.row(f.face_vertices[s]);
+    double v = 0;
+    for (std::uint32_t k = s + 1; k + 1 < e; ++k)
+      v += p0.dot(Eigen::RowVector3d(R.row(f.face_vertices[k])).cross(Eigen::RowVector3d(R.row(f.face_vertices[k + 1])))) / 6.0;
+    volume[component[Vertex(f.face_vertices[s])]] += v;
+  }
+  std::size_t turned = 0;
+  for (std::size_t c = 0; c < n; ++c) turned += !open[c] && volume[c] < 0;
+  if (!turned) return 0;
+  for (std::size_t face = 0; face < f.num_faces(); ++face) {
+    const std::uint32_t c = component[Vertex(f.face_vertices[f.face_start[face]])];
+    if (!open[c] && volume[c] < 0)
+      std::reverse(f.face_vertices.begin() + f.face_start[face], f.face_vertices.begin() + f.face_start[face + 1]);
+  }
+  return turned;
 }
 
 }  // namespace malha

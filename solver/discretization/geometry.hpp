@@ -22,4 +22,9 @@ Eigen::VectorXd vertex_areas(const FaceList& faces, const Points& R);
 /// Volume enclosed by a closed, outward-oriented surface (divergence theorem).
 double enclosed_volume(const FaceList& faces, const Points& R);
 
+/// Reverses the faces of every closed component of `mesh` that encloses a negative volume at
+/// R, so that normals and pressure point outward whatever the file said. `faces` is
+/// face_list(mesh). Returns how many components were turned.
+std::size_t orient_outward(const HalfedgeMesh& mesh, const Points& R, FaceList& faces);
+
 }  // namespace malha

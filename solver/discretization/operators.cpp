@@ -1,6 +1,8 @@
 #include "solver/discretization/operators.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "topology/error.hpp"
@@ -118,13 +120,30 @@ DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest)
   int row = 0;
   for (Face f : mesh.faces()) {
     const std::vector<Vertex> vs = mesh.vertices(f);
-    for (std::size_t k = 1; k + 1 < vs.size(); ++k) {
-      const Vertex tri[3] = {vs[0], vs[k], vs[k + 1]};
-      const Eigen::Vector3d a = rest.row(tri[0].idx()), b = rest.row(tri[1].idx()), c = rest.row(tri[2].idx());
+    const std::size_t k = vs.size();
+    // A k-gon is the mean of its k fan triangulations (a quad: both diagonals at half weight),
+    // so no diagonal is preferred. Each distinct triangle is one row, its vertices in index
+    // order: the rows do not depend on where the face starts or which way it runs.
+    std::vector<std::pair<std::array<std::uint32_t, 3>, double>> triangles;
+    for (std::size_t s = 0; s < (k == 3 ? 1 : k); ++s)
+      for (std::size_t i = 1; i + 1 < k; ++i) {
+        std::array<std::uint32_t, 3> t = {vs[s].idx(), vs[(s + i) % k].idx(), vs[(s + i + 1) % k].idx()};
+        std::sort(t.begin(), t.end());
+        const double share = k == 3 ? 1.0 : 1.0 / static_cast<double>(k);
+        auto it = std::find_if(triangles.begin(), triangles.end(), [&](const auto& e) { return e.first == t; });
+        if (it == triangles.end()) triangles.push_back({t, share});
+        else it->second += share;
+      }
+    std::sort(triangles.begin(), triangles.end());
+    double face_area = 0;
+    for (const auto& [tri, share] : triangles) {
+      const Eigen::Vector3d a = rest.row(tri[0]), b = rest.row(tri[1]), c = rest.row(tri[2]);
       const Eigen::Vector3d n = (b - a).cross(c - a);
       const double area = 0.5 * n.norm();
-      if (!(area > 1e-14 * (b - a).squaredNorm()) || !(area > 0))
-        throw Error("face " + std::to_string(f.idx()) + " has a triangle of zero rest area");
+      // A triangle with no rest area (two corners of a quad on one point, as at an unwelded
+      // pole) carries no strain: the face's other triangles stand for it, as a grid's pole rows do.
+      if (!(area > 1e-14 * std::max({(b - a).squaredNorm(), (c - a).squaredNorm(), (c - b).squaredNorm()}))) continue;
+      face_area += area;
       const Eigen::Vector3d e1 = (b - a).normalized(), e2 = n.normalized().cross(e1);
       // Rest coordinates in the triangle's frame; gradients of the three hat functions.
       const Eigen::Vector2d p[3] = {{0, 0}, {(b - a).dot(e1), (b - a).dot(e2)}, {(c - a).dot(e1), (c - a).dot(e2)}};
@@ -133,13 +152,14 @@ DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest)
         const Eigen::Vector2d& pk = p[(i + 2) % 3];
         // grad phi_i is perpendicular to the opposite edge, |grad| = 1 / height.
         const Eigen::Vector2d grad = Eigen::Vector2d(pj.y() - pk.y(), pk.x() - pj.x()) / (2 * area);
-        d[0].emplace_back(row, static_cast<int>(tri[i].idx()), grad.x());
-        d[1].emplace_back(row, static_cast<int>(tri[i].idx()), grad.y());
+        d[0].emplace_back(row, static_cast<int>(tri[static_cast<std::size_t>(i)]), grad.x());
+        d[1].emplace_back(row, static_cast<int>(tri[static_cast<std::size_t>(i)]), grad.y());
       }
-      weights.push_back(area);
-      ops.row_dof.push_back(tri[0].idx());
+      weights.push_back(share * area);
+      ops.row_dof.push_back(tri[0]);
       ++row;
     }
+    if (!(face_area > 0)) throw Error("face " + std::to_string(f.idx()) + " has zero rest area");
   }
   for (int k = 0; k < 2; ++k) ops.D[k] = from_triplets(ops.row_dof.size(), ops.num_dofs, d[k]);
   ops.weight = Eigen::Map<const Eigen::VectorXd>(weights.data(), static_cast<Eigen::Index>(weights.size()));

@@ -49,11 +49,13 @@ DifferenceOperators grid_operators(const GridSurface& grid, bool with_bending);
 /// entries: the cell's other corners carry it.
 void to_rest_frame(DifferenceOperators& ops, const Points& rest);
 
-/// First-difference operators of a general mesh: one row per triangle (polygons are fanned
-/// from their first corner), differentiating the linear interpolant in an orthonormal frame of
-/// the rest triangle, weighted by its rest area. The rest metric is then the identity, so the
-/// stretch energy is isotropic when eta11 = eta12 = eta22. No bending rows: throws Error if
-/// the caller needs them. Throws Error for a triangle of zero rest area.
+/// First-difference operators of a general mesh: one row per triangle, differentiating the
+/// linear interpolant in an orthonormal frame of the rest triangle, weighted by its rest area.
+/// A polygon of k > 3 corners is the mean of its k fan triangulations (a quad: both diagonals
+/// at half weight), so a symmetric mesh under a symmetric load stays symmetric; the rows do not
+/// depend on a face's first corner or direction. Triangles of no rest area get no row (an
+/// unwelded pole's). The rest metric is the identity, so the stretch energy is isotropic when
+/// eta11 = eta12 = eta22. No bending rows. Throws Error for a face of zero rest area.
 DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest);
 
 }  // namespace malha

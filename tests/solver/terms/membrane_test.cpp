@@ -54,3 +54,91 @@ TEST(Membrane, PressurisedSphereStaysASphereOfThePredictedRadius) {
 
 }  // namespace
 }  // namespace malha
+
+#include <filesystem>
+
+#include "solver/discretization/geometry.hpp"
+
+namespace malha {
+namespace {
+
+// `data/NAME` with every face reversed, written to the temporary directory.
+std::string flipped(const std::string& name) {
+  PolygonSoup s = io::read_mesh(std::string(MALHA_DATA_DIR) + "/" + name);
+  for (std::size_t f = 0; f < s.num_faces(); ++f)
+    std::reverse(s.face_vertices.begin() + s.face_start[f], s.face_vertices.begin() + s.face_start[f + 1]);
+  const auto path = std::filesystem::temp_directory_path() / ("malha_membrane_flipped_" + name);
+  io::write_mesh(path.string(), s);
+  return path.string();
+}
+
+TEST(Membrane, ImportedTorusInflatesWhicheverWayItsFileFaces) {
+  // data/torus.off lists its faces clockwise seen from outside (signed volume -2.08).
+  auto run = [](const std::string& file) {
+    const auto p = testing::problem_from_json(R"({"surface": {"mesh": ")" + file + R"("}, "gravity": [0, 0, 0],
+      "pressure": 0.1, "material": {"damping": 2.0}, "dt": 0.01})", std::string(MALHA_DATA_DIR) + "/t.json");
+    Simulation sim(p);
+    State x = p->initial_state();
+    for (int k = 0; k < 200; ++k) sim.advance(x);
+    return std::make_pair(p, x);
+  };
+  const auto [p, x] = run("torus.off");
+  EXPECT_EQ(p->reoriented_components, 1u);
+  const double v0 = enclosed_volume(p->faces, p->rest), v1 = enclosed_volume(p->faces, x.R);
+  EXPECT_GT(v0, 2.0);
+  EXPECT_GT(v1, 1.05 * v0) << "a positive pressure inflates";
+  const auto [q, y] = run(flipped("torus.off"));
+  EXPECT_EQ(q->reoriented_components, 0u);
+  EXPECT_LT((x.R - y.R).cwiseAbs().maxCoeff(), 1e-12) << "the flipped file gives the same run";
+  // The torus is mirror-symmetric in x, y and z; its quads are integrated along both
+  // diagonals, so the inflated torus is too (one diagonal per quad gave 0.2 of asymmetry).
+  for (int axis = 0; axis < 3; ++axis) {
+    double worst = 0;
+    for (Eigen::Index i = 0; i < p->rest.rows(); ++i) {
+      Eigen::RowVector3d m = p->rest.row(i);
+      m[axis] = -m[axis];
+      Eigen::Index j = 0;
+      const double d = (p->rest.rowwise() - m).rowwise().norm().minCoeff(&j);
+      ASSERT_LT(d, 1e-6) << "vertex " << i << " has a mirror image";
+      Eigen::RowVector3d image = x.R.row(j);
+      image[axis] = -image[axis];
+      worst = std::max(worst, (x.R.row(i) - image).norm());
+    }
+    EXPECT_LT(worst, 1e-9) << "mirror " << axis;
+  }
+}
+
+}  // namespace
+}  // namespace malha
+
+namespace malha {
+namespace {
+
+TEST(Membrane, ImportedUvSphereOpensUnweldedAndStaysClosedWelded) {
+  // Terzopoulos's seam treatment from a file: left unwelded, the exporter's duplicated seam and
+  // pole vertices are separate DOFs (pole triangles of no rest area carry no strain) and the
+  // sphere hung from one vertex opens; welded it stays closed.
+  auto gap = [](const char* weld) {
+    const auto p = testing::problem_from_json(std::string(R"({"surface": {"mesh": "uv_sphere_seams.obj", "weld": )") + weld +
+                                                  R"(}, "material": {"density": 0.02, "damping": 0.04}, "dt": 0.005, "fixed": [{"vertex": 0}]})",
+                                              std::string(MALHA_DATA_DIR) + "/t.json");
+    Simulation sim(p);
+    State x = p->initial_state();
+    double worst = 0;
+    for (int k = 0; k < 300; ++k) {
+      sim.advance(x);
+      worst = std::max(worst, p->max_seam_gap(x.R));
+    }
+    return std::make_tuple(p->seam_pairs.size(), worst, p->closed);
+  };
+  const auto [open_pairs, open_gap, open_closed] = gap("false");
+  EXPECT_EQ(open_pairs, 31u);
+  EXPECT_GT(open_gap, 0.5);
+  EXPECT_FALSE(open_closed) << "cut along its seam";
+  const auto [closed_pairs, closed_gap, closed_closed] = gap("\"auto\"");
+  EXPECT_EQ(closed_pairs, 0u) << "no coincident vertices left apart";
+  EXPECT_TRUE(closed_closed) << "welded, the mesh has no boundary";
+}
+
+}  // namespace
+}  // namespace malha
