@@ -4,9 +4,10 @@
 // the DOF map, dof_map.hpp):
 //  - elimination: the fixed unknowns leave the system and their known values move to the
 //    right-hand side; the system stays symmetric (Cholesky) and fixed points move by exactly 0;
-//  - paper_rows: the paper's literal method: the node's row of A is zeroed except the
-//    diagonal, f = 0 and V = 0 there; unsymmetric (LU), and the kept K_ii lets the node drift
-//    by K_ii / (K_ii + m/dt^2 + c/(2 dt)) of its position per step.
+//  - paper_rows: the paper's method: the node's row of A is zeroed except the diagonal,
+//    f = 0 and V = 0 there; unsymmetric (LU). Written for the displacement, so the kept K_ii
+//    lets a node lag its path by K_ii / (K_ii + m/dt^2 + c/(2 dt)) of each step's motion (a
+//    fixed target is held exactly), not drift toward the coordinate origin.
 #include <string>
 #include <vector>
 

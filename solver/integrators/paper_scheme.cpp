@@ -101,10 +101,18 @@ void PaperScheme::step(State& s, const Points& F) {
     if (solved) dofs_.scatter(x, Xc, R_next);
   } else {
     for (int k : zeroed_) a[k] = 0.0;
-    // The paper: f = 0 and V = 0 at a fixed node, so g_i = (m/dt^2 + c/(2dt)) r_i, with r_i
-    // where the node's path puts it next.
+    // The paper: the fixed node's row keeps only its diagonal A_ii = K_ii + L_i, and f = 0,
+    // V = 0 there, so its right-hand side is L_i (L_i = m/dt^2 + c/(2dt)) times where its
+    // path puts it. Read literally for the position, A_ii r_i = L_i target drifts toward the
+    // origin by K_ii / A_ii of the position vector each step (a sheet at x = 100 diverges).
+    // Written for the displacement, A_ii (r_i - r_i,t) = L_i (target - r_i,t): the same row
+    // for a node at the origin, and anywhere else a node that never leaves a fixed target and
+    // lags a moving one by K_ii / A_ii of each step's motion.
     const std::vector<std::uint32_t>& fixed = dofs_.fixed_dofs();
-    for (std::size_t i = 0; i < fixed.size(); ++i) g.row(fixed[i]) = lhs_diag_[fixed[i]] * Xc.row(static_cast<Eigen::Index>(i));
+    for (std::size_t i = 0; i < fixed.size(); ++i) {
+      const std::uint32_t d = fixed[i];
+      g.row(d) = a[diag[d]] * s.R.row(d) + lhs_diag_[d] * (Xc.row(static_cast<Eigen::Index>(i)) - s.R.row(d));
+    }
     stats_.assembly += seconds_since(t0);
     status = factor_and_solve(A_, g, x, solved);
     if (solved) R_next = x;

@@ -37,34 +37,62 @@ TEST(Stepper, EliminationHoldsFixedPointsExactly) {
   EXPECT_EQ(st.statistics().symbolic_analyses, 1);
 }
 
-TEST(Stepper, PaperRowMethodDriftsExactlyAsPredicted) {
-  const ProblemPtr s = setup(kSheet);
+TEST(Stepper, PaperRowMethodLagsItsPathExactlyAsPredicted) {
+  // One corner is lifted along a path, the other held. Row i, in displacement form:
+  // (K_ii + L_i)(r_i - r_i,t) = L_i (target - r_i,t) with L_i = m/dt^2 + c/(2 dt): the lifted
+  // corner follows its path, lagging by K_ii / (K_ii + L_i) of each step's motion; the held one
+  // stays exactly.
+  const ProblemPtr s = setup(R"({"surface": {"kind": "plane", "rows": 9, "cols": 9},
+    "fixed": [{"node": [8, 0], "path": [[0, 0, 0, 0], [0.6, 0, 0.3, 0]]}, {"node": [8, 8]}]})");
   IntegratorOptions o = s->integrator;
   o.constraints = ConstraintMethod::paper_rows;
   o.solver = LinearSolverKind::umfpack;
   PaperScheme st(s, o);
   State x = initial(s);
   const double dt = o.dt;
-  double worst_drift = 0;
+  double worst_lag = 0;
   for (int k = 0; k < 20; ++k) {
+    double step_lag = 0;
     const SparseMatrix K = s->elastic->stiffness(x.R);
+    const Points before = x.R;
     run(s, st, x, 1);
     for (const FixedPoint& p : s->fixed.points()) {
-      // Row i: (K_ii + L_i) r_i = L_i r_i0 with L_i = m/dt^2 + c/(2 dt): r_i moves toward the
-      // origin by K_ii / (K_ii + L_i) of its target.
       const double kii = K.coeff(p.dof, p.dof);
       const double L = s->mass[p.dof] / (dt * dt) + s->damping[p.dof] / (2 * dt);
-      const Eigen::RowVector3d target = p.path.at(x.t);
-      const Eigen::RowVector3d predicted = L / (kii + L) * target;
-      EXPECT_LT((x.R.row(p.dof) - predicted).norm(), 1e-10 * (1 + target.norm()));
-      worst_drift = std::max(worst_drift, (x.R.row(p.dof) - target).norm());
+      const Eigen::RowVector3d target = p.path.at(x.t), from = before.row(p.dof);
+      const Eigen::RowVector3d predicted = from + L / (kii + L) * (target - from);
+      EXPECT_LT((x.R.row(p.dof) - predicted).norm(), 1e-12 * (1 + target.norm()));
+      if (!p.path.moves()) {
+        EXPECT_EQ(x.R.row(p.dof), target) << "a fixed target is held exactly";
+      }
+      step_lag = std::max(step_lag, (x.R.row(p.dof) - target).norm());
     }
     // The summary's drift figure measures the same thing.
-    double step_drift = 0;
-    for (const FixedPoint& p : s->fixed.points()) step_drift = std::max(step_drift, (x.R.row(p.dof) - p.path.at(x.t)).norm());
-    EXPECT_DOUBLE_EQ(s->fixed.max_drift(x.R, x.t), step_drift);
+    EXPECT_DOUBLE_EQ(s->fixed.max_drift(x.R, x.t), step_lag);
+    worst_lag = std::max(worst_lag, step_lag);
   }
-  EXPECT_GT(worst_drift, 1e-6) << "under load the kept diagonal lets the node drift";
+  EXPECT_GT(worst_lag, 1e-6) << "the kept diagonal lets the moving corner lag";
+}
+
+TEST(Stepper, PaperRowMethodDoesNotDependOnWhereTheOriginIs) {
+  // Read literally for the position, the rows drift toward the origin: the same sheet 100 m
+  // away diverged in 4 steps. In displacement form it is the same run, shifted.
+  auto at = [](double x0) {
+    // The fixed corners held 100 m along x by a one-keyframe path, the sheet moved with them.
+    const std::string offset = "[[0, " + std::to_string(x0) + ", 0, 0]]";
+    const ProblemPtr s = setup(R"({"surface": {"kind": "plane", "rows": 9, "cols": 9}, "constraints": "paper_rows",
+      "fixed": [{"node": [8, 0], "path": )" + offset + R"(}, {"node": [8, 8], "path": )" + offset + "}]}");
+    PaperScheme st(s, s->integrator);
+    State x = s->initial_state();
+    for (Eigen::Index i = 0; i < x.R.rows(); ++i)
+      if (!s->fixed.is_fixed(static_cast<std::uint32_t>(i))) x.R(i, 0) += x0;
+    for (int k = 0; k < 40; ++k) st.step(x, s->loads.force(x.R));
+    x.R.col(0).array() -= x0;
+    return x.R;
+  };
+  const Points here = at(0), far = at(100);
+  EXPECT_GT((here - initial(setup(kSheet)).R).cwiseAbs().maxCoeff(), 0.1) << "the sheet fell";
+  EXPECT_LT((here - far).cwiseAbs().maxCoeff(), 1e-9);
 }
 
 TEST(Stepper, PrescribedPathIsFollowedExactly) {
