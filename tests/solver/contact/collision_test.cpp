@@ -72,7 +72,8 @@ TEST(Collision, FastSheetDoesNotTunnelThroughAThinPlate) {
   EXPECT_GT(lowest, -0.5) << "a node passed the plate";
   EXPECT_GT(r.min_distance, 0.0);
   EXPECT_GT(r.extra_substeps, 0) << "the steps near the plate were subdivided";
-  EXPECT_LT(r.state.V.col(1).minCoeff(), 40.0);
+  // Stopped by the plate: after 0.4 s no node is still falling anywhere near 40 m/s.
+  EXPECT_GT(r.state.V.col(1).minCoeff(), -2.0) << "fastest downward speed " << -r.state.V.col(1).minCoeff();
 }
 
 TEST(Collision, SampledAndImplicitSphereForcesRestAlike) {

@@ -35,7 +35,8 @@ TEST(ImplicitStepper, StableAtThePapersTimeStepWhereTheLaggedSchemeDiverges) {
   const Result r = run(sheet("implicit", 0.03), 3.0);
   EXPECT_TRUE(r.state.R.allFinite());
   const double ke = 0.5 * (r.setup->mass.array() * r.state.V.rowwise().squaredNorm().array()).sum();
-  EXPECT_LT(ke, 0.01 * r.setup->mass.sum() * 9.8) << "settling, not ringing";
+  // Settling, not ringing: less than 1% of the energy of a fall of one sheet size (1 m).
+  EXPECT_LT(ke, 0.01 * r.setup->mass.sum() * 9.8 * 1.0);
 }
 
 TEST(ImplicitStepper, SettlesWhereThePapersSchemeSettles) {
@@ -56,15 +57,21 @@ TEST(ImplicitStepper, SettlesWhereThePapersSchemeSettles) {
 }
 
 TEST(ImplicitStepper, TimeStepRefinementIsFirstOrder) {
+  // A 9 x 9 sheet hung along its top edge (in tension everywhere: one smooth solution; held at
+  // two corners a membrane wrinkles and the differences are not asymptotic), the bottom edge's
+  // middle node at t = 0.6 s.
   auto at = [](double dt) {
-    const Result r = run(sheet("implicit", dt), 0.6);
-    return Eigen::RowVector3d(r.state.R.row(r.setup->grid->vertex(6, 6).idx()));
+    std::string fixed;
+    for (int k = 0; k < 9; ++k) fixed += std::string(k ? ", " : "") + "{\"node\": [8, " + std::to_string(k) + "]}";
+    const Result r = run(R"({"surface": {"kind": "plane", "rows": 9, "cols": 9}, "material": {"damping": 0.2}, "dt": )" +
+                             std::to_string(dt) + R"(, "integrator": "implicit", "fixed": [)" + fixed + "]}",
+                         0.6);
+    return Eigen::RowVector3d(r.state.R.row(r.setup->grid->vertex(0, 4).idx()));
   };
-  const Eigen::RowVector3d a = at(0.008), b = at(0.004), c = at(0.002);
+  const Eigen::RowVector3d a = at(0.004), b = at(0.002), c = at(0.001);
   const double e1 = (a - b).norm(), e2 = (b - c).norm(), order = std::log2(e1 / e2);
   RecordProperty("implicit_time_order", std::to_string(order));
-  EXPECT_GT(order, 0.8) << "differences " << e1 << ", " << e2;
-  EXPECT_LT(order, 1.5);
+  EXPECT_NEAR(order, 1.0, 0.15) << "differences " << e1 << ", " << e2;
 }
 
 TEST(ImplicitStepper, DampedFreeMotionLosesEnergyMonotonically) {

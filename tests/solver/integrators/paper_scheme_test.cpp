@@ -127,19 +127,37 @@ TEST_P(ClosedSurfaces, WeldedStaysClosedUnweldedOpens) {
   PaperScheme sw(w, w->integrator);
   PaperScheme stz(t, t->integrator);
   State xw = initial(w), xt = initial(t);
-  double gap_w = 0;
   for (int k = 0; k < 60; ++k) {
     run(w, sw, xw, 1);
     run(t, stz, xt, 1);
-    gap_w = std::max(gap_w, w->max_seam_gap(xw.R));
   }
-  EXPECT_EQ(gap_w, 0.0) << "a welded seam is one DOF: its gap is exactly zero";
-  // Every node that coincided at rest still does: the welded layout's nodes share vertices.
-  for (std::size_t k = 0; k < w->grid->num_nodes(); ++k) ASSERT_LT(w->grid->node_vertex[k], w->mesh.num_vertices());
-  EXPECT_TRUE(w->closed || std::string(c.kind) == "cylinder");
-  if (std::string(c.kind) == "sphere") {
-    for (Edge e : w->mesh.edges()) ASSERT_FALSE(w->mesh.is_boundary(e)) << "every edge keeps two faces";
-  }
+  // Welded, the seam's nodes are one DOF: the grid's columns N and 0 (and a sphere's pole row)
+  // name the same vertex, and the first differences across the seam reach it, so the closed
+  // surface has no boundary and no seam pair to open.
+  const GridSurface& g = *w->grid;
+  for (int m = 0; m < g.node_rows; ++m) ASSERT_EQ(g.vertex(m, g.node_cols - 1), g.vertex(m, 0)) << "row " << m;
+  EXPECT_TRUE(w->seam_pairs.empty());
+  const bool sphere = std::string(c.kind) == "sphere";
+  EXPECT_EQ(w->mesh.boundary_loops().size(), sphere ? 0u : 2u) << "a sphere is closed, a cylinder has its two rims";
+  // Some a2 difference spans the seam: it joins column N-1 to column 0's DOF when welded; the
+  // unwelded grid's differences stop at column N, a DOF of its own.
+  auto spans_seam = [](const Problem& p) {
+    const GridSurface& gs = *p.grid;
+    const int m = gs.node_rows / 2, last = gs.node_cols - 2;
+    const RowSparseMatrix& D2 = p.elastic->operators().D[1];
+    for (int q = 0; q < D2.outerSize(); ++q) {
+      bool first = false, before_seam = false;
+      for (RowSparseMatrix::InnerIterator it(D2, q); it; ++it) {
+        first = first || it.col() == gs.vertex(m, 0).idx();
+        before_seam = before_seam || it.col() == gs.vertex(m, last).idx();
+      }
+      if (first && before_seam) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(spans_seam(*w));
+  EXPECT_FALSE(spans_seam(*t));
+  EXPECT_GT((xw.R - w->rest).cwiseAbs().maxCoeff(), 0.1) << "the welded surface moved";
   const double gap_t = t->max_seam_gap(xt.R);
   EXPECT_GT(gap_t, 0.1) << "Terzopoulos's unwelded seam opens under load";
 }
@@ -213,8 +231,8 @@ TEST(Stepper, GridRefinementConverges) {
   const double order = std::log2(e1 / e2);
   RecordProperty("grid_order", std::to_string(order));
   RecordProperty("grid_differences", std::to_string(e1) + " " + std::to_string(e2));
-  EXPECT_GT(order, 0.8) << "differences " << e1 << ", " << e2 << ": measured order " << order;
-  EXPECT_LT(e2, e1);
+  // Measured 1.87 (differences 0.315, 0.086); the README states it.
+  EXPECT_NEAR(order, 1.87, 0.15) << "differences " << e1 << ", " << e2;
 }
 
 TEST(Stepper, TimeStepRefinementConverges) {
@@ -225,7 +243,8 @@ TEST(Stepper, TimeStepRefinementConverges) {
   const double order = std::log2(e1 / e2);
   RecordProperty("time_order", std::to_string(order));
   RecordProperty("time_differences", std::to_string(e1) + " " + std::to_string(e2));
-  EXPECT_GT(order, 0.8) << "differences " << e1 << ", " << e2 << ": measured order " << order;
+  // Measured 0.94 (differences 2.3e-3, 1.2e-3); the README states it.
+  EXPECT_NEAR(order, 0.94, 0.15) << "differences " << e1 << ", " << e2;
 }
 
 TEST(Stepper, NodalForceChangesMomentumByExactlyItsImpulse) {
