@@ -62,6 +62,7 @@ add_library(malha_solver
   solver/terms/operator_products.cpp
   solver/terms/stretch.cpp
   solver/terms/bending.cpp
+  solver/terms/hinge_bending.cpp
   solver/terms/elastic_model.cpp
   solver/terms/loads.cpp
   solver/integrators/fixed_points.cpp

@@ -134,8 +134,12 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
     layout_dof = g.node_vertex;
   } else {
     const MeshSurfaceOptions& m = std::get<MeshSurfaceOptions>(o.surface);
-    if (bending)
-      throw OptionError("material", "bending (xi or constant_beta) is not available on imported meshes yet; use a generated surface");
+    if (mo.constant_beta)
+      throw OptionError("material.constant_beta", "needs a grid's second differences; imported meshes bend by xi (hinges)");
+    if (bending && mo.bending == BendingForm::paper)
+      throw OptionError("material.bending", "the paper's bending needs a grid's second differences; use \"energy\" (hinges) on meshes");
+    if (mo.xi[0] != mo.xi[1] || mo.xi[1] != mo.xi[2])
+      throw OptionError("material.xi", "imported meshes have no parameter directions: give one xi for all components");
     BuildOptions bo;
     bo.weld_tolerance = m.weld;
     Surface surf;
@@ -194,7 +198,15 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   s.damping = lump(damping, mo.mass_lumping, ops, s.faces, s.rest);
   // Meshes are differentiated in orthonormal frames of their rest triangles already.
   if (grid && mo.metric == Metric::physical) to_rest_frame(ops, s.rest);
-  auto elastic = std::make_shared<ElasticModel>(std::move(ops), std::move(mat), s.rest, s.faces);
+  // A mesh has no second differences: it bends at its edges' hinges.
+  std::unique_ptr<HingeBendingTerm> hinges;
+  if (!grid && bending) {
+    const Eigen::VectorXd xi = mo.xi_per_node.empty() ? Eigen::VectorXd::Constant(static_cast<Eigen::Index>(n), mo.xi[0])
+                                                      : dof_field(mo.xi_per_node, layout_dof, n, grid, "material.xi");
+    hinges = std::make_unique<HingeBendingTerm>(s.faces, s.rest, xi);
+    mat.xi.setZero();
+  }
+  auto elastic = std::make_shared<ElasticModel>(std::move(ops), std::move(mat), s.rest, s.faces, std::move(hinges));
   s.elastic = elastic;
 
   // The DOF a reference names.

@@ -10,6 +10,7 @@
 
 #include "solver/discretization/operators.hpp"
 #include "solver/terms/bending.hpp"
+#include "solver/terms/hinge_bending.hpp"
 #include "solver/terms/stretch.hpp"
 
 namespace malha {
@@ -34,14 +35,18 @@ class ElasticModel {
  public:
   /// `rest` gives G0 and B0; `faces` supply normals for curvature. Throws Error when the
   /// material's size does not match the operators or bending is asked of operators without it.
-  ElasticModel(DifferenceOperators ops, Material material, const Points& rest, FaceList faces);
+  /// `hinges`: the bending of an imported mesh, which has no second differences (null: none).
+  ElasticModel(DifferenceOperators ops, Material material, const Points& rest, FaceList faces,
+               std::unique_ptr<HingeBendingTerm> hinges = nullptr);
 
   std::size_t num_dofs() const { return ops_->num_dofs; }
   const DifferenceOperators& operators() const { return *ops_; }
-  bool has_bending() const { return bending_ != nullptr; }
+  bool has_bending() const { return bending_ != nullptr || hinges_ != nullptr; }
   const StretchTerm& stretch() const { return *stretch_; }
-  /// The bending term, or null when the scene has none (then it costs nothing).
+  /// The grid's bending term, or null when the scene has none (then it costs nothing).
   const BendingTerm* bending() const { return bending_.get(); }
+  /// An imported mesh's hinge bending, or null.
+  const HingeBendingTerm* hinges() const { return hinges_.get(); }
   /// Every term, stretch first.
   const std::vector<const ElasticTerm*>& terms() const { return terms_; }
   const Points& rest_positions() const { return rest_; }
@@ -58,7 +63,9 @@ class ElasticModel {
   /// Adds every term's lagged load b(R) (the force the lagged matrix leaves out) to b.
   void add_lagged_load(const Points& R, Points& b) const;
   /// Whether some term has a lagged load (the paper's scheme then evaluates them).
-  bool has_lagged_load() const { return bending_ && bending_->form() == BendingForm::energy && !bending_->constant_beta(); }
+  bool has_lagged_load() const {
+    return hinges_ || (bending_ && bending_->form() == BendingForm::energy && !bending_->constant_beta());
+  }
   /// The elastic force e = -sum of the terms' forces (the sign of MODEL.md: it enters the
   /// left-hand side; K(R) R where every term's force is K R).
   Points elastic_force(const Points& R) const;
@@ -70,7 +77,9 @@ class ElasticModel {
   Points step_gradient(const Points& R, const std::vector<Points>& frozen) const;
 
   double stretch_energy(const Points& R) const { return stretch_->energy(R); }
-  double bending_energy(const Points& R) const { return bending_ ? bending_->energy(R) : 0.0; }
+  double bending_energy(const Points& R) const {
+    return (bending_ ? bending_->energy(R) : 0.0) + (hinges_ ? hinges_->energy(R) : 0.0);
+  }
   double energy(const Points& R) const { return stretch_energy(R) + bending_energy(R); }
   /// Whether every term has a Hessian (the implicit integrators need one).
   bool has_hessian() const;
@@ -81,6 +90,7 @@ class ElasticModel {
   std::shared_ptr<const DifferenceOperators> ops_;
   std::unique_ptr<StretchTerm> stretch_;
   std::unique_ptr<BendingTerm> bending_;
+  std::unique_ptr<HingeBendingTerm> hinges_;
   std::vector<const ElasticTerm*> terms_;
   Points rest_;
   SparseMatrix pattern_;

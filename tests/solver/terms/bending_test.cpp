@@ -80,3 +80,35 @@ TEST(Bending, BumpFlattensAndLongRunsStayBounded) {
 
 }  // namespace
 }  // namespace malha
+
+namespace malha {
+namespace {
+
+// Height of the imported UV sphere (radius 1) hung from its vertex 0 after 5 s.
+double hung_sphere_height(double xi, const char* integrator, double dt) {
+  const auto p = testing::problem_from_json(std::string(R"({"surface": {"mesh": "uv_sphere_seams.obj"},
+    "material": {"xi": )") + std::to_string(xi) + R"(, "eta": 1.0, "density": 0.02, "damping": 0.2}, "dt": )" +
+                                                std::to_string(dt) + R"(, "integrator": ")" + integrator +
+                                                R"(", "fixed": [{"vertex": 0}]})",
+                                            std::string(MALHA_DATA_DIR) + "/t.json");
+  Simulation sim(p);
+  State x = p->initial_state();
+  for (long k = 0; k < std::lround(5.0 / dt); ++k) sim.advance(x);
+  EXPECT_TRUE(x.R.allFinite());
+  return x.R.col(1).maxCoeff() - x.R.col(1).minCoeff();
+}
+
+TEST(Bending, ImportedMeshBendsAtItsHingesWithBothIntegrators) {
+  // Hung from one vertex the membrane sphere stretches into a 3.26 m bag; bending holds it
+  // rounder (measured 2.84 m at xi = 0.01, 2.48 m at xi = 0.1), and the implicit integrator
+  // comes to the same equilibrium as the paper's scheme.
+  const double membrane = hung_sphere_height(0.0, "paper", 0.005);
+  const double soft = hung_sphere_height(0.01, "paper", 0.005), stiff = hung_sphere_height(0.1, "paper", 0.005);
+  EXPECT_NEAR(membrane, 3.26, 0.02);
+  EXPECT_NEAR(soft, 2.837, 0.005);
+  EXPECT_NEAR(stiff, 2.483, 0.005);
+  EXPECT_NEAR(hung_sphere_height(0.1, "implicit", 0.02), stiff, 1e-5);
+}
+
+}  // namespace
+}  // namespace malha

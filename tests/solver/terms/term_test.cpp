@@ -4,6 +4,7 @@
 // the Jacobian of its gradient (in tension, where no projection acts).
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <random>
 
 #include "solver/discretization/geometry.hpp"
@@ -120,6 +121,32 @@ void expect_hessian_is_jacobian(const ElasticTerm& t, const SparseMatrix& patter
     EXPECT_GT(largest, 1e-3);
     EXPECT_LT(worst, 1e-5 * largest) << "seed " << seed;
   }
+}
+
+// The same at a force-free state (the gradient of the gradient is then the whole Hessian).
+void expect_hessian_is_jacobian_at_rest(const ElasticTerm& t, const SparseMatrix& pattern, const Points& R) {
+  SCOPED_TRACE(t.name() + " at rest");
+  const int n = static_cast<int>(R.rows());
+  std::vector<int> all(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) all[static_cast<std::size_t>(i)] = i;
+  BlockHessian H(pattern, all, n);
+  H.set_zero();
+  t.add_hessian(R, t.freeze(R), H);
+  const double e = 1e-6;
+  const Points v = perturbed(Points::Zero(n, 3), 1.0, 5);
+  const Points dg = (step_gradient(t, R + e * v, t.freeze(R)) - step_gradient(t, R - e * v, t.freeze(R))) / (2 * e);
+  Eigen::VectorXd vv(3 * n);
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) vv[3 * i + k] = v(i, k);
+  const Eigen::VectorXd Hv = H.matrix() * vv;
+  double worst = 0, largest = 0;
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) {
+      worst = std::max(worst, std::abs(Hv[3 * i + k] - dg(i, k)));
+      largest = std::max(largest, std::abs(dg(i, k)));
+    }
+  EXPECT_GT(largest, 1e-3);
+  EXPECT_LT(worst, 1e-5 * largest);
 }
 
 const char* kSurfaces[] = {
@@ -243,6 +270,37 @@ TEST(Terms, PressureOnNonPlanarQuadsSaysItIsNoPotential) {
   EXPECT_FALSE(pressure.is_potential());
   const auto [worst, largest] = gradient_mismatch(pressure, perturbed(p->rest, 0.05, 4), 1e-6);
   EXPECT_GT(worst, 1e-3 * largest);
+}
+
+}  // namespace
+}  // namespace malha
+
+namespace malha {
+namespace {
+
+TEST(Terms, HingeBendingOfImportedMeshesIsAPotential) {
+  // Triangles (the tetrahedron, the open sheet) and quads (the UV sphere, the cube: each face's
+  // normal from its vector area), perturbed away from rest.
+  for (const char* json : {R"({"surface": {"mesh": "tetrahedron.obj"}, "material": {"xi": 0.7}})",
+                           R"({"surface": {"mesh": "sheet.obj"}, "material": {"xi": 0.7}})",
+                           R"({"surface": {"mesh": "uv_sphere_seams.obj"}, "material": {"xi": 0.7}})",
+                           R"({"surface": {"mesh": "cube.off"}, "material": {"xi": 0.7}})"}) {
+    SCOPED_TRACE(json);
+    const ProblemPtr p = testing::problem_from_json(json, std::string(MALHA_DATA_DIR) + "/t.json");
+    ASSERT_NE(p->elastic->hinges(), nullptr);
+    const HingeBendingTerm& h = *p->elastic->hinges();
+    EXPECT_GT(h.num_hinges(), 3u);
+    const Points R = perturbed(p->rest, 0.03, 21);
+    expect_potential(h, R);
+    expect_lagged_matrix_gives_force(h, p->elastic->pattern(), R);
+    // At rest (and any rigid motion of it) the Gauss-Newton Hessian is the exact one.
+    const Eigen::Matrix3d Q = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, -2, 1).normalized()).toRotationMatrix();
+    const Points moved = (p->rest * Q.transpose()).rowwise() + Eigen::RowVector3d(0.2, 0.1, -0.3);
+    Points F = Points::Zero(moved.rows(), 3);
+    h.add_force(moved, F);
+    EXPECT_LT(F.cwiseAbs().maxCoeff(), 1e-12) << "a rigid motion of the rest shape is not bent";
+    expect_hessian_is_jacobian_at_rest(h, p->elastic->pattern(), moved);
+  }
 }
 
 }  // namespace
