@@ -3,6 +3,7 @@
 // plate flattens out, and long runs stay bounded, with both integrators.
 #include <gtest/gtest.h>
 
+#include <Eigen/SVD>
 #include <cmath>
 
 #include "solver/simulation.hpp"
@@ -108,6 +109,39 @@ TEST(Bending, ImportedMeshBendsAtItsHingesWithBothIntegrators) {
   EXPECT_NEAR(soft, 2.837, 0.005);
   EXPECT_NEAR(stiff, 2.483, 0.005);
   EXPECT_NEAR(hung_sphere_height(0.1, "implicit", 0.02), stiff, 1e-5);
+}
+
+}  // namespace
+}  // namespace malha
+
+namespace malha {
+namespace {
+
+TEST(Bending, BumpOnAnImportedSheetFlattens) {
+  // data/sheet.obj (a triangulated 1 x 1 sheet) with its interior vertices lifted into a bump,
+  // free, no gravity: the hinges' force restores it flat with either integrator.
+  for (const auto& [integrator, dt] : {std::pair<const char*, double>{"paper", 0.002}, {"implicit", 0.02}}) {
+    SCOPED_TRACE(integrator);
+    const auto p = testing::problem_from_json(std::string(R"({"surface": {"mesh": "sheet.obj"},
+      "material": {"xi": 0.05, "density": 0.02, "damping": 0.05}, "gravity": [0, 0, 0], "dt": )") + std::to_string(dt) +
+                                                  R"(, "integrator": ")" + integrator + R"("})",
+                                              std::string(MALHA_DATA_DIR) + "/t.json");
+    Simulation sim(p);
+    State x = p->initial_state();
+    const Eigen::RowVector3d lo = p->rest.colwise().minCoeff(), hi = p->rest.colwise().maxCoeff();
+    for (Eigen::Index i = 0; i < x.R.rows(); ++i) {
+      const double u = (x.R(i, 0) - lo.x()) / (hi.x() - lo.x()), v = (x.R(i, 2) - lo.z()) / (hi.z() - lo.z());
+      x.R(i, 1) += 0.02 * std::sin(3.14159265 * u) * std::sin(3.14159265 * v);
+    }
+    const double height0 = x.R.col(1).maxCoeff() - x.R.col(1).minCoeff();
+    ASSERT_GT(height0, 0.01);
+    for (long k = 0; k < std::lround(30 / dt); ++k) sim.advance(x);
+    EXPECT_TRUE(x.R.allFinite());
+    // Flat again: every vertex in one plane (the sheet may have drifted and turned as a whole).
+    const Eigen::RowVector3d c = x.R.colwise().mean();
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd((x.R.rowwise() - c), Eigen::ComputeThinV);
+    EXPECT_LT(svd.singularValues()[2] / std::sqrt(static_cast<double>(x.R.rows())), 1e-3 * height0) << "flat again";
+  }
 }
 
 }  // namespace
