@@ -91,7 +91,8 @@ target_link_libraries(malha_io PUBLIC malha::topology malha::solver PRIVATE nloh
 add_executable(malha
   apps/malha/main.cpp
   apps/malha/inspect_command.cpp
-  apps/malha/simulate_command.cpp)
+  apps/malha/simulate_command.cpp
+  apps/malha/run_directory.cpp)
 target_link_libraries(malha PRIVATE malha::io malha::solver nlohmann_json::nlohmann_json CLI11::CLI11 malha_warnings)
 
 if(MALHA_BUILD_BENCHMARKS)

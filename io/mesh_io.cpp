@@ -1,5 +1,9 @@
 #include "io/mesh_io.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
@@ -151,8 +155,8 @@ PolygonSoup parse_off(const std::string& text, const std::string& name) {
     r.fail("bad counts line: expected 'VERTICES FACES EDGES'");
   const long nv = r.integer(counts[0], "vertex count");
   const long nf = r.integer(counts[1], "face count");
-  if (counts.size() == 3) (void)r.integer(counts[2], "edge count");
-  if (nv < 0 || nf < 0) r.fail("counts must not be negative");
+  const long ne = counts.size() == 3 ? r.integer(counts[2], "edge count") : 0;  // unused, but checked
+  if (nv < 0 || nf < 0 || ne < 0) r.fail("counts must not be negative");
   if (nv > (1L << 31) || nf > (1L << 31)) r.fail("counts are too large");
 
   PolygonSoup soup;
@@ -298,22 +302,37 @@ std::string format_obj(const PolygonSoup& soup) {
 }
 
 void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp-malha";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error(path + ": cannot write: " + std::strerror(errno));
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.flush();
-    if (!out) {
+  // A temporary of our own in the destination's directory, created exclusively under a unique
+  // name (mkstemps: O_CREAT | O_EXCL, so nothing planted there, a symlink included, is ever
+  // opened), then renamed over the destination: an existing file is never half-written.
+  std::string tmp = path + ".XXXXXX.tmp-malha";
+  const int fd = ::mkstemps(tmp.data(), static_cast<int>(std::strlen(".tmp-malha")));
+  if (fd < 0) throw Error(path + ": cannot write: " + std::strerror(errno));
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string why = std::strerror(errno);
+      ::close(fd);
       std::remove(tmp.c_str());
-      throw Error(path + ": write failed");
+      throw Error(path + ": write failed: " + why);
     }
+    done += static_cast<std::size_t>(n);
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
+  static const mode_t mask = [] {  // the mode a plain open() would give: 0666 less the umask
+    const mode_t m = ::umask(0);
+    ::umask(m);
+    return m;
+  }();
+  if (::fchmod(fd, 0666 & ~mask) != 0 || ::close(fd) != 0) {
     std::remove(tmp.c_str());
-    throw Error(path + ": cannot replace: " + ec.message());
+    throw Error(path + ": write failed: " + std::strerror(errno));
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw Error(path + ": cannot replace: " + why);
   }
 }
 

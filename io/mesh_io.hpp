@@ -42,7 +42,9 @@ void write_mesh(const std::string& path, const PolygonSoup& soup);
 std::string format_off(const PolygonSoup& soup);
 std::string format_obj(const PolygonSoup& soup);
 
-/// Writes text to `path` through a temporary file and an atomic rename.
+/// Writes text to `path` through a temporary file and an atomic rename. The temporary,
+/// `PATH.XXXXXX.tmp-malha` beside the destination, is created exclusively under a unique name,
+/// so nothing already at any name (a planted symlink) is opened. Throws Error.
 void write_file_atomically(const std::string& path, const std::string& text);
 
 /// Reads a whole file; throws InputError for a missing, unreadable or directory path.

@@ -301,6 +301,8 @@ Scene parse_scene(const std::string& text, const std::string& name) {
     std::string what = e.what();
     const auto colon = what.find("syntax error");
     throw InputError(name, line, "JSON " + (colon != std::string::npos ? what.substr(colon) : what));
+  } catch (const json::exception& e) {  // a number out of range (1e400) and the like
+    throw InputError(name, 0, std::string("JSON: ") + e.what());
   }
   Scene s;
   s.file = name;

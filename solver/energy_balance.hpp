@@ -42,9 +42,9 @@ class EnergyBalance {
   /// (xi-bending in the paper's form and tension-field stretch have none).
   bool checked() const { return checked_; }
   /// Why the run must be stopped, if the integrator created more energy since its least
-  /// created moment than the surface's whole kinetic and elastic energy then (plus a floor
-  /// of 1e-3 of the energy that has flowed through the run): it is no longer the scene's
-  /// physics. nullopt while the balance holds or is not checked.
+  /// created moment than both the surface's whole kinetic and elastic energy then and 1e-3 of
+  /// the energy that has flowed through the run (the larger of the two): it is no longer the
+  /// scene's physics. nullopt while the balance holds or is not checked.
   std::optional<std::string> divergence() const;
 
  private:

@@ -66,3 +66,13 @@ add_test(NAME cli.simulate_refuses_nonempty_dir COMMAND ${EXPECT} 2 "not empty"
 set_tests_properties(cli.simulate_refuses_nonempty_dir PROPERTIES DEPENDS cli.simulate_figure1)
 add_test(NAME cli.simulate_bad_scene_exits_2 COMMAND ${EXPECT} 2 "surface.rows: value 1 out of range"
   $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/bad_scene.json --out ${SIMOUT}/bad)
+
+# The output directory: nothing a user has there is lost, no two runs share one.
+foreach(case setup_failure user_files no_manifest planted_tmp killed_tmp lock signal)
+  add_test(NAME cli.run_directory_${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_directory.sh ${case}
+    $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/run_directory)
+endforeach()
+add_test(NAME cli.simulate_dt_nan_exits_2 COMMAND ${EXPECT} 2 "--dt: .* is not a finite number"
+  $<TARGET_FILE:malha> simulate ${SCENES}/figure1_two_fixed_points.json --out ${SIMOUT}/nan --dt nan)
+add_test(NAME cli.simulate_number_out_of_range_exits_2 COMMAND ${EXPECT} 2 "huge_number.json: JSON"
+  $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/huge_number.json --out ${SIMOUT}/huge)

@@ -1,5 +1,6 @@
 // `malha simulate SCENE.json --out DIR`: run a scene, write frames and summary.json.
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -8,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/malha/commands.hpp"
+#include "apps/malha/run_directory.hpp"
 #include "io/mesh_io.hpp"
 #include "io/scene.hpp"
 #include "solver/simulation.hpp"
@@ -25,30 +27,16 @@ struct SimulateOptions {
   bool overwrite = false, quiet = false;
 };
 
-// Output a user already has is never lost by accident: a non-empty DIR needs --overwrite, and
-// then only Malha's own files (frames, summary) are replaced.
-void prepare_output(const SimulateOptions& o) {
-  std::error_code ec;
-  if (fs::exists(o.out, ec) && !fs::is_directory(o.out, ec)) throw Error(o.out + ": exists and is not a directory");
-  if (fs::is_directory(o.out, ec) && !fs::is_empty(o.out, ec)) {
-    if (!o.overwrite) throw Error(o.out + ": directory is not empty (pass --overwrite to replace an earlier run)");
-    for (const auto& e : fs::directory_iterator(o.out)) {
-      const std::string name = e.path().filename().string();
-      if ((name.rfind("frame_", 0) == 0 && (e.path().extension() == ".obj" || e.path().extension() == ".off")) ||
-          name == "summary.json" || name == "energy.csv")
-        fs::remove(e.path());
-    }
-  }
-  fs::create_directories(o.out, ec);
-  if (ec) throw Error(o.out + ": cannot create directory: " + ec.message());
-}
+// SIGINT and SIGTERM end a run after the step in progress: its frame and a summary that says
+// so are written (exit 130 / 143) instead of the process dying mid-run.
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_signal(int sig) { g_signal = sig; }
 
-void write_frame(const Problem& p, const io::Scene& scene, const std::string& dir, long index, const Points& R) {
+void write_frame(const Problem& p, const io::Scene& scene, RunDirectory& dir, long index, const Points& R) {
   char name[32];
   std::snprintf(name, sizeof name, "frame_%05ld", index);
   const PolygonSoup frame = p.output_frame(R);
-  for (const io::MeshFormat fmt : scene.formats)
-    io::write_mesh((fs::path(dir) / (std::string(name) + "." + name_of(fmt))).string(), frame);
+  for (const io::MeshFormat fmt : scene.formats) io::write_mesh(dir.file(std::string(name) + "." + name_of(fmt)), frame);
 }
 
 double kinetic_energy(const Eigen::VectorXd& mass, const Points& V) {
@@ -92,9 +80,13 @@ nlohmann::json ledger_json(const EnergyBalance& b) {
 int run(const SimulateOptions& o) {
   io::Scene scene = io::read_scene(o.scene);
   double& dt = scene.problem.dt;
-  if (o.dt > 0) {
+  if (o.dt != -1) {  // given: every number is checked before it is used or converted
+    if (!(std::isfinite(o.dt) && o.dt > 0)) throw Error("--dt: " + std::to_string(o.dt) + " is not a finite number > 0");
     dt = o.dt;
-    if (scene.duration) scene.steps = std::lround(*scene.duration / dt);  // keep the duration
+    if (scene.duration) {  // keep the duration
+      if (!(*scene.duration / dt <= 1e8)) throw Error("--dt: duration / dt is more than 1e8 steps");
+      scene.steps = std::lround(*scene.duration / dt);
+    }
   }
   if (o.steps >= 0) scene.steps = o.steps;
   if (scene.steps > 100000000) throw Error(std::to_string(scene.steps) + " steps requested: more than 1e8");
@@ -102,14 +94,15 @@ int run(const SimulateOptions& o) {
   const std::shared_ptr<const Problem> problem = io::build_problem(scene);
   const Problem& s = *problem;
   Simulation sim(problem);
-  prepare_output(o);
+  // Only now, with the scene read and its problem built, may an earlier run's files go.
+  RunDirectory dir(o.out, o.overwrite);
   const Collisions& collisions = sim.collisions();
   State st = s.initial_state();
   const auto t0 = std::chrono::steady_clock::now();
   long frames = 0;
   sim.begin(st);
-  EnergyLog energy_log((fs::path(o.out) / "energy.csv").string());
-  write_frame(s, scene, o.out, frames++, st.R);
+  EnergyLog energy_log(dir.file("energy.csv"));
+  write_frame(s, scene, dir, frames++, st.R);
   energy_log.add(0, st.t, sim.energy().ledger());
   double max_drift = 0, max_gap = s.max_seam_gap(st.R);
   // Exact node-obstacle distance at every frame; between frames the simulation tracks the
@@ -117,6 +110,9 @@ int run(const SimulateOptions& o) {
   double frame_distance = collisions.empty() ? 0.0 : collisions.min_distance(st.R, st.t);
   std::string error;
   long done = 0;
+  g_signal = 0;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
   for (long k = 1; k <= scene.steps; ++k) {
     try {
       sim.advance(st);
@@ -127,12 +123,16 @@ int run(const SimulateOptions& o) {
     done = k;
     max_drift = std::max(max_drift, s.fixed.max_drift(st.R, st.t));
     max_gap = std::max(max_gap, s.max_seam_gap(st.R));
-    if (k % scene.output_every == 0 || k == scene.steps) {
-      write_frame(s, scene, o.out, frames++, st.R);
+    if (k % scene.output_every == 0 || k == scene.steps || g_signal) {
+      write_frame(s, scene, dir, frames++, st.R);
       energy_log.add(k, st.t, sim.energy().ledger());
       if (!collisions.empty()) frame_distance = std::min(frame_distance, collisions.min_distance(st.R, st.t));
     }
+    if (g_signal) break;
   }
+  const int interrupted = g_signal;
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const RunStatistics& tm = sim.statistics();
   nlohmann::json j;
@@ -168,6 +168,7 @@ int run(const SimulateOptions& o) {
   j["elastic_energy"] = s.elastic->energy(st.R);
   j["energy"] = ledger_json(sim.energy());
   j["finite"] = error.empty();
+  j["interrupted"] = interrupted != 0;
   j["error"] = error.empty() ? nlohmann::json(nullptr) : nlohmann::json(error);
   j["obstacles"] = collisions.obstacles().size();
   j["min_obstacle_distance"] = collisions.empty() ? nlohmann::json(nullptr) : nlohmann::json(std::min(frame_distance, sim.min_obstacle_distance()));
@@ -178,7 +179,7 @@ int run(const SimulateOptions& o) {
   nlohmann::json formats = nlohmann::json::array();
   for (const io::MeshFormat f : scene.formats) formats.push_back(name_of(f));
   j["frame_formats"] = formats;
-  io::write_file_atomically((fs::path(o.out) / "summary.json").string(), j.dump(2) + "\n");
+  io::write_file_atomically(dir.file("summary.json"), j.dump(2) + "\n");
   if (!o.quiet)
     std::cout << s.description << ": " << done << " steps of " << dt << " s in " << wall << " s ("
               << (done ? 1e3 * wall / static_cast<double>(done) : 0.0) << " ms/step), " << frames << " frames in " << o.out
@@ -186,6 +187,11 @@ int run(const SimulateOptions& o) {
   if (!error.empty()) {
     std::cerr << "malha: " << o.scene << ": " << error << " (summary.json says how far it got)\n";
     return 3;
+  }
+  if (interrupted) {
+    std::cerr << "malha: " << o.scene << ": interrupted by signal " << interrupted << " after step " << done
+              << "; its frame and summary.json are written\n";
+    return 128 + interrupted;
   }
   return 0;
 }
@@ -203,10 +209,13 @@ Command add_simulate_command(CLI::App& app) {
   sub->add_option("--dt", o->dt, "time step in seconds (overrides the scene; a scene's duration is kept)")
       ->check(CLI::PositiveNumber);
   sub->add_option("--every", o->every, "write a frame every K steps (overrides the scene)")->check(CLI::PositiveNumber);
-  sub->add_flag("--overwrite", o->overwrite, "replace the frames and summary of an earlier run in DIR");
+  sub->add_flag("--overwrite", o->overwrite,
+                "replace an earlier run in DIR: exactly the files its manifest lists (a user's files stay)");
   sub->add_flag("--quiet", o->quiet, "print nothing on success");
-  sub->footer("Exit status: 0 on success; 2 for a bad scene, mesh or option; 3 when the run became\n"
-              "singular or non-finite (summary.json is still written and says where).");
+  sub->footer("Exit status: 0 on success; 2 for a bad scene, mesh or option, or an output directory in\n"
+              "use; 3 when the run became singular, non-finite or diverged (by its motion or its energy\n"
+              "balance; summary.json is still written and says where); 130 / 143 after SIGINT / SIGTERM\n"
+              "(the run stops after the step in progress, writes its frame and a summary that says so).");
   return {sub, [o]() { return run(*o); }};
 }
 

@@ -55,7 +55,9 @@ class Collisions {
   /// The safety net behind the penalty force: a node that came within epsilon / 4 of an
   /// obstacle's sampled surface (measured along the nearest sample's normal, on the outside of
   /// a closed obstacle and on the side it came from of a plate) is put back at epsilon / 4 and
-  /// loses its approaching velocity. The penalty
+  /// loses its approaching velocity. Only nodes within the contact force's reach of a sample
+  /// are seen (the search is local): the substeps keep a node that comes from outside from
+  /// getting deeper than that, but a node placed or carried deep inside is not found. The penalty
   /// force's work is bounded where a node aims between samples, so without this a fast enough
   /// node slips through a thin plate. `search` is at (R, t) on entry and is brought up to date
   /// for the nodes put back. Returns how many nodes were put back, and lowers `min_distance` to

@@ -67,6 +67,10 @@ double HingeBendingTerm::angle(const Hinge& h, const Points& R, std::vector<Eige
   const double s = n0.cross(n1).dot(e), c = n0.dot(n1), q = s * s + c * c;
   const double theta = std::atan2(s, c);
   if (!gradient) return theta;
+  if (!(q > 1e-12)) {  // a non-planar polygon whose mean normal lies along the edge: no angle to turn
+    gradient->assign(h.dofs.size(), Eigen::Vector3d::Zero());
+    return theta;
+  }
   // d theta = (c ds - s dc) / (s^2 + c^2), s = n0 . (n1 x e) = n1 . (e x n0), c = n0 . n1.
   const Eigen::Vector3d g_n0 = (c * n1.cross(e) - s * n1) / q;
   const Eigen::Vector3d g_n1 = (c * e.cross(n0) - s * n0) / q;
@@ -98,10 +102,13 @@ Eigen::VectorXd HingeBendingTerm::angles(const Points& R) const {
   return out;
 }
 
+// theta - theta0 on (-pi, pi]: a hinge folded through +-pi has turned a little, not 2 pi.
+double HingeBendingTerm::turn(const Hinge& h, double theta) { return std::remainder(theta - h.rest_angle, 2 * M_PI); }
+
 double HingeBendingTerm::energy(const Points& R) const {
   double e = 0;
   for (const Hinge& h : hinges_) {
-    const double d = angle(h, R, nullptr) - h.rest_angle;
+    const double d = turn(h, angle(h, R, nullptr));
     e += h.stiffness * d * d;
   }
   return e;
@@ -110,7 +117,7 @@ double HingeBendingTerm::energy(const Points& R) const {
 void HingeBendingTerm::add_force(const Points& R, Points& F) const {
   std::vector<Eigen::Vector3d> g;
   for (const Hinge& h : hinges_) {
-    const double d = angle(h, R, &g) - h.rest_angle;
+    const double d = turn(h, angle(h, R, &g));
     for (std::size_t k = 0; k < h.dofs.size(); ++k) F.row(h.dofs[k]) -= 2 * h.stiffness * d * g[k].transpose();
   }
 }

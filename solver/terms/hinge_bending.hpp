@@ -48,6 +48,7 @@ class HingeBendingTerm final : public ElasticTerm {
   };
   // theta and d theta / d x for the hinge's dofs (3 per dof).
   double angle(const Hinge& h, const Points& R, std::vector<Eigen::Vector3d>* gradient) const;
+  static double turn(const Hinge& h, double theta);
 
   FaceList faces_;
   Points rest_;

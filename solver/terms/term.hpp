@@ -35,7 +35,8 @@ class ElasticTerm : public Term {
   /// has given its entries).
   virtual void bind(const SparseMatrix& pattern) = 0;
   /// The paper's lagged-weight matrix (eq. 22): adds K_term(R) to `values` (pattern order),
-  /// with K_term(R) R = -force(R).
+  /// with K_term(R) R - b(R) = -force(R), b the lagged load below (zero for stretch, whose
+  /// force is K(R) R; the bending energy and the hinges give a constant K and the rest as b).
   virtual void add_lagged_stiffness(const Points& R, double* values) const = 0;
   /// The part of the force the lagged matrix leaves out, at R: the paper's scheme solves
   /// (K(R_t) + M/dt^2 + ...) R_{t+dt} = F + b(R_t) + ..., so that -K(R) R + b(R) = force(R).

@@ -96,6 +96,7 @@ INSTANTIATE_TEST_SUITE_P(
                       Malformed{"zero_index.obj", 4, "index 0 is not valid"},
                       Malformed{"unknown_statement.obj", 4, "unknown OBJ statement 'foo'"},
                       Malformed{"negative_count.off", 2, "must not be negative"},
+                      Malformed{"negative_edge_count.off", 2, "must not be negative"},
                       Malformed{"short_vertex.obj", 1, "needs 3 coordinates"},
                       Malformed{"empty_corner.obj", 4, "has no vertex index"}),
     [](const auto& p) {

@@ -305,3 +305,33 @@ TEST(Terms, HingeBendingOfImportedMeshesIsAPotential) {
 
 }  // namespace
 }  // namespace malha
+
+namespace malha {
+namespace {
+
+// Two triangles on the edge 0-1 (along x), the second folded by `angle` about it.
+Points hinge_pair(double angle) {
+  Points R(4, 3);
+  R << 0, 0, 0, 1, 0, 0, 0.5, 1, 0, 0.5, std::cos(angle), std::sin(angle);
+  return R;
+}
+
+TEST(Terms, HingeTurningThroughPiIsAShortTurnNotAFullOne) {
+  FaceList faces;
+  faces.add_face({0, 1, 2});
+  faces.add_face({1, 0, 3});
+  const Points rest = hinge_pair(0.6);  // a sharp crease, the faces 0.6 rad apart: theta0 near +-pi
+  const HingeBendingTerm h(faces, rest, Eigen::VectorXd::Constant(4, 1.0));
+  ASSERT_EQ(h.num_hinges(), 1u);
+  const double theta0 = h.angles(rest)[0];
+  // Folded 0.7 rad further, theta wraps past pi; the energy is that of a 0.7 rad turn.
+  const Points folded = hinge_pair(0.6 - 0.7);
+  const double theta = h.angles(folded)[0];
+  ASSERT_GT(std::abs(theta - theta0), 3.14159265358979) << "the raw difference wraps: " << theta << " vs " << theta0;
+  const double k = h.energy(hinge_pair(0.6 - 0.1)) / (0.1 * 0.1);
+  EXPECT_NEAR(h.energy(folded), k * 0.7 * 0.7, 1e-9 * k);
+  expect_potential(h, folded);
+}
+
+}  // namespace
+}  // namespace malha

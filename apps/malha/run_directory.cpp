@@ -1,0 +1,109 @@
+#include "apps/malha/run_directory.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "io/mesh_io.hpp"
+#include "topology/error.hpp"
+
+namespace malha::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+constexpr const char* kLock = ".malha-lock";
+constexpr const char* kManifest = ".malha-manifest";
+constexpr const char* kManifestHeader = "# files written by a malha run; malha simulate --overwrite removes exactly these";
+
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+}  // namespace
+
+bool is_run_file_name(const std::string& name) {
+  if (name == "summary.json" || name == "energy.csv") return true;
+  // frame_ + at least five digits + .obj or .off
+  if (name.rfind("frame_", 0) != 0 || !(ends_with(name, ".obj") || ends_with(name, ".off"))) return false;
+  const std::string digits = name.substr(6, name.size() - 10);
+  return digits.size() >= 5 && digits.find_first_not_of("0123456789") == std::string::npos;
+}
+
+RunDirectory::RunDirectory(std::string dir, bool overwrite) : dir_(std::move(dir)) {
+  std::error_code ec;
+  if (fs::exists(fs::symlink_status(dir_, ec)) && !fs::is_directory(dir_, ec))
+    throw Error(dir_ + ": exists and is not a directory");
+  fs::create_directories(dir_, ec);
+  if (ec) throw Error(dir_ + ": cannot create directory: " + ec.message());
+  // The lock first: nothing is looked at, let alone removed, while another run writes here.
+  const std::string lock = (fs::path(dir_) / kLock).string();
+  lock_fd_ = ::open(lock.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0666);
+  if (lock_fd_ < 0) throw Error(dir_ + ": cannot lock: " + std::strerror(errno));
+  if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
+    char pid[32] = {0};
+    const ssize_t n = ::pread(lock_fd_, pid, sizeof pid - 1, 0);
+    ::close(lock_fd_);
+    lock_fd_ = -1;
+    throw Error(dir_ + ": another malha run (process " + std::string(pid, n > 0 ? static_cast<std::size_t>(n) : 0) +
+                ") is writing into this directory");
+  }
+  const std::string me = std::to_string(::getpid());
+  if (::ftruncate(lock_fd_, 0) != 0 || ::pwrite(lock_fd_, me.data(), me.size(), 0) < 0)
+    throw Error(dir_ + ": cannot write its lock: " + std::strerror(errno));
+
+  std::set<std::string> earlier;
+  {
+    std::ifstream in(fs::path(dir_) / kManifest);
+    std::string line;
+    while (std::getline(in, line))
+      if (!line.empty() && line[0] != '#' && line.find('/') == std::string::npos && line != "." && line != "..") earlier.insert(line);
+  }
+  bool empty = true;
+  for (const auto& e : fs::directory_iterator(dir_)) {
+    const std::string name = e.path().filename().string();
+    if (name != kLock && name != kManifest) empty = false;
+  }
+  if (empty) return;
+  if (!overwrite) throw Error(dir_ + ": directory is not empty (pass --overwrite to replace an earlier run)");
+  // Only after the new run has built its problem (the caller's order): remove what the earlier
+  // run listed, and the temporaries a killed run left; keep everything else.
+  for (const std::string& name : earlier) {
+    const fs::path p = fs::path(dir_) / name;
+    if (fs::is_regular_file(fs::symlink_status(p, ec))) fs::remove(p, ec);
+  }
+  for (const auto& e : fs::directory_iterator(dir_)) {
+    const std::string name = e.path().filename().string();
+    if (ends_with(name, ".tmp-malha") && fs::is_regular_file(e.symlink_status(ec))) fs::remove(e.path(), ec);
+  }
+  for (const auto& e : fs::directory_iterator(dir_)) {
+    const std::string name = e.path().filename().string();
+    if (is_run_file_name(name))
+      throw Error(e.path().string() + ": is not a file of an earlier malha run (not in its " + kManifest +
+                  "): refusing to replace it; move it or choose another directory");
+  }
+  fs::remove(fs::path(dir_) / kManifest, ec);
+}
+
+RunDirectory::~RunDirectory() {
+  if (lock_fd_ >= 0) ::close(lock_fd_);  // releases the flock; the lock file stays, unlocked
+}
+
+std::string RunDirectory::file(const std::string& name) {
+  if (written_.insert(name).second) write_manifest();
+  return (fs::path(dir_) / name).string();
+}
+
+void RunDirectory::write_manifest() const {
+  std::ostringstream text;
+  text << kManifestHeader << "\n";
+  for (const std::string& n : written_) text << n << "\n";
+  io::write_file_atomically((fs::path(dir_) / kManifest).string(), text.str());
+}
+
+}  // namespace malha::app

@@ -1,0 +1,40 @@
+#pragma once
+// The output directory of a run: nothing a user has there is lost, and two runs never write
+// into one directory at once.
+//  - A lock (`DIR/.malha-lock`, flock) is held for the whole run; a second run into the same
+//    directory is refused with the first one's process id.
+//  - Every file the run writes is listed in `DIR/.malha-manifest`; `--overwrite` removes
+//    exactly the files an earlier run listed there (and temporaries a killed run left behind),
+//    never a user's file, however it is named. A file of someone else's where this run would
+//    write is refused, not replaced.
+#include <set>
+#include <string>
+
+namespace malha::app {
+
+class RunDirectory {
+ public:
+  /// Creates `dir` if needed, locks it and clears the earlier run's files when `overwrite`.
+  /// Throws Error (exit 2) when the directory cannot be used: not a directory, locked by a
+  /// running process, not empty without `overwrite`, or holding a file that is not Malha's
+  /// under a name this run writes.
+  RunDirectory(std::string dir, bool overwrite);
+  ~RunDirectory();
+  RunDirectory(const RunDirectory&) = delete;
+  RunDirectory& operator=(const RunDirectory&) = delete;
+
+  /// The path of `name` in the directory, recorded in the manifest before anything is written.
+  std::string file(const std::string& name);
+
+ private:
+  void write_manifest() const;
+
+  std::string dir_;
+  int lock_fd_ = -1;
+  std::set<std::string> written_;
+};
+
+/// Whether `name` is one Malha's runs write: frame_NNNNN.obj / .off, summary.json, energy.csv.
+bool is_run_file_name(const std::string& name);
+
+}  // namespace malha::app

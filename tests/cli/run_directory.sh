@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# run_directory.sh CASE MALHA SCENES WORK: the output directory keeps what a user has there.
+#   setup_failure  a scene that fails set-up leaves the earlier run whole (--overwrite)
+#   user_files     --overwrite removes the earlier run's files and keeps a user's, whatever the names
+#   no_manifest    a file of someone else's where a frame would go is refused, not replaced
+#   planted_tmp    a symlink planted at a temporary's old fixed name is never followed
+#   killed_tmp     a temporary left by a killed run is removed by --overwrite
+#   lock           a second run into a directory in use is refused with the first one's pid
+#   signal         SIGTERM ends the run after a step: frame, summary "interrupted": true, exit 143
+set -u
+case_=$1 malha=$2 scenes=$3 work=$4/$1
+rm -rf "$work" && mkdir -p "$work"
+fig1=$scenes/figure1_two_fixed_points.json
+fail() { printf 'FAIL %s: %s\n' "$case_" "$*"; exit 1; }
+run() { "$malha" simulate "$@" --quiet; }
+
+case $case_ in
+  setup_failure)
+    run "$fig1" --out "$work/d" --steps 12 || fail "first run"
+    before=$(ls "$work/d" | sort)
+    # Every node fixed: refused at set-up (exit 2), after reading the scene, before any removal.
+    fixed=""
+    for m in 0 1 2; do for n in 0 1 2; do fixed="$fixed${fixed:+, }{\"node\": [$m, $n]}"; done; done
+    printf '{"surface": {"rows": 3, "cols": 3}, "fixed": [%s]}\n' "$fixed" > "$work/all_fixed.json"
+    out=$(run "$work/all_fixed.json" --out "$work/d" --overwrite 2>&1); rc=$?
+    [ $rc -eq 2 ] || fail "expected exit 2, got $rc: $out"
+    grep -q "every vertex is fixed" <<<"$out" || fail "message: $out"
+    [ "$(ls "$work/d" | sort)" = "$before" ] || fail "the earlier run lost files"
+    ;;
+  user_files)
+    run "$fig1" --out "$work/d" --steps 20 --every 10 || fail "first run"
+    echo mine > "$work/d/frame_reference.obj"
+    echo mine > "$work/d/notes.txt"
+    run "$fig1" --out "$work/d" --steps 10 --every 10 --overwrite || fail "second run"
+    [ "$(cat "$work/d/frame_reference.obj")" = mine ] || fail "a user's frame_reference.obj was touched"
+    [ -f "$work/d/notes.txt" ] || fail "a user's notes.txt was removed"
+    [ ! -e "$work/d/frame_00002.obj" ] || fail "the earlier run's frame_00002.obj is still there"
+    [ -f "$work/d/frame_00001.obj" ] && [ -f "$work/d/summary.json" ] || fail "the new run's files are missing"
+    ;;
+  no_manifest)
+    mkdir -p "$work/d" && echo mine > "$work/d/frame_00000.obj"
+    out=$(run "$fig1" --out "$work/d" --steps 1 --overwrite 2>&1); rc=$?
+    [ $rc -eq 2 ] || fail "expected exit 2, got $rc: $out"
+    grep -q "not a file of an earlier malha run" <<<"$out" || fail "message: $out"
+    [ "$(cat "$work/d/frame_00000.obj")" = mine ] || fail "someone else's frame_00000.obj was replaced"
+    mkdir -p "$work/e/frame_00000.obj"  # a directory named like a frame
+    out=$(run "$fig1" --out "$work/e" --steps 1 --overwrite 2>&1); rc=$?
+    [ $rc -eq 2 ] || fail "a directory named like a frame: expected exit 2, got $rc: $out"
+    ;;
+  planted_tmp)
+    mkdir -p "$work/d" && echo precious > "$work/target"
+    ln -s "$work/target" "$work/d/summary.json.tmp-malha"
+    ln -s "$work/target" "$work/d/frame_00000.obj.tmp-malha"
+    run "$fig1" --out "$work/d" --steps 1 --overwrite || fail "run"
+    [ "$(cat "$work/target")" = precious ] || fail "the symlink's target was overwritten"
+    ;;
+  killed_tmp)
+    run "$fig1" --out "$work/d" --steps 1 || fail "first run"
+    echo partial > "$work/d/frame_00001.obj.AbC123.tmp-malha"
+    run "$fig1" --out "$work/d" --steps 1 --overwrite || fail "second run"
+    ls "$work/d" | grep -q 'tmp-malha$' && fail "a killed run's temporary is still there"
+    ;;
+  lock)
+    "$malha" simulate "$fig1" --out "$work/d" --steps 400000 --every 100000 --quiet & first=$!
+    sleep 1
+    out=$(run "$fig1" --out "$work/d" --steps 1 --overwrite 2>&1); rc=$?
+    kill -TERM $first; wait $first
+    [ $rc -eq 2 ] || fail "expected exit 2, got $rc: $out"
+    grep -q "another malha run (process $first)" <<<"$out" || fail "message: $out"
+    ;;
+  signal)
+    "$malha" simulate "$fig1" --out "$work/d" --steps 400000 --every 100000 --quiet 2>/dev/null & pid=$!
+    sleep 1
+    kill -TERM $pid; wait $pid; rc=$?
+    [ $rc -eq 143 ] || fail "expected exit 143, got $rc"
+    grep -q '"interrupted": true' "$work/d/summary.json" || fail "summary does not say interrupted"
+    n=$(ls "$work/d" | grep -c '^frame_.*\.obj$')
+    [ "$n" -eq 2 ] || fail "expected the first frame and the interrupted step's frame, got $n"
+    ;;
+  *) fail "unknown case" ;;
+esac
+echo "ok $case_"
