@@ -336,6 +336,18 @@ void write_file_atomically(const std::string& path, const std::string& text) {
   }
 }
 
+void append_to_file(const std::string& path, const std::string& text) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0666);
+  if (fd < 0) throw Error(path + ": cannot write: " + std::strerror(errno));
+  ssize_t n;
+  do {
+    n = ::write(fd, text.data(), text.size());
+  } while (n < 0 && errno == EINTR);
+  const int saved = errno;
+  ::close(fd);
+  if (n != static_cast<ssize_t>(text.size())) throw Error(path + ": write failed: " + std::strerror(saved));
+}
+
 void write_mesh(const std::string& path, const PolygonSoup& soup) {
   write_file_atomically(path, format_from_path(path) == MeshFormat::off ? format_off(soup) : format_obj(soup));
 }

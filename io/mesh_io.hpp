@@ -47,6 +47,10 @@ std::string format_obj(const PolygonSoup& soup);
 /// so nothing already at any name (a planted symlink) is opened. Throws Error.
 void write_file_atomically(const std::string& path, const std::string& text);
 
+/// Appends `text` to `path` (created if missing, never through a symlink) in one write, so a
+/// killed process leaves every earlier line whole. Throws Error.
+void append_to_file(const std::string& path, const std::string& text);
+
 /// Reads a whole file; throws InputError for a missing, unreadable or directory path.
 std::string read_file(const std::string& path);
 

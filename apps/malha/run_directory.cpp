@@ -8,7 +8,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include "io/mesh_io.hpp"
 #include "topology/error.hpp"
@@ -95,15 +94,11 @@ RunDirectory::~RunDirectory() {
 }
 
 std::string RunDirectory::file(const std::string& name) {
-  if (written_.insert(name).second) write_manifest();
+  // Listed before it is written, one appended line per file: a killed run's manifest still
+  // names everything it left (a torn last line names nothing that exists).
+  if (written_.insert(name).second)
+    io::append_to_file((fs::path(dir_) / kManifest).string(), (written_.size() == 1 ? std::string(kManifestHeader) + "\n" : "") + name + "\n");
   return (fs::path(dir_) / name).string();
-}
-
-void RunDirectory::write_manifest() const {
-  std::ostringstream text;
-  text << kManifestHeader << "\n";
-  for (const std::string& n : written_) text << n << "\n";
-  io::write_file_atomically((fs::path(dir_) / kManifest).string(), text.str());
 }
 
 }  // namespace malha::app

@@ -27,8 +27,6 @@ class RunDirectory {
   std::string file(const std::string& name);
 
  private:
-  void write_manifest() const;
-
   std::string dir_;
   int lock_fd_ = -1;
   std::set<std::string> written_;

@@ -43,23 +43,24 @@ double kinetic_energy(const Eigen::VectorXd& mass, const Points& V) {
   return 0.5 * (mass.array() * V.rowwise().squaredNorm().array()).sum();
 }
 
-// DIR/energy.csv, one row per frame: the energy balance so far (EnergyBalance).
+// DIR/energy.csv, one row per frame: the energy balance so far (EnergyBalance), appended a
+// whole row at a time.
 class EnergyLog {
  public:
-  explicit EnergyLog(std::string path)
-      : path_(std::move(path)),
-        text_("step,t,kinetic,stretch,bending,gravity,loads_work,contact_work,net_work,handle_work,damping_dissipated,residual\n") {}
+  explicit EnergyLog(std::string path) : path_(std::move(path)) {
+    io::write_file_atomically(path_, "step,t,kinetic,stretch,bending,gravity,loads_work,contact_work,net_work,handle_work,"
+                                     "damping_dissipated,residual\n");
+  }
   void add(long step, double t, const EnergyLedger& e) {
     char row[512];
     std::snprintf(row, sizeof row, "%ld,%.9g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", step, t, e.kinetic,
                   e.stretch, e.bending, e.gravity, e.loads_work, e.contact_work, e.net_work, e.handle_work,
                   e.damping_dissipated, e.residual);
-    text_ += row;
-    io::write_file_atomically(path_, text_);
+    io::append_to_file(path_, row);
   }
 
  private:
-  std::string path_, text_;
+  std::string path_;
 };
 
 nlohmann::json ledger_json(const EnergyBalance& b) {
