@@ -1,16 +1,11 @@
 #include "solver/simulation.hpp"
 
-#include <chrono>
 #include <limits>
 
 #include "solver/discretization/geometry.hpp"
+#include "solver/timing.hpp"
 
 namespace malha {
-
-namespace {
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-}  // namespace
 
 Simulation::Simulation(std::shared_ptr<const Problem> problem) : Simulation(problem, problem->integrator) {}
 
@@ -49,7 +44,7 @@ void Simulation::advance_with_contact(State& s) {
   // the state since.
   if (!search_.matches(s.R, s.t)) search_.update(collisions_.obstacles(), s.R, s.t);
   const int k = collisions_.substeps(s.R, s.V, p.gravity.norm(), s.t, dt_, search_);
-  collision_seconds_ += since(t0);
+  collision_seconds_ += seconds_since(t0);
   const double h = dt_ / k;
   if (k > 1) integrator_->set_dt(h);
   for (int i = 0; i < k; ++i) {
@@ -57,14 +52,14 @@ void Simulation::advance_with_contact(State& s) {
     t0 = Clock::now();
     const Points normals = collisions_.needs_normals() ? vertex_normals(p.faces, s.R) : Points();
     const Points C = collisions_.forces(s.R, s.V, p.mass, F, normals, s.t, h, search_);
-    collision_seconds_ += since(t0);
+    collision_seconds_ += seconds_since(t0);
     const State before = s;
     integrator_->step(s, F + C);
     balance_.substep(before, s, F, C);
     t0 = Clock::now();
     search_.update(collisions_.obstacles(), s.R, s.t);
     const long moved = collisions_.project(s.R, s.V, before.R, s.t, h, held_, min_distance_, search_);
-    collision_seconds_ += since(t0);
+    collision_seconds_ += seconds_since(t0);
     if (moved) balance_.correction(s);
     projections_ += moved;
   }

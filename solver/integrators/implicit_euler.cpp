@@ -1,14 +1,10 @@
 #include "solver/integrators/implicit_euler.hpp"
 
 #include <algorithm>
-#include <chrono>
+
+#include "solver/timing.hpp"
 
 namespace malha {
-
-namespace {
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-}  // namespace
 
 ImplicitEuler::ImplicitEuler(std::shared_ptr<const Problem> problem, const IntegratorOptions& options)
     : problem_(std::move(problem)), model_(*problem_->elastic), options_(options) {
@@ -62,15 +58,15 @@ void ImplicitEuler::step(State& s, const Points& F) {
     H_.set_zero();
     for (const int dof : free) H_.add_identity(diag[static_cast<std::size_t>(dof)], mass[dof] / (dt * dt) + damping[dof] / dt);
     model_.add_hessian(x, frozen, H_);
-    stats_.assembly += since(t0);
+    stats_.assembly += seconds_since(t0);
     // Solve.
     t0 = Clock::now();
     if (solver_->factorize(H_.matrix()) != FactorStatus::ok)
       throw SolverError("step " + std::to_string(stats_.steps + 1) + ": the Newton matrix is not positive definite");
-    stats_.factorization += since(t0);
+    stats_.factorization += seconds_since(t0);
     t0 = Clock::now();
     if (!solver_->solve(b, delta)) throw SolverError("step " + std::to_string(stats_.steps + 1) + ": Newton solve not finite");
-    stats_.solve += since(t0);
+    stats_.solve += seconds_since(t0);
     ++stats_.linear_solves;
     // Scatter, with a backtracking line search on the potential (Armijo).
     t0 = Clock::now();
@@ -85,7 +81,7 @@ void ImplicitEuler::step(State& s, const Points& F) {
       trial = x + step * dx;
     }
     x = std::move(trial);
-    stats_.assembly += since(t0);
+    stats_.assembly += seconds_since(t0);
     converged = step * dx.cwiseAbs().maxCoeff() < tol;
   }
   if (!converged) ++stats_.unconverged_steps;

@@ -1,14 +1,10 @@
 #include "solver/integrators/paper_scheme.hpp"
 
 #include <algorithm>
-#include <chrono>
+
+#include "solver/timing.hpp"
 
 namespace malha {
-
-namespace {
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-}  // namespace
 
 PaperScheme::PaperScheme(std::shared_ptr<const Problem> problem, const IntegratorOptions& options)
     : PaperScheme(std::move(problem), options, make_linear_solver(options.solver)) {}

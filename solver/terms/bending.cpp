@@ -52,18 +52,8 @@ void BendingTerm::bind(const SparseMatrix& pattern) {
   // the four cell corners at one node share one group.
   products_.bind(pattern, ops_->weight, [this](std::uint32_t q, std::uint8_t slot, std::string& key) {
     if (slot == 1) return false;
-    const RowSparseMatrix& op = slot == 0 ? ops_->H11 : ops_->H22;
-    const double material = xi_(q, slot);
-    const std::uint8_t tag = static_cast<std::uint8_t>(slot + 3);
-    key.assign(reinterpret_cast<const char*>(&tag), 1);
-    key.append(reinterpret_cast<const char*>(&material), sizeof material);
-    key.append(reinterpret_cast<const char*>(&ops_->row_dof[q]), sizeof(std::uint32_t));
-    for (RowSparseMatrix::InnerIterator it(op, static_cast<int>(q)); it; ++it) {
-      const int c = static_cast<int>(it.col());
-      const double v = it.value();
-      key.append(reinterpret_cast<const char*>(&c), sizeof c);
-      key.append(reinterpret_cast<const char*>(&v), sizeof v);
-    }
+    OperatorProducts::row_key(static_cast<std::uint8_t>(slot + 3), xi_(q, slot), &ops_->row_dof[q], slot == 0 ? ops_->H11 : ops_->H22,
+                              q, key);
     return true;
   });
   if (constant_beta_) {

@@ -7,6 +7,19 @@
 
 namespace malha {
 
+void OperatorProducts::row_key(std::uint8_t tag, double material, const std::uint32_t* dof, const RowSparseMatrix& op,
+                               std::uint32_t row, std::string& key) {
+  key.assign(reinterpret_cast<const char*>(&tag), 1);
+  key.append(reinterpret_cast<const char*>(&material), sizeof material);
+  if (dof) key.append(reinterpret_cast<const char*>(dof), sizeof *dof);
+  for (RowSparseMatrix::InnerIterator it(op, static_cast<int>(row)); it; ++it) {
+    const int c = static_cast<int>(it.col());
+    const double v = it.value();
+    key.append(reinterpret_cast<const char*>(&c), sizeof c);
+    key.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+}
+
 void OperatorProducts::pattern_entries(std::vector<std::pair<int, int>>& entries) const {
   for (const Product& p : products_)
     for (int q = 0; q < p.left->outerSize(); ++q)

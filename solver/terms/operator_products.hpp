@@ -27,6 +27,11 @@ class OperatorProducts {
   /// where the coefficient of the slot is not determined by such a key.
   using ShareKey = std::function<bool(std::uint32_t row, std::uint8_t slot, std::string& key)>;
 
+  /// The ShareKey of a row whose coefficient is fixed by a tag (the slot), a material value,
+  /// an optional DOF (where a normal is taken) and the row's entries of `op`.
+  static void row_key(std::uint8_t tag, double material, const std::uint32_t* dof, const RowSparseMatrix& op, std::uint32_t row,
+                      std::string& key);
+
   OperatorProducts() = default;
   explicit OperatorProducts(std::vector<Product> products) : products_(std::move(products)) {}
 

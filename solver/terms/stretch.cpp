@@ -95,16 +95,7 @@ void StretchTerm::bind(const SparseMatrix& pattern) {
   // the tension field: its projected alpha11 depends on the row's alpha12 and alpha22 too.
   products_.bind(pattern, ops_->weight, [this](std::uint32_t q, std::uint8_t slot, std::string& key) {
     if (slot == 1 || tension_field_) return false;
-    const RowSparseMatrix& op = ops_->D[slot == 0 ? 0 : 1];
-    const double material = eta_(q, slot);
-    key.assign(reinterpret_cast<const char*>(&slot), 1);
-    key.append(reinterpret_cast<const char*>(&material), sizeof material);
-    for (RowSparseMatrix::InnerIterator it(op, static_cast<int>(q)); it; ++it) {
-      const int c = static_cast<int>(it.col());
-      const double v = it.value();
-      key.append(reinterpret_cast<const char*>(&c), sizeof c);
-      key.append(reinterpret_cast<const char*>(&v), sizeof v);
-    }
+    OperatorProducts::row_key(slot, eta_(q, slot), nullptr, ops_->D[slot == 0 ? 0 : 1], q, key);
     return true;
   });
   // Per quadrature row: the DOFs its two differences touch and the pattern slots between them.

@@ -1,6 +1,8 @@
 #pragma once
 // Problems for the solver tests, written as scene JSON (the format users write) and built
 // through the library's public API.
+#include <algorithm>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -17,6 +19,16 @@ inline std::shared_ptr<const Problem> problem_from_json(const std::string& json,
 /// The options a scene text describes, to change before building.
 inline ProblemOptions options_from_json(const std::string& json, const std::string& file = "test.json") {
   return io::parse_scene(json, file).problem;
+}
+
+/// `data/NAME` with every face reversed, written to the temporary directory; returns its path.
+inline std::string flipped_copy(const std::string& name) {
+  PolygonSoup s = io::read_mesh(std::string(MALHA_DATA_DIR) + "/" + name);
+  for (std::size_t f = 0; f < s.num_faces(); ++f)
+    std::reverse(s.face_vertices.begin() + s.face_start[f], s.face_vertices.begin() + s.face_start[f + 1]);
+  const auto path = std::filesystem::temp_directory_path() / ("malha_flipped_" + name);
+  io::write_mesh(path.string(), s);
+  return path.string();
 }
 
 /// Kinetic energy 1/2 sum m |v|^2.

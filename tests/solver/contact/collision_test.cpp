@@ -92,16 +92,6 @@ TEST(Collision, SampledAndImplicitSphereForcesRestAlike) {
   EXPECT_GT(b.min_distance, 0.0);
 }
 
-// Writes `name` with every face reversed.
-std::string flipped_copy(const std::string& name) {
-  PolygonSoup s = io::read_mesh(data(name));
-  for (std::size_t f = 0; f < s.num_faces(); ++f)
-    std::reverse(s.face_vertices.begin() + s.face_start[f], s.face_vertices.begin() + s.face_start[f + 1]);
-  const auto path = std::filesystem::temp_directory_path() / ("malha_flipped_" + name);
-  io::write_mesh(path.string(), s);
-  return path.string();
-}
-
 TEST(Collision, FlippedObstacleMeshCollidesTheSame) {
   auto scene = [](const std::string& file) {
     return R"({"surface": {"kind": "plane", "rows": 9, "cols": 9},
@@ -110,7 +100,7 @@ TEST(Collision, FlippedObstacleMeshCollidesTheSame) {
                      "path": [[0, 0, -1.2, 0]]}] })";
   };
   const RunResult a = run_scene(scene(data("uv_sphere_seams.obj")), 300);
-  const RunResult b = run_scene(scene(flipped_copy("uv_sphere_seams.obj")), 300);
+  const RunResult b = run_scene(scene(testing::flipped_copy("uv_sphere_seams.obj")), 300);
   EXPECT_GT(a.min_distance, 0.0);
   EXPECT_NEAR(a.min_distance, b.min_distance, 1e-9);
   EXPECT_LT((a.state.R - b.state.R).cwiseAbs().maxCoeff(), 1e-9);

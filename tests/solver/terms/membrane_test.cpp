@@ -55,22 +55,10 @@ TEST(Membrane, PressurisedSphereStaysASphereOfThePredictedRadius) {
 }  // namespace
 }  // namespace malha
 
-#include <filesystem>
-
 #include "solver/discretization/geometry.hpp"
 
 namespace malha {
 namespace {
-
-// `data/NAME` with every face reversed, written to the temporary directory.
-std::string flipped(const std::string& name) {
-  PolygonSoup s = io::read_mesh(std::string(MALHA_DATA_DIR) + "/" + name);
-  for (std::size_t f = 0; f < s.num_faces(); ++f)
-    std::reverse(s.face_vertices.begin() + s.face_start[f], s.face_vertices.begin() + s.face_start[f + 1]);
-  const auto path = std::filesystem::temp_directory_path() / ("malha_membrane_flipped_" + name);
-  io::write_mesh(path.string(), s);
-  return path.string();
-}
 
 TEST(Membrane, ImportedTorusInflatesWhicheverWayItsFileFaces) {
   // data/torus.off lists its faces clockwise seen from outside (signed volume -2.08).
@@ -87,7 +75,7 @@ TEST(Membrane, ImportedTorusInflatesWhicheverWayItsFileFaces) {
   const double v0 = enclosed_volume(p->faces, p->rest), v1 = enclosed_volume(p->faces, x.R);
   EXPECT_GT(v0, 2.0);
   EXPECT_GT(v1, 1.05 * v0) << "a positive pressure inflates";
-  const auto [q, y] = run(flipped("torus.off"));
+  const auto [q, y] = run(testing::flipped_copy("torus.off"));
   EXPECT_EQ(q->reoriented_components, 0u);
   EXPECT_LT((x.R - y.R).cwiseAbs().maxCoeff(), 1e-12) << "the flipped file gives the same run";
   // The torus is mirror-symmetric in x, y and z; its quads are integrated along both

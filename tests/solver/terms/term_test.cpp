@@ -123,32 +123,6 @@ void expect_hessian_is_jacobian(const ElasticTerm& t, const SparseMatrix& patter
   }
 }
 
-// The same at a force-free state (the gradient of the gradient is then the whole Hessian).
-void expect_hessian_is_jacobian_at_rest(const ElasticTerm& t, const SparseMatrix& pattern, const Points& R) {
-  SCOPED_TRACE(t.name() + " at rest");
-  const int n = static_cast<int>(R.rows());
-  std::vector<int> all(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) all[static_cast<std::size_t>(i)] = i;
-  BlockHessian H(pattern, all, n);
-  H.set_zero();
-  t.add_hessian(R, t.freeze(R), H);
-  const double e = 1e-6;
-  const Points v = perturbed(Points::Zero(n, 3), 1.0, 5);
-  const Points dg = (step_gradient(t, R + e * v, t.freeze(R)) - step_gradient(t, R - e * v, t.freeze(R))) / (2 * e);
-  Eigen::VectorXd vv(3 * n);
-  for (int i = 0; i < n; ++i)
-    for (int k = 0; k < 3; ++k) vv[3 * i + k] = v(i, k);
-  const Eigen::VectorXd Hv = H.matrix() * vv;
-  double worst = 0, largest = 0;
-  for (int i = 0; i < n; ++i)
-    for (int k = 0; k < 3; ++k) {
-      worst = std::max(worst, std::abs(Hv[3 * i + k] - dg(i, k)));
-      largest = std::max(largest, std::abs(dg(i, k)));
-    }
-  EXPECT_GT(largest, 1e-3);
-  EXPECT_LT(worst, 1e-5 * largest);
-}
-
 const char* kSurfaces[] = {
     R"({"surface": {"kind": "plane", "rows": 6, "cols": 7}, "material": {"eta": [0.3, 0.2, 0.5]}})",
     R"({"surface": {"kind": "sphere", "rows": 6, "cols": 8}, "material": {"eta": [0.3, 0.2, 0.5]}})",
@@ -299,7 +273,7 @@ TEST(Terms, HingeBendingOfImportedMeshesIsAPotential) {
     Points F = Points::Zero(moved.rows(), 3);
     h.add_force(moved, F);
     EXPECT_LT(F.cwiseAbs().maxCoeff(), 1e-12) << "a rigid motion of the rest shape is not bent";
-    expect_hessian_is_jacobian_at_rest(h, p->elastic->pattern(), moved);
+    expect_hessian_is_jacobian(h, p->elastic->pattern(), moved);
   }
 }
 
