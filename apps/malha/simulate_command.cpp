@@ -165,6 +165,7 @@ int run(const SimulateOptions& o) {
   j["max_fixed_point_drift"] = max_drift;
   j["max_seam_gap"] = max_gap;
   j["seam_pairs"] = s.seam_pairs.size();
+  j["reoriented_components"] = s.reoriented_components;
   j["kinetic_energy"] = kinetic_energy(s.mass, st.V);
   j["elastic_energy"] = s.elastic->energy(st.R);
   j["energy"] = ledger_json(sim.energy());
