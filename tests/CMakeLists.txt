@@ -76,3 +76,5 @@ add_test(NAME cli.simulate_dt_nan_exits_2 COMMAND ${EXPECT} 2 "--dt: .* is not a
   $<TARGET_FILE:malha> simulate ${SCENES}/figure1_two_fixed_points.json --out ${SIMOUT}/nan --dt nan)
 add_test(NAME cli.simulate_number_out_of_range_exits_2 COMMAND ${EXPECT} 2 "huge_number.json: JSON"
   $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/huge_number.json --out ${SIMOUT}/huge)
+add_test(NAME cli.simulate_tiny_epsilon_exits_2 COMMAND ${EXPECT} 2 "obstacles\\[0\\]: obstacle needs .* samples"
+  $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/tiny_epsilon.json --out ${SIMOUT}/tiny)

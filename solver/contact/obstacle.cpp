@@ -31,6 +31,16 @@ using Ball = CGAL::Fuzzy_sphere<Traits>;
 
 constexpr double kPi = 3.14159265358979323846;
 
+// More samples than this would take gigabytes with their search tree (about 50 bytes a sample
+// before CGAL's own): refused with the count instead of exhausting memory, or of sampling a huge
+// plate with a handful of points after an overflow, which would let the surface fall through.
+constexpr double kMaxSamples = 2e7;
+void check_sample_count(double n, double spacing) {
+  if (!(n <= kMaxSamples))
+    throw Error("obstacle needs " + std::to_string(n) + " samples at spacing " + std::to_string(spacing) +
+                ", more than the limit of 2e7: raise epsilon or spacing, or make the obstacle smaller");
+}
+
 void check_parameters(const ContactParameters& p, double& spacing) {
   if (!(p.epsilon > 0) || !std::isfinite(p.epsilon)) throw Error("obstacle epsilon must be > 0");
   if (!(p.strength > 0) || !std::isfinite(p.strength)) throw Error("obstacle strength must be > 0");
@@ -163,7 +173,9 @@ Obstacle Obstacle::sphere(const Eigen::Vector3d& center, double radius, const Co
   check_parameters(p, spacing);
   if (!(radius > 0)) throw Error("obstacle sphere radius must be > 0");
   // A Fibonacci lattice: nearly uniform, one sample per spacing^2 of area.
-  const auto n = static_cast<Eigen::Index>(std::ceil(4 * kPi * radius * radius / (spacing * spacing))) + 2;
+  const double count = std::ceil(4 * kPi * radius * radius / (spacing * spacing)) + 2;
+  check_sample_count(count, spacing);
+  const auto n = static_cast<Eigen::Index>(count);
   Points s(n, 3), nn(n, 3);
   const double golden = kPi * (3 - std::sqrt(5.0));
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -185,8 +197,9 @@ namespace {
 void sample_rectangle(const Eigen::Vector3d& origin, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                       const Eigen::Vector3d& normal, double spacing, std::vector<Eigen::Vector3d>& pts,
                       std::vector<Eigen::Vector3d>& nrm) {
-  const int na = std::max(1, static_cast<int>(std::ceil(a.norm() / spacing)));
-  const int nb = std::max(1, static_cast<int>(std::ceil(b.norm() / spacing)));
+  const double ca = std::max(1.0, std::ceil(a.norm() / spacing)), cb = std::max(1.0, std::ceil(b.norm() / spacing));
+  check_sample_count((ca + 1) * (cb + 1) + static_cast<double>(pts.size()), spacing);
+  const int na = static_cast<int>(ca), nb = static_cast<int>(cb);
   for (int i = 0; i <= na; ++i)
     for (int j = 0; j <= nb; ++j) {
       pts.push_back(origin + a * (static_cast<double>(i) / na) + b * (static_cast<double>(j) / nb));
@@ -309,7 +322,9 @@ Obstacle Obstacle::mesh(const HalfedgeMesh& mesh, const Points& positions, const
     const Eigen::Vector3d a = positions.row(t.key[0]).transpose();
     const Eigen::Vector3d b = positions.row(t.key[1]).transpose(), c = positions.row(t.key[2]).transpose();
     const double edge = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
-    const int steps = static_cast<int>(std::ceil(edge / spacing));
+    const double k = std::ceil(edge / spacing);
+    check_sample_count(0.5 * (k + 1) * (k + 2) + static_cast<double>(pts.size()), spacing);
+    const int steps = static_cast<int>(k);
     if (steps <= 1) continue;
     for (int i = 0; i <= steps; ++i)
       for (int j = 0; i + j <= steps; ++j) {

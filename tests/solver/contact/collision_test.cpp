@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <filesystem>
 
 #include "io/mesh_io.hpp"
@@ -202,6 +203,21 @@ TEST(Collision, BadObstacleInputIsAClearError) {
     EXPECT_NE(std::string(e.what()).find("too sparse"), std::string::npos) << e.what();
   }
   EXPECT_THROW(Obstacle::mesh(HalfedgeMesh(), Points(0, 3), p), Error);
+  // Obstacles too large for their spacing are refused with the count, not sampled sparsely
+  // after an overflow (a 1e8 m plate used to get a handful of samples) or until memory runs out.
+  for (auto make : {std::function<void()>([&] { Obstacle::plane({0, 0, 0}, {0, 1, 0}, 1e8, p); }),
+                    std::function<void()>([&] {
+                      ContactParameters tiny;
+                      tiny.epsilon = 1e-300;
+                      Obstacle::sphere({0, 0, 0}, 1, tiny);
+                    })}) {
+    try {
+      make();
+      FAIL() << "a sample count beyond the limit must be refused";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("more than the limit"), std::string::npos) << e.what();
+    }
+  }
   const std::string msg = [] {
     try {
       testing::problem_from_json(R"({"surface": {}, "obstacles": [{"kind": "sphere", "epsilon": -1}]})", "o.json");
