@@ -211,14 +211,33 @@ PolygonSoup parse_obj(const std::string& text, const std::string& name) {
   struct PendingIndex {
     long index;
     long line;
+    int kind;  // 0 vertex, 1 texture coordinate, 2 normal
   };
-  std::vector<PendingIndex> pending;  // positive indices checked once all vertices are read
+  std::vector<PendingIndex> pending;  // positive indices checked once the whole file is read
+  static const char* kKind[3] = {"vertex", "texture coordinate", "normal"};
+  static const char* kIndex[3] = {"vertex index", "texture coordinate index", "normal index"};
+  long defined[3] = {0, 0, 0};  // v, vt, vn statements so far
   bool any_line = false;
-  static const char* skipped[] = {"vt", "vn", "vp", "g", "o", "s", "usemtl", "mtllib", "l", "p",
+  static const char* skipped[] = {"vp", "g", "o", "s", "usemtl", "mtllib", "l", "p",
                                   "cstype", "deg", "bmat", "step", "curv", "curv2", "surf",
                                   "parm", "trim", "hole", "scrv", "sp", "end", "con", "mg",
                                   "bevel", "c_interp", "d_interp", "lod", "shadow_obj",
                                   "trace_obj", "ctech", "stech", "maplib", "usemap"};
+  // One index of a face corner: non-zero, relative ones within what is defined so far,
+  // positive ones checked at the end. Returns the 0-based index (or the relative one resolved).
+  auto index = [&](std::string_view part, int kind) {
+    const long v = r.integer(part, kIndex[kind]);
+    if (v == 0) r.fail(std::string(kKind[kind]) + " index 0 is not valid (OBJ indices start at 1)");
+    if (v < 0) {
+      const long resolved = defined[kind] + v;
+      if (resolved < 0)
+        r.fail("relative " + std::string(kKind[kind]) + " index " + std::to_string(v) + " reaches before the first " + kKind[kind] + " (" +
+               std::to_string(defined[kind]) + " defined so far)");
+      return resolved;
+    }
+    pending.push_back({v, r.line(), kind});
+    return v - 1;
+  };
   while (r.next()) {
     any_line = true;
     const auto& tk = r.tokens();
@@ -227,27 +246,41 @@ PolygonSoup parse_obj(const std::string& text, const std::string& name) {
       if (tk.size() < 4) r.fail("a vertex needs 3 coordinates, this line has " + std::to_string(tk.size() - 1));
       for (int k = 1; k <= 3; ++k) xyz.push_back(r.coordinate(tk[static_cast<std::size_t>(k)]));
       for (std::size_t k = 4; k < tk.size(); ++k) (void)r.number(tk[k], "vertex attribute");
+      ++defined[0];
+    } else if (kw == "vt" || kw == "vn") {
+      const bool normal = kw == "vn";
+      if (tk.size() < (normal ? 4u : 2u) || tk.size() > 4)
+        r.fail(normal ? "a normal needs 3 coordinates" : "a texture coordinate needs 1 to 3 numbers");
+      for (std::size_t k = 1; k < tk.size(); ++k) (void)r.coordinate(tk[k]);
+      ++defined[normal ? 2 : 1];
     } else if (kw == "f") {
       if (tk.size() < 4)
         r.fail("a face needs at least 3 vertices, this one has " + std::to_string(tk.size() - 1));
-      const long defined = static_cast<long>(xyz.size() / 3);
+      int face_form = -1;  // which of v, v/vt, v//vn, v/vt/vn the face's corners use
       for (std::size_t j = 1; j < tk.size(); ++j) {
-        // v, v/vt, v//vn or v/vt/vn: only the position index matters here.
+        // v, v/vt, v//vn or v/vt/vn: every part checked; only the position index is kept.
         const std::string_view corner = tk[j];
-        const std::string_view vpart = corner.substr(0, corner.find('/'));
-        if (vpart.empty()) r.fail("face corner '" + std::string(corner) + "' has no vertex index");
-        const long v = r.integer(vpart, "vertex index");
-        long resolved;
-        if (v == 0) r.fail("vertex index 0 is not valid (OBJ indices start at 1)");
-        if (v < 0) {
-          resolved = defined + v;
-          if (resolved < 0)
-            r.fail("relative vertex index " + std::to_string(v) + " reaches before the first vertex (" +
-                   std::to_string(defined) + " defined so far)");
-        } else {
-          resolved = v - 1;
-          pending.push_back({v, r.line()});
+        std::string_view parts[3];
+        int n = 0;
+        for (std::size_t from = 0;;) {
+          const std::size_t slash = corner.find('/', from);
+          if (n == 3) r.fail("face corner '" + std::string(corner) + "' has more than three parts (v/vt/vn)");
+          parts[n++] = corner.substr(from, slash == std::string_view::npos ? std::string_view::npos : slash - from);
+          if (slash == std::string_view::npos) break;
+          from = slash + 1;
         }
+        if (parts[0].empty()) r.fail("face corner '" + std::string(corner) + "' has no vertex index");
+        const bool has_vt = n >= 2 && !parts[1].empty(), has_vn = n == 3;
+        if (n == 2 && !has_vt) r.fail("face corner '" + std::string(corner) + "' has an empty texture index (v/vt, v//vn or v/vt/vn)");
+        if (has_vn && parts[2].empty()) r.fail("face corner '" + std::string(corner) + "' has an empty normal index");
+        const int form = (has_vt ? 1 : 0) + (has_vn ? 2 : 0);
+        if (face_form >= 0 && form != face_form)
+          r.fail("face corner '" + std::string(corner) + "' is written differently from the face's first corner '" +
+                 std::string(tk[1]) + "'");
+        face_form = form;
+        const long resolved = index(parts[0], 0);
+        if (has_vt) (void)index(parts[1], 1);
+        if (has_vn) (void)index(parts[2], 2);
         soup.face_vertices.push_back(static_cast<std::uint32_t>(std::min(resolved, 0xfffffffeL)));
       }
       soup.face_start.push_back(static_cast<std::uint32_t>(soup.face_vertices.size()));
@@ -256,11 +289,10 @@ PolygonSoup parse_obj(const std::string& text, const std::string& name) {
     }
   }
   if (!any_line) throw InputError(name, 0, "file is empty");
-  const long nv = static_cast<long>(xyz.size() / 3);
   for (const auto& p : pending)
-    if (p.index > nv)
-      throw InputError(name, p.line, "vertex index " + std::to_string(p.index) +
-                                         " out of range (the file has " + std::to_string(nv) + " vertices)");
+    if (p.index > defined[p.kind])
+      throw InputError(name, p.line, std::string(kKind[p.kind]) + " index " + std::to_string(p.index) + " out of range (the file has " +
+                                         std::to_string(defined[p.kind]) + " " + kKind[p.kind] + (p.kind == 1 ? "s)" : "s)"));
   if (soup.num_faces() == 0) throw InputError(name, 0, "the mesh has no faces");
   finish_positions(soup, xyz);
   return soup;
