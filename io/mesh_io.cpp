@@ -9,6 +9,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -23,15 +24,18 @@ namespace {
 /// Splits text into lines and lines into whitespace-separated tokens, dropping `#` comments.
 class LineReader {
  public:
-  LineReader(const std::string& text, std::string name) : text_(text), name_(std::move(name)) {}
+  LineReader(const std::string& text, std::string name) : text_(text), name_(std::move(name)) {
+    if (text_.compare(0, 3, "\xEF\xBB\xBF") == 0) pos_ = 3;  // a UTF-8 byte-order mark
+  }
 
   /// Advances to the next line with at least one token; false at the end of the text.
   bool next() {
     while (pos_ < text_.size()) {
-      std::size_t end = text_.find('\n', pos_);
+      // Lines end at LF, CR LF or a lone CR (old Mac files).
+      std::size_t end = text_.find_first_of("\r\n", pos_);
       if (end == std::string::npos) end = text_.size();
       std::string_view line(text_.data() + pos_, end - pos_);
-      pos_ = end + 1;
+      pos_ = end + (end + 1 < text_.size() && text_[end] == '\r' && text_[end + 1] == '\n' ? 2 : 1);
       ++line_no_;
       const std::size_t hash = line.find('#');
       if (hash != std::string_view::npos) line = line.substr(0, hash);
@@ -60,12 +64,12 @@ class LineReader {
     const char* last = tok.data() + tok.size();
     if (first != last && *first == '+') ++first;
     auto [p, ec] = std::from_chars(first, last, x);
-    if (ec != std::errc() || p != last) fail("'" + std::string(tok) + "' is not a number (" + what + ")");
+    if (ec != std::errc() || p != last) fail(quote_token(tok) + " is not a number (" + what + ")");
     return x;
   }
   double coordinate(std::string_view tok) const {
     const double x = number(tok, "vertex coordinate");
-    if (!std::isfinite(x)) fail("vertex coordinate '" + std::string(tok) + "' is not finite");
+    if (!std::isfinite(x)) fail("vertex coordinate " + quote_token(tok) + " is not finite");
     return x;
   }
   long integer(std::string_view tok, const char* what) const {
@@ -74,9 +78,9 @@ class LineReader {
     const char* last = tok.data() + tok.size();
     if (first != last && *first == '+') ++first;
     auto [p, ec] = std::from_chars(first, last, x);
-    if (ec == std::errc::result_out_of_range) fail("'" + std::string(tok) + "' is too large (" + what + ")");
+    if (ec == std::errc::result_out_of_range) fail(quote_token(tok) + " is too large (" + what + ")");
     if (ec != std::errc() || p != last)
-      fail("'" + std::string(tok) + "' is not an integer (" + what + ")");
+      fail(quote_token(tok) + " is not an integer (" + what + ")");
     return x;
   }
 
@@ -110,15 +114,36 @@ MeshFormat format_from_path(const std::string& path) {
   throw InputError(path, 0, "unknown mesh format '" + ext + "' (expected .off or .obj)");
 }
 
+std::uintmax_t max_input_bytes() {
+  if (const char* env = std::getenv("MALHA_MAX_INPUT_BYTES")) {
+    std::uintmax_t v = 0;
+    const char* end = env + std::strlen(env);
+    const auto [p, ec] = std::from_chars(env, end, v);
+    if (ec == std::errc() && p == end && v > 0) return v;
+    throw Error("MALHA_MAX_INPUT_BYTES: " + quote_token(env) + " is not a positive number of bytes");
+  }
+  return std::uintmax_t(4) << 30;  // 4 GiB
+}
+
 std::string read_file(const std::string& path) {
+  // Only regular files, and only up to the limit, are read: a FIFO, /dev/zero or a huge sparse
+  // file is refused before a byte is read.
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path, 0, "is a directory, not a file");
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(st)) throw InputError(path, 0, std::string("cannot open: ") + std::strerror(ENOENT));
+  if (std::filesystem::is_directory(st)) throw InputError(path, 0, "is a directory, not a file");
+  if (!std::filesystem::is_regular_file(st)) throw InputError(path, 0, "is not a regular file (a FIFO, a device?): refused");
+  const std::uintmax_t size = std::filesystem::file_size(path, ec), limit = max_input_bytes();
+  if (ec) throw InputError(path, 0, "cannot read its size: " + ec.message());
+  if (size > limit)
+    throw InputError(path, 0, "is " + std::to_string(size) + " bytes, more than the limit of " + std::to_string(limit) +
+                                  " (set MALHA_MAX_INPUT_BYTES to raise it)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, std::string("cannot open: ") + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError(path, 0, "read error");
-  return ss.str();
+  std::string text(static_cast<std::size_t>(size), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(size));
+  if (in.bad() || in.gcount() != static_cast<std::streamsize>(size)) throw InputError(path, 0, "read error");
+  return text;
 }
 
 PolygonSoup read_mesh(const std::string& path) {
@@ -264,19 +289,18 @@ PolygonSoup parse_obj(const std::string& text, const std::string& name) {
         int n = 0;
         for (std::size_t from = 0;;) {
           const std::size_t slash = corner.find('/', from);
-          if (n == 3) r.fail("face corner '" + std::string(corner) + "' has more than three parts (v/vt/vn)");
+          if (n == 3) r.fail("face corner " + quote_token(corner) + " has more than three parts (v/vt/vn)");
           parts[n++] = corner.substr(from, slash == std::string_view::npos ? std::string_view::npos : slash - from);
           if (slash == std::string_view::npos) break;
           from = slash + 1;
         }
-        if (parts[0].empty()) r.fail("face corner '" + std::string(corner) + "' has no vertex index");
+        if (parts[0].empty()) r.fail("face corner " + quote_token(corner) + " has no vertex index");
         const bool has_vt = n >= 2 && !parts[1].empty(), has_vn = n == 3;
-        if (n == 2 && !has_vt) r.fail("face corner '" + std::string(corner) + "' has an empty texture index (v/vt, v//vn or v/vt/vn)");
-        if (has_vn && parts[2].empty()) r.fail("face corner '" + std::string(corner) + "' has an empty normal index");
+        if (n == 2 && !has_vt) r.fail("face corner " + quote_token(corner) + " has an empty texture index (v/vt, v//vn or v/vt/vn)");
+        if (has_vn && parts[2].empty()) r.fail("face corner " + quote_token(corner) + " has an empty normal index");
         const int form = (has_vt ? 1 : 0) + (has_vn ? 2 : 0);
         if (face_form >= 0 && form != face_form)
-          r.fail("face corner '" + std::string(corner) + "' is written differently from the face's first corner '" +
-                 std::string(tk[1]) + "'");
+          r.fail("face corner " + quote_token(corner) + " is written differently from the face's first corner " + quote_token(tk[1]));
         face_form = form;
         const long resolved = index(parts[0], 0);
         if (has_vt) (void)index(parts[1], 1);
@@ -285,7 +309,7 @@ PolygonSoup parse_obj(const std::string& text, const std::string& name) {
       }
       soup.face_start.push_back(static_cast<std::uint32_t>(soup.face_vertices.size()));
     } else if (std::find(std::begin(skipped), std::end(skipped), kw) == std::end(skipped)) {
-      r.fail("unknown OBJ statement '" + std::string(kw) + "'");
+      r.fail("unknown OBJ statement " + quote_token(kw));
     }
   }
   if (!any_line) throw InputError(name, 0, "file is empty");

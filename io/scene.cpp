@@ -65,7 +65,7 @@ class ObjectReader {
     if (!v.is_string()) fail("expected a string", key);
     const std::string s = v.get<std::string>();
     if (const std::optional<E> e = from_name<E>(s)) return *e;
-    fail("'" + s + "' is not one of: " + choices<E>(), key);
+    fail(quote_token(s) + " is not one of: " + choices<E>(), key);
   }
   std::array<double, 3> vec3(const std::string& key, std::array<double, 3> def) {
     if (!has(key)) return def;
@@ -329,7 +329,7 @@ Scene parse_scene(const std::string& text, const std::string& name) {
     if (!v.is_string()) top.fail("expected a string", "solver");
     if (solver != "auto") {
       p.solver = from_name<LinearSolverKind>(solver);
-      if (!p.solver) top.fail("'" + solver + "' is not one of: auto, " + choices<LinearSolverKind>(), "solver");
+      if (!p.solver) top.fail(quote_token(solver) + " is not one of: auto, " + choices<LinearSolverKind>(), "solver");
     }
   }
   // Arrays of objects: each element read by its own reader, named "key[i]" in errors.

@@ -37,6 +37,10 @@ add_test(NAME cli.inspect_missing_file_exits_2 COMMAND ${EXPECT} 2 "cannot open"
   $<TARGET_FILE:malha> inspect ${DATA}/no_such.off)
 add_test(NAME cli.inspect_bad_weld_exits_2 COMMAND ${EXPECT} 2 "--weld"
   $<TARGET_FILE:malha> inspect ${DATA}/cube.off --weld nope)
+add_test(NAME cli.inspect_empty_weld_exits_2 COMMAND ${EXPECT} 2 "--weld: '' is not"
+  $<TARGET_FILE:malha> inspect ${DATA}/cube.off --weld "")
+add_test(NAME cli.inspect_hex_weld_exits_2 COMMAND ${EXPECT} 2 "--weld: '0x10' is not"
+  $<TARGET_FILE:malha> inspect ${DATA}/cube.off --weld 0x10)
 add_test(NAME cli.inspect_help COMMAND ${EXPECT} 0 "--weld"
   $<TARGET_FILE:malha> inspect --help)
 add_test(NAME cli.help COMMAND ${EXPECT} 0 "inspect" $<TARGET_FILE:malha> --help)

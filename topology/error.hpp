@@ -2,8 +2,31 @@
 // Malha's small exception family. Every bad input ends in one of these, never a crash.
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace malha {
+
+/// A user's token as a message quotes it: at most 80 characters (the rest elided, with its
+/// length), control and non-ASCII bytes escaped as \xNN, inside single quotes. A 10 MB token or
+/// an escape sequence never reaches the terminal whole.
+inline std::string quote_token(std::string_view token) {
+  static const char* hex = "0123456789abcdef";
+  std::string out = "'";
+  const std::size_t shown = token.size() > 80 ? 77 : token.size();
+  for (std::size_t i = 0; i < shown; ++i) {
+    const unsigned char c = static_cast<unsigned char>(token[i]);
+    if (c < 0x20 || c >= 0x7f || c == '\\') {
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  if (shown < token.size()) out += "...' (" + std::to_string(token.size()) + " characters)";
+  else out += "'";
+  return out;
+}
 
 /// Base of all errors Malha reports for bad input or impossible requests.
 class Error : public std::runtime_error {

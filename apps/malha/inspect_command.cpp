@@ -1,7 +1,9 @@
 // `malha inspect FILE`: the topology report of a mesh file.
+#include <charconv>
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "apps/malha/commands.hpp"
@@ -14,7 +16,7 @@ namespace {
 
 struct InspectOptions {
   std::string file;
-  std::string weld;  // empty: no welding; "auto": relative default; else absolute tolerance
+  std::optional<std::string> weld;  // not given: no welding; "auto": relative default; else absolute tolerance
   bool json = false;
 };
 
@@ -68,20 +70,18 @@ void print_human(const std::string& file, const TopologyReport& r) {
 
 BuildOptions build_options(const InspectOptions& o) {
   BuildOptions b;
-  if (o.weld.empty()) return b;
-  if (o.weld == "auto") {
+  if (!o.weld) return b;
+  if (*o.weld == "auto") {
     b.weld_tolerance = -1.0;
     return b;
   }
+  // A decimal number, nothing else: no empty string, no hexadecimal (0x10), no trailing text.
   double tol = 0;
-  std::size_t used = 0;
-  try {
-    tol = std::stod(o.weld, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != o.weld.size() || !std::isfinite(tol) || tol < 0)
-    throw Error("--weld: '" + o.weld + "' is not 'auto' or a tolerance >= 0");
+  const char* first = o.weld->data();
+  const char* last = first + o.weld->size();
+  const auto [p, ec] = std::from_chars(first, last, tol);
+  if (o.weld->empty() || ec != std::errc() || p != last || !std::isfinite(tol) || tol < 0)
+    throw Error("--weld: " + quote_token(*o.weld) + " is not 'auto' or a decimal tolerance >= 0");
   b.weld_tolerance = tol;
   return b;
 }

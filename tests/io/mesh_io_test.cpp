@@ -1,6 +1,9 @@
 // OFF and OBJ reading and writing: round trips and one test per kind of malformed input.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <cstdlib>
 #include <filesystem>
 
 #include "io/mesh_io.hpp"
@@ -146,6 +149,67 @@ TEST(MeshIO, FailedWriteLeavesTheOldFileWhole) {
   write_mesh(path, a);
   EXPECT_THROW(write_mesh((dir / "missing_dir" / "x.off").string(), a), Error);
   EXPECT_EQ(read_mesh(path).num_faces(), 6u);
+}
+
+TEST(MeshIO, ByteOrderMarkAndEveryLineEndingAreRead) {
+  for (const std::string& eol : {std::string("\n"), std::string("\r\n"), std::string("\r")}) {
+    const std::string obj = "\xEF\xBB\xBFv 0 0 0" + eol + "v 1 0 0" + eol + "v 0 1 0" + eol + "f 1 2 3" + eol;
+    const PolygonSoup s = parse_obj(obj, "bom.obj");
+    EXPECT_EQ(s.num_vertices(), 3u);
+    EXPECT_EQ(s.num_faces(), 1u);
+    const std::string off = "\xEF\xBB\xBFOFF" + eol + "3 1 0" + eol + "0 0 0" + eol + "1 0 0" + eol + "0 1 0" + eol + "3 0 1 2" + eol;
+    EXPECT_EQ(parse_off(off, "bom.off").num_faces(), 1u);
+    // Lines are counted the same way in errors.
+    try {
+      parse_obj("v 0 0 0" + eol + "v 1 x 0" + eol, "cr.obj");
+      FAIL();
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.line(), 2);
+    }
+  }
+}
+
+TEST(MeshIO, MessagesQuoteAtMostEightyEscapedCharacters) {
+  const std::string huge(10'000'000, 'x');
+  try {
+    parse_obj("v 0 " + huge + " 0\n", "huge.obj");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_LT(std::string(e.what()).size(), 200u) << "a 10 MB token is not echoed whole";
+    EXPECT_NE(std::string(e.what()).find("(10000000 characters)"), std::string::npos) << e.what();
+  }
+  try {
+    parse_obj("v 0 \x1b[31mred 0\n", "esc.obj");
+    FAIL();
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.find('\x1b'), std::string::npos) << "no raw escape byte reaches the terminal";
+    EXPECT_NE(what.find("\\x1b[31mred"), std::string::npos) << what;
+  }
+}
+
+TEST(MeshIO, OnlyRegularFilesWithinTheSizeLimitAreRead) {
+  const auto dir = std::filesystem::temp_directory_path() / "malha_special_files";
+  std::filesystem::create_directories(dir);
+  const std::string fifo = (dir / "pipe.off").string();
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  try {
+    read_mesh(fifo);  // would block forever if it were opened
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(fifo);
+  ::setenv("MALHA_MAX_INPUT_BYTES", "100", 1);
+  try {
+    read_mesh(std::string(MALHA_DATA_DIR) + "/cube.off");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than the limit of 100"), std::string::npos) << e.what();
+  }
+  ::unsetenv("MALHA_MAX_INPUT_BYTES");
+  EXPECT_EQ(read_mesh(std::string(MALHA_DATA_DIR) + "/cube.off").num_faces(), 6u);
 }
 
 }  // namespace
