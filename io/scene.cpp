@@ -297,7 +297,9 @@ Scene parse_scene(const std::string& text, const std::string& name) {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
     long line = 1;
-    for (std::size_t i = 0; i < std::min<std::size_t>(e.byte ? e.byte - 1 : 0, text.size()); ++i) line += text[i] == '\n';
+    // Lines end at LF, CR LF or a lone CR.
+    for (std::size_t i = 0; i < std::min<std::size_t>(e.byte ? e.byte - 1 : 0, text.size()); ++i)
+      line += text[i] == '\n' || (text[i] == '\r' && (i + 1 >= text.size() || text[i + 1] != '\n'));
     std::string what = e.what();
     const auto colon = what.find("syntax error");
     throw InputError(name, line, "JSON " + (colon != std::string::npos ? what.substr(colon) : what));

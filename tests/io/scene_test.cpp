@@ -102,6 +102,9 @@ TEST(Scene, MeshProblemsNameTheMeshFile) {
 TEST(Scene, JsonSyntaxErrorsGiveTheLine) {
   const std::string msg = error_of("{\n  \"surface\": {},\n  \"dt\": 0.03,,\n}\n");
   EXPECT_EQ(msg.rfind("s.json:3: JSON syntax error", 0), 0u) << msg;
+  // The same with CR-only line endings and a byte-order mark, which are read.
+  EXPECT_EQ(error_of("\xEF\xBB\xBF{\r  \"surface\": {},\r  \"dt\": 0.03,,\r}\r").rfind("s.json:3: JSON syntax error", 0), 0u);
+  EXPECT_EQ(error_of("\xEF\xBB\xBF{\r  \"surface\": {\"rows\": 3, \"cols\": 3},\r  \"dt\": 0.03\r}\r"), "");
 }
 
 TEST(Scene, MeshSurfaceResolvesBesideTheSceneAndWelds) {
