@@ -10,7 +10,7 @@ add_executable(topology_tests
   topology/grid_walk_test.cpp)
 target_link_libraries(topology_tests PRIVATE malha::topology malha::io GTest::gtest_main malha_warnings)
 target_compile_definitions(topology_tests PRIVATE MALHA_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-gtest_discover_tests(topology_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(topology_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
 
 add_executable(io_tests
   io/mesh_io_test.cpp)

@@ -1,8 +1,9 @@
 #include "topology/weld.hpp"
 
-#include <cmath>
-#include <numeric>
 #include <array>
+#include <cmath>
+#include <cstring>
+#include <numeric>
 #include <unordered_map>
 
 #include "topology/error.hpp"
@@ -36,7 +37,9 @@ struct UnionFind {
 
 struct CellHash {
   std::size_t operator()(const std::array<std::int64_t, 3>& c) const noexcept {
-    return static_cast<std::size_t>(c[0] * 73856093LL ^ c[1] * 19349663LL ^ c[2] * 83492791LL);
+    // Unsigned: wraps instead of overflowing (the keys may be raw bit patterns).
+    const auto u = [](std::int64_t x) { return static_cast<std::uint64_t>(x); };
+    return static_cast<std::size_t>(u(c[0]) * 73856093u ^ u(c[1]) * 19349663u ^ u(c[2]) * 83492791u);
   }
 };
 }  // namespace
@@ -46,12 +49,31 @@ WeldResult weld_vertices(const PolygonSoup& soup, double tolerance) {
     throw Error("weld tolerance must be a finite number >= 0, got " + std::to_string(tolerance));
   const std::size_t nv = soup.num_vertices();
   UnionFind uf(nv);
+  // Vertices at exactly the same position first, in one pass: they have the same neighbours,
+  // so only the first of them enters the spatial grid. A file with 300,000 vertices on one
+  // point is then linear, not a comparison of every pair.
+  std::unordered_map<std::array<std::int64_t, 3>, std::uint32_t, CellHash> exact;
+  exact.reserve(nv);
+  std::vector<char> duplicate(nv, 0);
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    std::array<std::int64_t, 3> bits;
+    for (int k = 0; k < 3; ++k) {
+      const double x = soup.positions(v, k) == 0.0 ? 0.0 : soup.positions(v, k);  // -0 is 0
+      std::memcpy(&bits[static_cast<std::size_t>(k)], &x, sizeof x);
+    }
+    const auto [it, fresh] = exact.emplace(bits, v);
+    if (!fresh) {
+      uf.unite(it->second, v);
+      duplicate[v] = 1;
+    }
+  }
   // Cells of edge `cell` so every pair closer than the tolerance lies in neighbouring cells.
   const double cell = tolerance > 0.0 ? tolerance : 1.0;
   std::unordered_map<std::array<std::int64_t, 3>, std::vector<std::uint32_t>, CellHash> grid;
   grid.reserve(nv);
   const double tol2 = tolerance * tolerance;
   for (std::uint32_t v = 0; v < nv; ++v) {
+    if (duplicate[v]) continue;
     const Eigen::RowVector3d p = soup.positions.row(v);
     std::array<std::int64_t, 3> c;
     for (int k = 0; k < 3; ++k) c[static_cast<std::size_t>(k)] = static_cast<std::int64_t>(std::floor(p[k] / cell));

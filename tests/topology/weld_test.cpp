@@ -64,6 +64,21 @@ TEST(Weld, ExactDuplicatesMergeAtZeroTolerance) {
   EXPECT_EQ(w.file_to_vertex[3], w.file_to_vertex[1]);
 }
 
+TEST(Weld, ManyVerticesOnOnePointWeldInOnePass) {
+  // A cube's corners plus 300,000 vertices all on one of them (and -0 written for 0): they
+  // become that corner's vertex. Compared pair by pair this took minutes; CTest's timeout for
+  // this test is 60 s.
+  PolygonSoup soup;
+  const int extra = 300000;
+  soup.positions.resize(8 + extra, 3);
+  for (int i = 0; i < 8; ++i) soup.positions.row(i) << (i & 1), (i >> 1) & 1, (i >> 2) & 1;
+  for (int i = 0; i < extra; ++i) soup.positions.row(8 + i) << (i % 2 ? -0.0 : 0.0), 0, 0;
+  const WeldResult w = weld_vertices(soup, default_weld_tolerance(soup.positions));
+  EXPECT_EQ(w.merged, static_cast<std::size_t>(extra));
+  EXPECT_EQ(w.soup.num_vertices(), 8u);
+  for (int i = 0; i < extra; i += 9973) ASSERT_EQ(w.file_to_vertex[static_cast<std::size_t>(8 + i)], w.file_to_vertex[0]);
+}
+
 TEST(Weld, DefaultToleranceIsRelativeToTheBoundingBox) {
   Eigen::MatrixX3d p(2, 3);
   p << 0, 0, 0, 3, 4, 0;
