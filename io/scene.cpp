@@ -353,6 +353,7 @@ Scene parse_scene(const std::string& text, const std::string& name) {
   });
   each("obstacles", [&](ObjectReader& r) { p.obstacles.push_back(read_obstacle(r)); });
   p.initial_velocity = top.vec3("initial_velocity", p.initial_velocity);
+  p.max_substeps = top.integer("max_substeps", p.max_substeps, 1, 1000000000);
   each("forces", [&](ObjectReader& r) {
     ForceOptions spec;
     spec.at = node_ref(r, r.path());

@@ -268,6 +268,8 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   s.fixed = FixedPoints(std::move(fixed), n);
   for (const ObstacleOptions& ob : o.obstacles) s.obstacles.push_back(build_obstacle(ob));
   s.initial_velocity = row3(o.initial_velocity);
+  if (o.max_substeps < 1) throw OptionError("max_substeps", "must be >= 1");
+  s.max_substeps = o.max_substeps;
 
   IntegratorOptions& io = s.integrator;
   io.kind = o.integrator;

@@ -56,6 +56,7 @@ struct Problem {
   ExternalLoads loads;
   FixedPoints fixed;
   std::vector<Obstacle> obstacles;
+  long max_substeps = 10000;  ///< most substeps one step may take near obstacles
   Eigen::RowVector3d initial_velocity = Eigen::RowVector3d::Zero();
 
   // How it is integrated.

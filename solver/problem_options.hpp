@@ -123,6 +123,8 @@ struct ProblemOptions {
   ConstraintMethod constraints = ConstraintMethod::elimination;
   /// nullopt: chosen from measurements (build_problem says which in Problem::integrator).
   std::optional<LinearSolverKind> solver;
+  /// Most substeps one step may take near obstacles; a step that needs more stops the run.
+  long max_substeps = 10000;
 };
 
 }  // namespace malha

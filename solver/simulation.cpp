@@ -43,8 +43,15 @@ void Simulation::advance_with_contact(State& s) {
   // One search per substep: this one was made after the last substep unless the caller moved
   // the state since.
   if (!search_.matches(s.R, s.t)) search_.update(collisions_.obstacles(), s.R, s.t);
-  const int k = collisions_.substeps(s.R, s.V, p.gravity.norm(), s.t, dt_, search_);
+  const long needed = collisions_.substeps(s.R, s.V, p.gravity.norm(), s.t, dt_, search_);
   collision_seconds_ += seconds_since(t0);
+  if (needed > p.max_substeps)
+    throw SolverError("step " + std::to_string(steps_ + 1) + " (t = " + std::to_string(s.t) + "): contact needs " +
+                      std::to_string(needed) + " substeps, more than max_substeps = " + std::to_string(p.max_substeps) +
+                      " (a node very fast near an obstacle, or a contact too stiff for dt: lower dt or strength, or raise "
+                      "max_substeps)");
+  const int k = static_cast<int>(needed);
+  most_substeps_ = std::max(most_substeps_, static_cast<long>(k));
   const double h = dt_ / k;
   if (k > 1) integrator_->set_dt(h);
   for (int i = 0; i < k; ++i) {

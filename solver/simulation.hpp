@@ -32,6 +32,8 @@ class Simulation {
   const EnergyBalance& energy() const { return balance_; }
   /// Substeps beyond one per scene step, summed over the run.
   long extra_substeps() const { return extra_substeps_; }
+  /// The most substeps any one step took.
+  long most_substeps() const { return most_substeps_; }
   double collision_seconds() const { return collision_seconds_; }
   /// Nodes put back by the collision safety net (Collisions::project), summed over the run.
   long projections() const { return projections_; }
@@ -51,7 +53,7 @@ class Simulation {
   std::vector<char> held_;  // fixed DOFs: the collision safety net leaves them where they are
   double dt_;
   long steps_ = 0;  // scene steps advanced
-  long extra_substeps_ = 0;
+  long extra_substeps_ = 0, most_substeps_ = 1;
   double collision_seconds_ = 0;
   long projections_ = 0;
   double min_distance_;

@@ -175,6 +175,8 @@ int run(const SimulateOptions& o) {
   j["obstacles"] = collisions.obstacles().size();
   j["min_obstacle_distance"] = collisions.empty() ? nlohmann::json(nullptr) : nlohmann::json(std::min(frame_distance, sim.min_obstacle_distance()));
   j["substeps_taken"] = done + sim.extra_substeps();
+  j["most_substeps"] = sim.most_substeps();
+  j["max_substeps"] = s.max_substeps;
   j["collision_seconds"] = sim.collision_seconds();
   j["contact_projections"] = sim.projections();
   j["frames"] = frames;

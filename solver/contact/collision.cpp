@@ -83,8 +83,8 @@ Points Collisions::forces(const Points& R, const Points& V, const Eigen::VectorX
   return F;
 }
 
-int Collisions::substeps(const Points& R, const Points& V, double accel, double t, double dt, const ContactSearch& search) const {
-  int k = 1;
+long Collisions::substeps(const Points& R, const Points& V, double accel, double t, double dt, const ContactSearch& search) const {
+  long k = 1;
   for (std::size_t ob = 0; ob < obstacles_.size(); ++ob) {
     const Obstacle& o = obstacles_[ob];
     const ContactParameters& p = o.parameters();
@@ -98,18 +98,23 @@ int Collisions::substeps(const Points& R, const Points& V, double accel, double 
       const SampleContact& c = search.at(ob, i);
       double gap = std::numeric_limits<double>::infinity();
       if (c.found) gap = c.gap;
-      else if (travel > p.cutoff()) gap = o.signed_distance(r, t) - p.epsilon;  // fast node: look farther
+      else if (travel > p.cutoff()) {
+        // A fast node: look farther. Behind a plate (an open obstacle) the signed distance is
+        // negative however far away the node is: its size counts, not its sign.
+        const double d = o.signed_distance(r, t);
+        gap = (o.closed() ? d : std::abs(d)) - p.epsilon;
+      }
       if (!(gap < reach)) continue;
-      int need = static_cast<int>(std::ceil(travel / (0.25 * p.epsilon)));
+      double need = std::ceil(travel / (0.25 * p.epsilon));
       if (gap < p.cutoff()) {
         // Contact stiffness: omega^2 = strength * exp(-gap / lambda) / lambda; keep omega dt_sub <= 0.5.
         const double omega = std::sqrt(p.strength * std::exp(std::min(-gap, p.epsilon) / lambda) / lambda);
-        need = std::max(need, static_cast<int>(std::ceil(2 * omega * dt)));
+        need = std::max(need, std::ceil(2 * omega * dt));
       }
-      k = std::max(k, need);
+      k = std::max(k, need < 1e9 ? static_cast<long>(need) : 1000000000L);
     }
   }
-  return std::min(k, 100000);
+  return k;
 }
 
 long Collisions::project(Points& R, Points& V, const Points& R_before, double t, double dt, const std::vector<char>& held,

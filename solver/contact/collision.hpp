@@ -49,8 +49,9 @@ class Collisions {
   /// How many substeps a step of length dt needs: near an obstacle no node may travel more
   /// than a quarter of epsilon in one substep (so it meets the sample spheres instead of
   /// passing them) and the contact force's stiffness must stay resolved. `accel` bounds the
-  /// acceleration from other forces (gravity). `search` is at (R, t).
-  int substeps(const Points& R, const Points& V, double accel, double t, double dt, const ContactSearch& search) const;
+  /// acceleration from other forces (gravity). `search` is at (R, t). Not capped here (at most
+  /// 1e9): the simulation refuses more than its problem's max_substeps.
+  long substeps(const Points& R, const Points& V, double accel, double t, double dt, const ContactSearch& search) const;
 
   /// The safety net behind the penalty force: a node that came within epsilon / 4 of an
   /// obstacle's sampled surface (measured along the nearest sample's normal, on the outside of

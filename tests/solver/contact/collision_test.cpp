@@ -258,3 +258,31 @@ TEST(Collision, NoNodeEverEndsInsideAClosedObstacle) {
 
 }  // namespace
 }  // namespace malha
+
+namespace malha {
+namespace {
+
+TEST(Collision, SubstepsAreCappedAndAFarNodeBehindAPlateNeedsNone) {
+  // A sheet a metre behind a plate (on the side its normal points away from), sliding
+  // sideways fast: nowhere near it, so no step is subdivided (its signed distance is -1 m; the
+  // substep rule used to read that as deep contact and split each step thousands of times).
+  const RunResult far = run_scene(R"({"surface": {"kind": "plane", "rows": 5, "cols": 5, "width": 0.2, "length": 0.2},
+    "gravity": [0, 0, 0], "dt": 0.03, "initial_velocity": [2, 0, 0],
+    "obstacles": [{"kind": "plane", "point": [0, 1, 0], "normal": [0, 1, 0], "size": 2}]})", 10);
+  EXPECT_EQ(far.extra_substeps, 0);
+  // The 40 m/s sheet of FastSheetDoesNotTunnelThroughAThinPlate needs about 40 substeps per
+  // step at the plate: with max_substeps 5 the run stops and says why.
+  const std::string json = R"({
+    "surface": {"kind": "plane", "rows": 9, "cols": 9, "width": 0.5, "length": 0.5}, "max_substeps": 5,
+    "material": {"density": 0.02, "damping": 0.04}, "dt": 0.005, "initial_velocity": [0, -40, 0],
+    "obstacles": [{"kind": "plane", "point": [0, -0.5, 0], "normal": [0, 1, 0], "size": 2, "epsilon": 0.02}] })";
+  try {
+    run_scene(json, 80);
+    FAIL() << "the cap must stop the run";
+  } catch (const SolverError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than max_substeps = 5"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace malha
