@@ -58,8 +58,8 @@ TEST(EnergyBalance, TheLaggedSchemeCreatesEnergyAndIsStopped) {
 TEST(EnergyBalance, BackwardEulerRemovesEnergyAndTheBalanceSaysHowMuch) {
   const Released r = release("implicit", 0.01, 10.0);
   EXPECT_EQ(r.error, "");
-  EXPECT_LT(r.residual, -0.5 * r.initial) << "numerical damping, no physical damping in the scene";
-  EXPECT_GT(r.residual, -r.initial);
+  // Numerical damping alone (the scene has none): measured 95.3% of the sheet's energy in 10 s.
+  EXPECT_NEAR(r.residual / r.initial, -0.953, 0.02);
 }
 
 TEST(EnergyBalance, ClosesOnAWellResolvedDampedRun) {
