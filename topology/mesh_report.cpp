@@ -94,10 +94,15 @@ Prepared prepare(const PolygonSoup& file_soup, const BuildOptions& options) {
 
 // Counts that need connectivity: components, boundary loops, genus. On the half-edge mesh when
 // there is one; from the soup alone for non-orientable surfaces.
-void count_from_mesh(const HalfedgeMesh& mesh, std::size_t soup_vertices, TopologyReport& r) {
+void count_from_mesh(const HalfedgeMesh& mesh, TopologyReport& r) {
   VertexData<std::uint32_t> comp;
-  // Split copies of non-manifold vertices would count as separate vertices; report on the
-  // soup's vertices, which is what the user's file has.
+  // One report describes one mesh: the one built, after its non-manifold vertices were split
+  // and its non-manifold edges cut, so that V - E + F, the components, the boundary loops and
+  // the genus all fit together (the problems list says what was split and cut).
+  r.vertices = mesh.num_vertices();
+  r.edges = mesh.num_edges();
+  r.faces = mesh.num_faces();
+  r.euler_characteristic = static_cast<long>(r.vertices) - static_cast<long>(r.edges) + static_cast<long>(r.faces);
   r.components = mesh.connected_components(comp);
   r.boundary_loops = mesh.boundary_loops().size();
   r.closed = r.boundary_loops == 0 && r.faces > 0;
@@ -105,8 +110,7 @@ void count_from_mesh(const HalfedgeMesh& mesh, std::size_t soup_vertices, Topolo
   if (!r.manifold || !r.orientable || !r.closed || r.unreferenced_vertices) return;
   // Genus per closed orientable component: chi_c = 2 - 2 g_c.
   std::vector<long> chi(r.components, 0);
-  for (Vertex v : mesh.vertices())
-    if (v.idx() < soup_vertices) chi[comp[v]] += 1;
+  for (Vertex v : mesh.vertices()) chi[comp[v]] += 1;
   for (Edge e : mesh.edges()) chi[comp[mesh.tail(mesh.halfedge(e))]] -= 1;
   for (Face f : mesh.faces()) chi[comp[mesh.tail(mesh.halfedge(f))]] += 1;
   long g = 0;
@@ -164,7 +168,7 @@ Surface build_surface(const PolygonSoup& soup, const BuildOptions& options) {
   s.file_to_vertex = std::move(p.file_to_vertex);
   s.report = std::move(p.report);
   note_build(log, s.report);
-  count_from_mesh(s.mesh, p.soup.num_vertices(), s.report);
+  count_from_mesh(s.mesh, s.report);
   // 1e-9 of the size: far below any weld tolerance, so only seams left open on purpose.
   s.seam_pairs = coincident_pairs(s.positions, 1e-3 * default_weld_tolerance(s.positions));
   return s;
@@ -194,7 +198,7 @@ TopologyReport diagnose_surface(const PolygonSoup& soup, const BuildOptions& opt
   BuildLog log;
   const HalfedgeMesh mesh = HalfedgeMesh::from_soup(p.soup, p.edges, &log);
   note_build(log, p.report);
-  count_from_mesh(mesh, p.soup.num_vertices(), p.report);
+  count_from_mesh(mesh, p.report);
   return p.report;
 }
 

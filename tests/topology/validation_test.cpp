@@ -81,14 +81,25 @@ TEST(Validation, NonManifoldEdgeIsReported) {
   const TopologyReport r = diagnose_surface(io::read_mesh(data("nonmanifold_edge.off")));
   EXPECT_FALSE(r.manifold);
   EXPECT_EQ(r.nonmanifold_edges, 1u);
-  EXPECT_EQ(r.edges, 7u);
+  // One report, one mesh: the built one, its third face cut off along the shared edge (7 edges in
+  // the file, 8 after the cut): a two-triangle disk and a triangle, chi = 2 C - B = 2.
+  EXPECT_EQ(r.edges, 8u);
+  EXPECT_EQ(r.euler_characteristic, static_cast<long>(r.vertices) - static_cast<long>(r.edges) + static_cast<long>(r.faces));
+  EXPECT_EQ(r.components, 2u);
+  EXPECT_EQ(r.boundary_loops, 2u);
+  EXPECT_EQ(r.euler_characteristic, 2 * static_cast<long>(r.components) - static_cast<long>(r.boundary_loops));
 }
 
 TEST(Validation, NonManifoldVertexIsReported) {
   const Surface s = build_surface(io::read_mesh(data("bowtie.off")));
   EXPECT_FALSE(s.report.manifold);
   EXPECT_EQ(s.report.nonmanifold_vertices, 1u);
-  EXPECT_EQ(s.report.vertices, 5u);
+  // Counted on the mesh as built: the shared vertex split in two, two separate triangles
+  // (two disks: chi = 2 C - B = 2; counting the file's 5 vertices gave chi = 1, which no pair
+  // of disks has).
+  EXPECT_EQ(s.report.vertices, 6u);
+  EXPECT_EQ(s.report.euler_characteristic, 2);
+  EXPECT_EQ(s.report.euler_characteristic, 2 * static_cast<long>(s.report.components) - static_cast<long>(s.report.boundary_loops));
   // The split copy sits where the original vertex is.
   ASSERT_EQ(s.positions.rows(), 6);
   EXPECT_EQ(s.positions.row(5), s.positions.row(0));

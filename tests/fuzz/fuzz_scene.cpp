@@ -1,0 +1,19 @@
+// libFuzzer harness: any bytes as a scene file. The reader must answer with a scene or an
+// InputError, and a scene it accepts must build a problem or be refused with an Error. Mesh
+// files a scene names resolve beside a directory that does not exist, so none is read.
+#include <cstdint>
+#include <string>
+
+#include "io/scene.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  try {
+    const malha::io::Scene scene = malha::io::parse_scene(text, "/nonexistent-malha-fuzz/scene.json");
+    // Only small problems: the fuzzer looks for crashes, not for scenes that take memory.
+    if (const auto* g = std::get_if<malha::GridSpec>(&scene.problem.surface); g && g->rows * g->cols <= 4096)
+      (void)malha::io::build_problem(scene);
+  } catch (const malha::Error&) {
+  }
+  return 0;
+}
