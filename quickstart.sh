@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # Malha quick start on Debian 12, as root (or with sudo available):
 #   bash quickstart.sh demo   install what is missing, build, run the main job on a default scene
-#   bash quickstart.sh test   install what is missing, build, run the whole test suite
+#   bash quickstart.sh test   install what is missing, build, run the whole test suite, then the
+#                             same suite built with AddressSanitizer and UBSan, and each reader's
+#                             fuzzer for a few seconds (clang's libFuzzer)
 set -euo pipefail
 cd "$(dirname "$0")"
 
 packages=(build-essential cmake libeigen3-dev libcgal-dev libsuitesparse-dev libgtest-dev
-          libbenchmark-dev libcli11-dev nlohmann-json3-dev)
+          libbenchmark-dev libcli11-dev nlohmann-json3-dev clang libclang-rt-14-dev)
 
 install_missing() {
   local missing=()
@@ -37,6 +39,29 @@ case "${1:-}" in
     install_missing
     build -DMALHA_WERROR=ON -DMALHA_BUILD_TESTS=ON -DMALHA_BUILD_BENCHMARKS=ON
     ctest --test-dir build --output-on-failure -j "$(nproc)"
+    # The same suite under AddressSanitizer and UBSan, with clang so that the readers' libFuzzer
+    # harnesses build too; then each harness for a few seconds from a seed corpus of data/.
+    CC=clang CXX=clang++ cmake -S . -B build-san -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMALHA_FUZZ=ON \
+      -DMALHA_BUILD_TESTS=ON -DMALHA_BUILD_BENCHMARKS=OFF
+    cmake --build build-san -j "$(nproc)"
+    ctest --test-dir build-san --output-on-failure -j "$(nproc)"
+    for reader in off obj scene; do
+      corpus=build-san/corpus_$reader
+      mkdir -p "$corpus"
+      case $reader in
+        off) cp data/*.off data/malformed/*.off "$corpus"/ ;;
+        obj) cp data/*.obj data/malformed/*.obj "$corpus"/ ;;
+        scene) cp data/scenes/*.json data/malformed/*.json "$corpus"/ ;;
+      esac
+      log=build-san/fuzz_$reader.log
+      if ! ./build-san/fuzz_$reader -max_total_time="${MALHA_FUZZ_SECONDS:-10}" -rss_limit_mb=2048 -timeout=10 \
+           "$corpus" > "$log" 2>&1; then
+        tail -n 60 "$log"
+        echo "quickstart: fuzz_$reader found a failure (its input is in the current directory)" >&2
+        exit 1
+      fi
+      echo "fuzz_$reader: $(grep -E '^#[0-9]+ +DONE' "$log")"
+    done
     ;;
   *)
     echo "usage: bash quickstart.sh demo|test" >&2

@@ -1,6 +1,9 @@
 #include "solver/problem.hpp"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <limits>
 
 #include "solver/discretization/geometry.hpp"
@@ -81,6 +84,39 @@ Obstacle build_obstacle(const ObstacleOptions& o) {
   }
 }
 
+// Memory a run needs, estimated before anything is allocated: measured peak resident memory per
+// DOF of a grid sheet, operators, pattern, factorization and frames included (6.3, 6.1 and
+// 5.7 KB at 128^2, 256^2, 512^2 with stretch only; 19, 16 and 15.4 KB with bending), taken at
+// its largest, plus 50 MB for the program.
+double estimated_bytes(double dofs, bool bending) { return 5e7 + dofs * (bending ? 19.5e3 : 6.5e3); }
+
+// The limit: MALHA_MAX_MEMORY_BYTES, or the memory the machine has available now.
+double memory_limit() {
+  if (const char* env = std::getenv("MALHA_MAX_MEMORY_BYTES")) {
+    char* end = nullptr;
+    const double v = std::strtod(env, &end);
+    if (end == env || *end != '\0' || !(v > 0)) throw OptionError("", "MALHA_MAX_MEMORY_BYTES: " + quote_token(env) + " is not a positive number");
+    return v;
+  }
+  std::ifstream meminfo("/proc/meminfo");
+  std::string key;
+  double kb = 0;
+  std::string unit;
+  while (meminfo >> key >> kb >> unit)
+    if (key == "MemAvailable:") return kb * 1024;
+  return std::numeric_limits<double>::infinity();  // unknown: no limit
+}
+
+void check_memory(double dofs, bool bending, const std::string& key) {
+  const double need = estimated_bytes(dofs, bending), limit = memory_limit();
+  if (need > limit) {
+    char msg[256];
+    std::snprintf(msg, sizeof msg, "%.0f DOFs%s need about %.1f GB, more than the %.1f GB available", dofs,
+                  bending ? " with bending" : "", need / 1e9, limit / 1e9);
+    throw OptionError(key, std::string(msg) + " (set MALHA_MAX_MEMORY_BYTES to change the limit)");
+  }
+}
+
 }  // namespace
 
 State Problem::initial_state() const {
@@ -115,6 +151,8 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   std::vector<std::uint32_t> layout_dof;  // grid nodes or file vertices -> DOF
   DifferenceOperators ops;
   if (const GridSpec* spec = std::get_if<GridSpec>(&o.surface)) {
+    // Closing rows and columns included: at most (rows + 1) x (cols + 1) nodes.
+    check_memory(static_cast<double>(spec->rows + 1) * static_cast<double>(spec->cols + 1), bending, "surface");
     try {
       s.grid = make_grid(*spec);
     } catch (const Error& e) {
@@ -140,6 +178,7 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
       throw OptionError("material.bending", "the paper's bending needs a grid's second differences; use \"energy\" (hinges) on meshes");
     if (mo.xi[0] != mo.xi[1] || mo.xi[1] != mo.xi[2])
       throw OptionError("material.xi", "imported meshes have no parameter directions: give one xi for all components");
+    check_memory(static_cast<double>(m.soup.num_vertices()), bending, "surface");
     BuildOptions bo;
     bo.weld_tolerance = m.weld;
     Surface surf;

@@ -82,3 +82,7 @@ add_test(NAME cli.simulate_number_out_of_range_exits_2 COMMAND ${EXPECT} 2 "huge
   $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/huge_number.json --out ${SIMOUT}/huge)
 add_test(NAME cli.simulate_tiny_epsilon_exits_2 COMMAND ${EXPECT} 2 "obstacles\\[0\\]: obstacle needs .* samples"
   $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/tiny_epsilon.json --out ${SIMOUT}/tiny)
+add_test(NAME cli.simulate_grid_beyond_memory_exits_2 COMMAND ${EXPECT} 2 "surface: 16785409 DOFs need about .* GB, more than"
+  $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/grid_too_big.json --out ${SIMOUT}/big)
+add_test(NAME cli.simulate_memory_limit_is_settable COMMAND ${EXPECT} 2 "more than the 0.0 GB available"
+  env MALHA_MAX_MEMORY_BYTES=1e6 $<TARGET_FILE:malha> simulate ${SCENES}/figure1_two_fixed_points.json --out ${SIMOUT}/limit)

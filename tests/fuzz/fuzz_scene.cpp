@@ -10,9 +10,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
     const malha::io::Scene scene = malha::io::parse_scene(text, "/nonexistent-malha-fuzz/scene.json");
-    // Only small problems: the fuzzer looks for crashes, not for scenes that take memory.
-    if (const auto* g = std::get_if<malha::GridSpec>(&scene.problem.surface); g && g->rows * g->cols <= 4096)
-      (void)malha::io::build_problem(scene);
+    // Only small problems without obstacles: the fuzzer looks for crashes, not for scenes that
+    // take memory (a grid or an obstacle's samples up to the limits the solver allows).
+    const auto* g = std::get_if<malha::GridSpec>(&scene.problem.surface);
+    if (g && g->rows * g->cols <= 4096 && scene.problem.obstacles.empty()) (void)malha::io::build_problem(scene);
   } catch (const malha::Error&) {
   }
   return 0;
