@@ -105,7 +105,8 @@ add_executable(malha
   apps/malha/main.cpp
   apps/malha/inspect_command.cpp
   apps/malha/simulate_command.cpp
-  apps/malha/run_directory.cpp)
+  apps/malha/run_directory.cpp
+  apps/malha/checkpoint.cpp)
 target_link_libraries(malha PRIVATE malha::io malha::solver nlohmann_json::nlohmann_json CLI11::CLI11 malha_warnings)
 
 if(MALHA_BUILD_BENCHMARKS)

@@ -38,6 +38,19 @@ class EnergyBalance {
   void correction(const State& after);
 
   const EnergyLedger& ledger() const { return ledger_; }
+
+  /// Everything the balance carries from step to step (a checkpoint's part of it).
+  struct Snapshot {
+    EnergyLedger ledger;
+    double throughput = 0, least_residual = 0, mechanical_at_least = 0;
+  };
+  Snapshot snapshot() const { return {ledger_, throughput_, least_residual_, mechanical_at_least_}; }
+  void restore(const Snapshot& s) {
+    ledger_ = s.ledger;
+    throughput_ = s.throughput;
+    least_residual_ = s.least_residual;
+    mechanical_at_least_ = s.mechanical_at_least;
+  }
   /// Whether every elastic term is a potential, so that the residual means what it says
   /// (xi-bending in the paper's form and tension-field stretch have none).
   bool checked() const { return checked_; }

@@ -21,6 +21,24 @@ void Simulation::begin(const State& s) {
   started_ = true;
 }
 
+Simulation::Snapshot Simulation::snapshot() const {
+  return {steps_, extra_substeps_, most_substeps_, projections_, collision_seconds_, min_distance_,
+          integrator_->statistics(), balance_.snapshot()};
+}
+
+void Simulation::restore(const Snapshot& s) {
+  steps_ = s.steps;
+  extra_substeps_ = s.extra_substeps;
+  most_substeps_ = s.most_substeps;
+  projections_ = s.projections;
+  collision_seconds_ = s.collision_seconds;
+  min_distance_ = s.min_distance;
+  integrator_->continue_statistics(s.statistics);
+  balance_ = EnergyBalance(problem_, problem_->initial_state());
+  balance_.restore(s.energy);
+  started_ = true;
+}
+
 void Simulation::advance(State& s) {
   const Problem& p = *problem_;
   if (!started_) begin(s);

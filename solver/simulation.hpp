@@ -20,6 +20,18 @@ class Simulation {
 
   /// Starts the energy balance at `s` (advance() does so at its first call otherwise).
   void begin(const State& s);
+
+  /// What a simulation carries from step to step besides the state: its counters, the
+  /// integrator's statistics and the energy balance (what a checkpoint saves).
+  struct Snapshot {
+    long steps = 0, extra_substeps = 0, most_substeps = 1, projections = 0;
+    double collision_seconds = 0, min_distance = 0;
+    RunStatistics statistics;
+    EnergyBalance::Snapshot energy;
+  };
+  Snapshot snapshot() const;
+  /// Continues from a snapshot taken by a simulation of the same problem.
+  void restore(const Snapshot& s);
   /// Advances by the scene's dt (one or more substeps). Throws SolverError as the integrator
   /// does, and when the energy balance shows the run diverged (EnergyBalance::divergence).
   void advance(State& s);

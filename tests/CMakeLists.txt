@@ -72,7 +72,7 @@ add_test(NAME cli.simulate_bad_scene_exits_2 COMMAND ${EXPECT} 2 "surface.rows: 
   $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/bad_scene.json --out ${SIMOUT}/bad)
 
 # The output directory: nothing a user has there is lost, no two runs share one.
-foreach(case setup_failure user_files no_manifest planted_tmp killed_tmp lock signal)
+foreach(case setup_failure user_files no_manifest planted_tmp killed_tmp lock signal resume)
   add_test(NAME cli.run_directory_${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_directory.sh ${case}
     $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/run_directory)
 endforeach()

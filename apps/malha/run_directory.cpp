@@ -27,14 +27,14 @@ bool ends_with(const std::string& s, const std::string& tail) {
 }  // namespace
 
 bool is_run_file_name(const std::string& name) {
-  if (name == "summary.json" || name == "energy.csv") return true;
+  if (name == "summary.json" || name == "energy.csv" || name == "checkpoint.json") return true;
   // frame_ + at least five digits + .obj or .off
   if (name.rfind("frame_", 0) != 0 || !(ends_with(name, ".obj") || ends_with(name, ".off"))) return false;
   const std::string digits = name.substr(6, name.size() - 10);
   return digits.size() >= 5 && digits.find_first_not_of("0123456789") == std::string::npos;
 }
 
-RunDirectory::RunDirectory(std::string dir, bool overwrite) : dir_(std::move(dir)) {
+RunDirectory::RunDirectory(std::string dir, bool overwrite, bool resume) : dir_(std::move(dir)) {
   std::error_code ec;
   if (fs::exists(fs::symlink_status(dir_, ec)) && !fs::is_directory(dir_, ec))
     throw Error(dir_ + ": exists and is not a directory");
@@ -62,6 +62,10 @@ RunDirectory::RunDirectory(std::string dir, bool overwrite) : dir_(std::move(dir
     std::string line;
     while (std::getline(in, line))
       if (!line.empty() && line[0] != '#' && line.find('/') == std::string::npos && line != "." && line != "..") earlier.insert(line);
+  }
+  if (resume) {  // the earlier run's files are this run's: keep listing onto its manifest
+    written_ = earlier;
+    return;
   }
   bool empty = true;
   for (const auto& e : fs::directory_iterator(dir_)) {
@@ -96,8 +100,12 @@ RunDirectory::~RunDirectory() {
 std::string RunDirectory::file(const std::string& name) {
   // Listed before it is written, one appended line per file: a killed run's manifest still
   // names everything it left (a torn last line names nothing that exists).
-  if (written_.insert(name).second)
-    io::append_to_file((fs::path(dir_) / kManifest).string(), (written_.size() == 1 ? std::string(kManifestHeader) + "\n" : "") + name + "\n");
+  if (written_.insert(name).second) {
+    const fs::path manifest = fs::path(dir_) / kManifest;
+    std::error_code ec;
+    const bool fresh = !fs::exists(manifest, ec);
+    io::append_to_file(manifest.string(), (fresh ? std::string(kManifestHeader) + "\n" : "") + name + "\n");
+  }
   return (fs::path(dir_) / name).string();
 }
 

@@ -14,11 +14,12 @@ namespace malha::app {
 
 class RunDirectory {
  public:
-  /// Creates `dir` if needed, locks it and clears the earlier run's files when `overwrite`.
+  /// Creates `dir` if needed, locks it and clears the earlier run's files when `overwrite`;
+  /// `resume` continues the earlier run in it instead (its files and manifest stay).
   /// Throws Error (exit 2) when the directory cannot be used: not a directory, locked by a
   /// running process, not empty without `overwrite`, or holding a file that is not Malha's
   /// under a name this run writes.
-  RunDirectory(std::string dir, bool overwrite);
+  RunDirectory(std::string dir, bool overwrite, bool resume = false);
   ~RunDirectory();
   RunDirectory(const RunDirectory&) = delete;
   RunDirectory& operator=(const RunDirectory&) = delete;

@@ -6,8 +6,11 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
+#include "apps/malha/checkpoint.hpp"
 #include "apps/malha/commands.hpp"
 #include "apps/malha/run_directory.hpp"
 #include "io/mesh_io.hpp"
@@ -21,8 +24,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct SimulateOptions {
-  std::string scene, out;
-  long steps = -1, every = -1;
+  std::string scene, out, resume;
+  long steps = -1, every = -1, checkpoint_every = 0;
   double dt = -1;
   bool overwrite = false, quiet = false;
 };
@@ -47,9 +50,22 @@ double kinetic_energy(const Eigen::VectorXd& mass, const Points& V) {
 // whole row at a time.
 class EnergyLog {
  public:
-  explicit EnergyLog(std::string path) : path_(std::move(path)) {
-    io::write_file_atomically(path_, "step,t,kinetic,stretch,bending,gravity,loads_work,contact_work,net_work,handle_work,"
-                                     "damping_dissipated,residual\n");
+  /// A fresh log, or, resuming after `resumed_step`, the earlier log's regular rows up to that
+  /// step (rows written after it, by a run killed past its last checkpoint, come again; the row
+  /// of an interrupted run's last frame is not an uninterrupted run's).
+  EnergyLog(std::string path, long resumed_step, long every) : path_(std::move(path)) {
+    std::string text = "step,t,kinetic,stretch,bending,gravity,loads_work,contact_work,net_work,handle_work,"
+                       "damping_dissipated,residual\n";
+    if (resumed_step >= 0) {
+      std::istringstream earlier(io::read_file(path_));
+      std::string line;
+      std::getline(earlier, line);  // the header
+      while (std::getline(earlier, line)) {
+        const long step = std::strtol(line.c_str(), nullptr, 10);
+        if (!line.empty() && step <= resumed_step && step % every == 0) text += line + "\n";
+      }
+    }
+    io::write_file_atomically(path_, text);
   }
   void add(long step, double t, const EnergyLedger& e) {
     char row[512];
@@ -79,8 +95,26 @@ nlohmann::json ledger_json(const EnergyBalance& b) {
 }
 
 int run(const SimulateOptions& o) {
-  io::Scene scene = io::read_scene(o.scene);
+  // A fresh run reads its scene; a resumed one takes the scene's text and its run options from
+  // the checkpoint, so it continues the same run even if the file changed since.
+  std::optional<Checkpoint> resumed;
+  std::string out = o.out;
+  if (!o.resume.empty()) {
+    if (!o.scene.empty() || !o.out.empty() || o.dt != -1 || o.every > 0 || o.overwrite)
+      throw Error("--resume DIR continues the run in DIR as it was started: give no SCENE, --out, --dt, --every or --overwrite");
+    out = o.resume;
+    resumed = read_checkpoint((fs::path(out) / "checkpoint.json").string());
+  } else if (o.scene.empty() || o.out.empty()) {
+    throw Error("give SCENE and --out DIR (or --resume DIR)");
+  }
+  io::Scene scene = resumed ? io::parse_scene(resumed->scene_text, resumed->scene_file) : io::read_scene(o.scene);
+  const std::string scene_text = resumed ? resumed->scene_text : io::read_file(o.scene);
   double& dt = scene.problem.dt;
+  if (resumed) {
+    dt = resumed->dt;
+    scene.steps = resumed->steps_requested;
+    scene.output_every = resumed->output_every;
+  }
   if (o.dt != -1) {  // given: every number is checked before it is used or converted
     if (!(std::isfinite(o.dt) && o.dt > 0)) throw Error("--dt: " + std::to_string(o.dt) + " is not a finite number > 0");
     dt = o.dt;
@@ -92,29 +126,66 @@ int run(const SimulateOptions& o) {
   if (o.steps >= 0) scene.steps = o.steps;
   if (scene.steps > 100000000) throw Error(std::to_string(scene.steps) + " steps requested: more than 1e8");
   if (o.every > 0) scene.output_every = o.every;
+  const long checkpoint_every = o.checkpoint_every > 0 ? o.checkpoint_every : (resumed ? resumed->checkpoint_every : 0);
   const std::shared_ptr<const Problem> problem = io::build_problem(scene);
   const Problem& s = *problem;
-  Simulation sim(problem);
+  if (resumed && resumed->state.R.rows() != static_cast<Eigen::Index>(s.num_dofs()))
+    throw Error(out + "/checkpoint.json: its state does not fit the scene's surface");
+  // A run that had fallen back to LU goes on with LU (the factorization is redone every step,
+  // so that is all the solver carries).
+  IntegratorOptions integrator = s.integrator;
+  if (resumed && resumed->simulation.statistics.fallback_step >= 0) integrator.solver = resumed->simulation.statistics.active_solver;
+  Simulation sim(problem, integrator);
   // Only now, with the scene read and its problem built, may an earlier run's files go.
-  RunDirectory dir(o.out, o.overwrite);
+  RunDirectory dir(out, o.overwrite, resumed.has_value());
   const Collisions& collisions = sim.collisions();
-  State st = s.initial_state();
+  State st = resumed ? resumed->state : s.initial_state();
   const auto t0 = std::chrono::steady_clock::now();
-  long frames = 0;
-  sim.begin(st);
-  EnergyLog energy_log(dir.file("energy.csv"));
-  write_frame(s, scene, dir, frames++, st.R);
-  energy_log.add(0, st.t, sim.energy().ledger());
-  double max_drift = 0, max_gap = s.max_seam_gap(st.R);
-  // Exact node-obstacle distance at every frame; between frames the simulation tracks the
-  // nodes in contact.
-  double frame_distance = collisions.empty() ? 0.0 : collisions.min_distance(st.R, st.t);
+  long frames = 0, first = 1;
+  bool extra_frame = false;
+  double max_drift = 0, max_gap = 0, frame_distance = 0, earlier_wall = 0;
+  EnergyLog energy_log(dir.file("energy.csv"), resumed ? resumed->step : -1, scene.output_every);
+  if (resumed) {
+    sim.restore(resumed->simulation);
+    frames = resumed->frames;
+    first = resumed->step + 1;
+    max_drift = resumed->max_drift;
+    max_gap = resumed->max_gap;
+    frame_distance = resumed->frame_distance;
+    earlier_wall = resumed->wall_seconds;
+  } else {
+    sim.begin(st);
+    write_frame(s, scene, dir, frames++, st.R);
+    energy_log.add(0, st.t, sim.energy().ledger());
+    max_gap = s.max_seam_gap(st.R);
+    // Exact node-obstacle distance at every frame; between frames the simulation tracks the
+    // nodes in contact.
+    frame_distance = collisions.empty() ? 0.0 : collisions.min_distance(st.R, st.t);
+  }
+  auto checkpoint = [&](long step) {
+    Checkpoint c;
+    c.scene_file = resumed ? resumed->scene_file : o.scene;
+    c.scene_text = scene_text;
+    c.dt = dt;
+    c.steps_requested = scene.steps;
+    c.output_every = scene.output_every;
+    c.checkpoint_every = checkpoint_every;
+    c.step = step;
+    c.frames = frames;
+    c.state = st;
+    c.simulation = sim.snapshot();
+    c.max_drift = max_drift;
+    c.max_gap = max_gap;
+    c.frame_distance = frame_distance;
+    c.wall_seconds = earlier_wall + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    write_checkpoint(dir.file("checkpoint.json"), c);
+  };
   std::string error;
-  long done = 0;
+  long done = first - 1;
   g_signal = 0;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  for (long k = 1; k <= scene.steps; ++k) {
+  for (long k = first; k <= scene.steps; ++k) {
     try {
       sim.advance(st);
     } catch (const SolverError& e) {
@@ -124,20 +195,29 @@ int run(const SimulateOptions& o) {
     done = k;
     max_drift = std::max(max_drift, s.fixed.max_drift(st.R, st.t));
     max_gap = std::max(max_gap, s.max_seam_gap(st.R));
-    if (k % scene.output_every == 0 || k == scene.steps || g_signal) {
-      write_frame(s, scene, dir, frames++, st.R);
+    // Frames every output_every steps, plus the last step's (the run's end, or a signal's). That
+    // last one takes the next number but is not counted in a checkpoint: a resumed run writes
+    // its regular frame there, as an uninterrupted run would have.
+    const bool regular = k % scene.output_every == 0;
+    if (regular || k == scene.steps || g_signal) {
+      write_frame(s, scene, dir, frames, st.R);
       energy_log.add(k, st.t, sim.energy().ledger());
       if (!collisions.empty()) frame_distance = std::min(frame_distance, collisions.min_distance(st.R, st.t));
+      if (regular) ++frames;
+      else extra_frame = true;
     }
+    if (checkpoint_every > 0 && (k % checkpoint_every == 0 || k == scene.steps || g_signal)) checkpoint(k);
     if (g_signal) break;
   }
+  if (extra_frame && done % scene.output_every != 0) ++frames;
   const int interrupted = g_signal;
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double wall = earlier_wall + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const RunStatistics& tm = sim.statistics();
   nlohmann::json j;
-  j["scene"] = o.scene;
+  j["scene"] = resumed ? resumed->scene_file : o.scene;
+  j["resumed_from_step"] = resumed ? nlohmann::json(resumed->step) : nlohmann::json(nullptr);
   j["surface"] = s.description;
   j["dofs"] = s.num_dofs();
   j["quadrature_points"] = s.elastic->operators().num_rows();
@@ -186,14 +266,14 @@ int run(const SimulateOptions& o) {
   io::write_file_atomically(dir.file("summary.json"), j.dump(2) + "\n");
   if (!o.quiet)
     std::cout << s.description << ": " << done << " steps of " << dt << " s in " << wall << " s ("
-              << (done ? 1e3 * wall / static_cast<double>(done) : 0.0) << " ms/step), " << frames << " frames in " << o.out
+              << (done ? 1e3 * wall / static_cast<double>(done) : 0.0) << " ms/step), " << frames << " frames in " << out
               << "\n  max fixed-point drift " << max_drift << ", max seam gap " << max_gap << "\n";
   if (!error.empty()) {
-    std::cerr << "malha: " << o.scene << ": " << error << " (summary.json says how far it got)\n";
+    std::cerr << "malha: " << j["scene"].get<std::string>() << ": " << error << " (summary.json says how far it got)\n";
     return 3;
   }
   if (interrupted) {
-    std::cerr << "malha: " << o.scene << ": interrupted by signal " << interrupted << " after step " << done
+    std::cerr << "malha: " << j["scene"].get<std::string>() << ": interrupted by signal " << interrupted << " after step " << done
               << "; its frame and summary.json are written\n";
     return 128 + interrupted;
   }
@@ -207,8 +287,15 @@ Command add_simulate_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("simulate",
                                      "Run a scene (JSON): write frames (OBJ/OFF, every k steps, in the surface's\n"
                                      "vertex layout) and DIR/summary.json.");
-  sub->add_option("SCENE", o->scene, "scene file (.json); see data/scenes/")->required();
-  sub->add_option("--out", o->out, "output directory (created; must be empty unless --overwrite)")->required();
+  sub->add_option("SCENE", o->scene, "scene file (.json); see data/scenes/");
+  sub->add_option("--out", o->out, "output directory (created; must be empty unless --overwrite)");
+  sub->add_option("--checkpoint-every", o->checkpoint_every,
+                  "write DIR/checkpoint.json every K steps (and at the end or on a signal)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--resume", o->resume,
+                  "continue the run in DIR from its checkpoint (--steps may extend it); frames as an\n"
+                  "uninterrupted run's")
+      ->type_name("DIR");
   sub->add_option("--steps", o->steps, "number of time steps (overrides the scene)")->check(CLI::NonNegativeNumber);
   sub->add_option("--dt", o->dt, "time step in seconds (overrides the scene; a scene's duration is kept)")
       ->check(CLI::PositiveNumber);

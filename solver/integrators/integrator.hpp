@@ -34,6 +34,14 @@ class Integrator {
   /// Changes the step length (substeps near contact); the pattern and its analysis stay.
   virtual void set_dt(double dt) = 0;
   const RunStatistics& statistics() const { return stats_; }
+  /// Continues the statistics of an earlier part of the run (a resumed checkpoint).
+  void continue_statistics(const RunStatistics& earlier) {
+    const LinearSolverKind active = stats_.active_solver;
+    const int analyses = stats_.symbolic_analyses;
+    stats_ = earlier;
+    stats_.active_solver = active;
+    stats_.symbolic_analyses += analyses;
+  }
 
  protected:
   RunStatistics stats_;

@@ -7,6 +7,8 @@
 #   killed_tmp     a temporary left by a killed run is removed by --overwrite
 #   lock           a second run into a directory in use is refused with the first one's pid
 #   signal         SIGTERM ends the run after a step: frame, summary "interrupted": true, exit 143
+#   resume         runs stopped at several steps and resumed give frames and energy log
+#                  bit-identical to an uninterrupted run's
 set -u
 case_=$1 malha=$2 scenes=$3 work=$4/$1
 rm -rf "$work" && mkdir -p "$work"
@@ -76,6 +78,22 @@ case $case_ in
     grep -q '"interrupted": true' "$work/d/summary.json" || fail "summary does not say interrupted"
     n=$(ls "$work/d" | grep -c '^frame_.*\.obj$')
     [ "$n" -eq 2 ] || fail "expected the first frame and the interrupted step's frame, got $n"
+    ;;
+  resume)
+    scene=$scenes/figure5_plane_onto_sphere.json  # contact, substeps, friction: every piece of state
+    run "$scene" --out "$work/whole" --steps 60 --every 6 || fail "uninterrupted run"
+    for stop in 1 13 24 37; do
+      run "$scene" --out "$work/part$stop" --steps $stop --every 6 --checkpoint-every 5 || fail "run to $stop"
+      run --resume "$work/part$stop" --steps 60 || fail "resume after $stop"
+      for f in "$work"/whole/frame_*.obj "$work/whole/energy.csv"; do
+        cmp -s "$f" "$work/part$stop/$(basename "$f")" || fail "stopped at $stop: $(basename "$f") differs"
+      done
+      [ "$(ls "$work/part$stop" | grep -c '^frame_.*\.obj$')" = "$(ls "$work/whole" | grep -c '^frame_.*\.obj$')" ] ||
+        fail "stopped at $stop: a different number of frames"
+      grep -q '"resumed_from_step"' "$work/part$stop/summary.json" || fail "summary does not say it resumed"
+    done
+    out=$(run --resume "$work/nothing_here" 2>&1); rc=$?
+    [ $rc -eq 2 ] || fail "resume without a checkpoint: expected exit 2, got $rc: $out"
     ;;
   *) fail "unknown case" ;;
 esac
