@@ -135,7 +135,16 @@ int run(const SimulateOptions& o) {
   // so that is all the solver carries).
   IntegratorOptions integrator = s.integrator;
   if (resumed && resumed->simulation.statistics.fallback_step >= 0) integrator.solver = resumed->simulation.statistics.active_solver;
-  Simulation sim(problem, integrator);
+  // Every set-up error names the scene (what an integrator refuses at construction included).
+  std::unique_ptr<Simulation> sim_owner;
+  try {
+    sim_owner = std::make_unique<Simulation>(problem, integrator);
+  } catch (const InputError&) {
+    throw;
+  } catch (const Error& e) {
+    throw InputError(resumed ? resumed->scene_file : o.scene, 0, e.what());
+  }
+  Simulation& sim = *sim_owner;
   // Only now, with the scene read and its problem built, may an earlier run's files go.
   RunDirectory dir(out, o.overwrite, resumed.has_value());
   const Collisions& collisions = sim.collisions();
