@@ -86,3 +86,7 @@ add_test(NAME cli.simulate_grid_beyond_memory_exits_2 COMMAND ${EXPECT} 2 "surfa
   $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/grid_too_big.json --out ${SIMOUT}/big)
 add_test(NAME cli.simulate_memory_limit_is_settable COMMAND ${EXPECT} 2 "more than the 0.0 GB available"
   env MALHA_MAX_MEMORY_BYTES=1e6 $<TARGET_FILE:malha> simulate ${SCENES}/figure1_two_fixed_points.json --out ${SIMOUT}/limit)
+add_test(NAME cli.simulate_tiny_dt_with_duration_exits_2 COMMAND ${EXPECT} 2 "--dt: duration / dt is more than 1e8 steps"
+  $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/duration_scene.json --out ${SIMOUT}/tinydt --dt 1e-19)
+add_test(NAME cli.simulate_node_index_does_not_wrap COMMAND ${EXPECT} 2 "fixed\\[0\\].node: \\[4294967299, 4294967299\\] is outside"
+  $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/node_index_wraps.json --out ${SIMOUT}/wrap)
