@@ -30,7 +30,7 @@ Result run(const std::string& json, double T) {
   return r;
 }
 
-TEST(ImplicitStepper, StableAtThePapersTimeStepWhereTheLaggedSchemeDiverges) {
+TEST(ImplicitEuler, StableAtThePapersTimeStepWhereTheLaggedSchemeDiverges) {
   EXPECT_THROW(run(sheet("paper", 0.03), 3.0), SolverError);
   const Result r = run(sheet("implicit", 0.03), 3.0);
   EXPECT_TRUE(r.state.R.allFinite());
@@ -39,7 +39,7 @@ TEST(ImplicitStepper, StableAtThePapersTimeStepWhereTheLaggedSchemeDiverges) {
   EXPECT_LT(ke, 0.01 * r.setup->mass.sum() * 9.8 * 1.0);
 }
 
-TEST(ImplicitStepper, SettlesWhereThePapersSchemeSettles) {
+TEST(ImplicitEuler, SettlesWhereThePapersSchemeSettles) {
   // Both schemes solve the same static problem in the end; the paper's needs its small dt.
   // Hung along its whole top edge the sheet is in tension everywhere, so the equilibrium is
   // unique (a compressed membrane without bending has a whole family of wrinkled ones).
@@ -56,7 +56,7 @@ TEST(ImplicitStepper, SettlesWhereThePapersSchemeSettles) {
   for (const FixedPoint& p : b.setup->fixed.points()) EXPECT_EQ(b.state.R.row(p.dof), b.setup->rest.row(p.dof));
 }
 
-TEST(ImplicitStepper, TimeStepRefinementIsFirstOrder) {
+TEST(ImplicitEuler, TimeStepRefinementIsFirstOrder) {
   // A 9 x 9 sheet hung along its top edge (in tension everywhere: one smooth solution; held at
   // two corners a membrane wrinkles and the differences are not asymptotic), the bottom edge's
   // middle node at t = 0.6 s.
@@ -74,7 +74,7 @@ TEST(ImplicitStepper, TimeStepRefinementIsFirstOrder) {
   EXPECT_NEAR(order, 1.0, 0.15) << "differences " << e1 << ", " << e2;
 }
 
-TEST(ImplicitStepper, DampedFreeMotionLosesEnergyMonotonically) {
+TEST(ImplicitEuler, DampedFreeMotionLosesEnergyMonotonically) {
   const std::shared_ptr<const Problem> s = testing::problem_from_json(R"({
     "surface": {"kind": "plane", "rows": 9, "cols": 9}, "integrator": "implicit", "dt": 0.05,
     "material": {"density": 0.02, "damping": 0.01}, "gravity": [0, 0, 0] })", "t.json");
@@ -94,7 +94,7 @@ TEST(ImplicitStepper, DampedFreeMotionLosesEnergyMonotonically) {
   EXPECT_LT(e, 0.5 * e0);
 }
 
-TEST(ImplicitStepper, RefusesWhatItCannotIntegrate) {
+TEST(ImplicitEuler, RefusesWhatItCannotIntegrate) {
   auto msg = [](const std::string& json) {
     try {
       testing::problem_from_json(json, "t.json");

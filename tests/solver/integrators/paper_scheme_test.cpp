@@ -25,7 +25,7 @@ const char* kSheet = R"({
   "surface": {"kind": "plane", "rows": 9, "cols": 9},
   "fixed": [{"node": [8, 0]}, {"node": [8, 8]}], "steps": 40 })";
 
-TEST(Stepper, EliminationHoldsFixedPointsExactly) {
+TEST(PaperScheme, EliminationHoldsFixedPointsExactly) {
   const ProblemPtr s = setup(kSheet);
   PaperScheme st(s, s->integrator);
   State x = initial(s);
@@ -37,7 +37,7 @@ TEST(Stepper, EliminationHoldsFixedPointsExactly) {
   EXPECT_EQ(st.statistics().symbolic_analyses, 1);
 }
 
-TEST(Stepper, PaperRowMethodLagsItsPathExactlyAsPredicted) {
+TEST(PaperScheme, PaperRowMethodLagsItsPathExactlyAsPredicted) {
   // One corner is lifted along a path, the other held. Row i, in displacement form:
   // (K_ii + L_i)(r_i - r_i,t) = L_i (target - r_i,t) with L_i = m/dt^2 + c/(2 dt): the lifted
   // corner follows its path, lagging by K_ii / (K_ii + L_i) of each step's motion; the held one
@@ -74,7 +74,7 @@ TEST(Stepper, PaperRowMethodLagsItsPathExactlyAsPredicted) {
   EXPECT_GT(worst_lag, 1e-6) << "the kept diagonal lets the moving corner lag";
 }
 
-TEST(Stepper, PaperRowMethodDoesNotDependOnWhereTheOriginIs) {
+TEST(PaperScheme, PaperRowMethodDoesNotDependOnWhereTheOriginIs) {
   // Read literally for the position, the rows drift toward the origin: the same sheet 100 m
   // away diverged in 4 steps. In displacement form it is the same run, shifted.
   auto at = [](double x0) {
@@ -95,7 +95,7 @@ TEST(Stepper, PaperRowMethodDoesNotDependOnWhereTheOriginIs) {
   EXPECT_LT((here - far).cwiseAbs().maxCoeff(), 1e-9);
 }
 
-TEST(Stepper, PrescribedPathIsFollowedExactly) {
+TEST(PaperScheme, PrescribedPathIsFollowedExactly) {
   const ProblemPtr s = setup(R"({
     "surface": {"kind": "plane", "rows": 7, "cols": 7},
     "fixed": [{"node": [6, 0], "path": [[0, 0, 0, 0], [0.3, 0, 0.2, 0]]}, {"node": [6, 6]}] })");
@@ -190,7 +190,7 @@ TEST_P(MirrorSymmetry, SymmetricSheetStaysMirrorSymmetric) {
 
 INSTANTIATE_TEST_SUITE_P(Compression, MirrorSymmetry, ::testing::Values("paper", "tension_field"));
 
-TEST(Stepper, DampedFreeMotionLosesEnergyMonotonically) {
+TEST(PaperScheme, DampedFreeMotionLosesEnergyMonotonically) {
   const ProblemPtr s = setup(R"({
     "surface": {"kind": "plane", "rows": 9, "cols": 9},
     "material": {"damping": 2.0}, "gravity": [0, 0, 0] })");
@@ -224,7 +224,7 @@ Eigen::RowVector3d hanging_sheet(int n, double dt, double T) {
   return x.R.row(s->grid->vertex((n - 1) / 2, (n - 1) / 4).idx());
 }
 
-TEST(Stepper, GridRefinementConverges) {
+TEST(PaperScheme, GridRefinementConverges) {
   const double dt = 0.002, T = 1.5;
   const Eigen::RowVector3d a = hanging_sheet(5, dt, T), b = hanging_sheet(9, dt, T), c = hanging_sheet(17, dt, T);
   const double e1 = (a - b).norm(), e2 = (b - c).norm();
@@ -235,7 +235,7 @@ TEST(Stepper, GridRefinementConverges) {
   EXPECT_NEAR(order, 1.87, 0.15) << "differences " << e1 << ", " << e2;
 }
 
-TEST(Stepper, TimeStepRefinementConverges) {
+TEST(PaperScheme, TimeStepRefinementConverges) {
   // The lagged weights make the scheme first order in time.
   const double T = 0.6;
   const Eigen::RowVector3d a = hanging_sheet(9, 0.002, T), b = hanging_sheet(9, 0.001, T), c = hanging_sheet(9, 0.0005, T);
@@ -247,7 +247,7 @@ TEST(Stepper, TimeStepRefinementConverges) {
   EXPECT_NEAR(order, 0.94, 0.15) << "differences " << e1 << ", " << e2;
 }
 
-TEST(Stepper, NodalForceChangesMomentumByExactlyItsImpulse) {
+TEST(PaperScheme, NodalForceChangesMomentumByExactlyItsImpulse) {
   // Elastic forces are internal (every difference operator annihilates constants), so with no
   // damping the total momentum grows by exactly F t.
   const ProblemPtr s = setup(R"({
@@ -262,7 +262,7 @@ TEST(Stepper, NodalForceChangesMomentumByExactlyItsImpulse) {
   EXPECT_GT((x.R - s->rest).cwiseAbs().maxCoeff(), 0.01) << "the pushed node dragged the sheet";
 }
 
-TEST(Stepper, PressureInflatesAClosedSphere) {
+TEST(PaperScheme, PressureInflatesAClosedSphere) {
   const ProblemPtr s = setup(R"({
     "surface": {"kind": "sphere", "rows": 9, "cols": 12}, "gravity": [0, 0, 0], "pressure": 0.5 })");
   PaperScheme st(s, s->integrator);
@@ -274,7 +274,7 @@ TEST(Stepper, PressureInflatesAClosedSphere) {
   EXPECT_LT((x.R.colwise().mean()).norm(), 1e-9) << "a uniform pressure does not move the centre";
 }
 
-TEST(Stepper, LinearSolversAgreeOnTheSameStep) {
+TEST(PaperScheme, LinearSolversAgreeOnTheSameStep) {
   const ProblemPtr s = setup(kSheet);
   State x0 = initial(s);
   {
@@ -313,7 +313,7 @@ void expect_fallback(const ProblemPtr& s, LinearSolverKind kind) {
   EXPECT_EQ(st.statistics().fallback_step, 0);
 }
 
-TEST(Stepper, IndefiniteSystemFallsBackToLuAndSaysSo) {
+TEST(PaperScheme, IndefiniteSystemFallsBackToLuAndSaysSo) {
   const ProblemPtr s = setup(R"({
     "surface": {"kind": "plane", "rows": 9, "cols": 9},
     "material": {"density": 0.001, "damping": 0}, "gravity": [0, 0, 0], "dt": 0.1 })");
@@ -324,7 +324,7 @@ TEST(Stepper, IndefiniteSystemFallsBackToLuAndSaysSo) {
   }
 }
 
-TEST(Stepper, NonFiniteInputStopsWithAClearError) {
+TEST(PaperScheme, NonFiniteInputStopsWithAClearError) {
   const ProblemPtr s = setup(kSheet);
   PaperScheme st(s, s->integrator);
   State x = initial(s);
@@ -338,7 +338,7 @@ TEST(Stepper, NonFiniteInputStopsWithAClearError) {
   }
 }
 
-TEST(Stepper, SingularFactorizationIsAStatus) {
+TEST(PaperScheme, SingularFactorizationIsAStatus) {
   SparseMatrix A(2, 2);
   A.insert(0, 0) = 1.0;
   A.insert(1, 0) = 1.0;
