@@ -67,25 +67,80 @@ WeldResult weld_vertices(const PolygonSoup& soup, double tolerance) {
       duplicate[v] = 1;
     }
   }
-  // Cells of edge `cell` so every pair closer than the tolerance lies in neighbouring cells.
-  const double cell = tolerance > 0.0 ? tolerance : 1.0;
-  std::unordered_map<std::array<std::int64_t, 3>, std::vector<std::uint32_t>, CellHash> grid;
-  grid.reserve(nv);
+  // The rest on a grid of cells of side tolerance / sqrt(3): the points of one cell are all
+  // within the tolerance of each other (a cell's diagonal is the tolerance), so each cell is
+  // one cluster at once, and only cells up to two apart can hold a close pair. A pair of cells
+  // is looked at only while their clusters are apart and their boxes within reach, and its scan
+  // stops at the first close pair: a cloud of 300,000 jittered points is linear, not quadratic.
   const double tol2 = tolerance * tolerance;
-  for (std::uint32_t v = 0; v < nv; ++v) {
-    if (duplicate[v]) continue;
-    const Eigen::RowVector3d p = soup.positions.row(v);
-    std::array<std::int64_t, 3> c;
-    for (int k = 0; k < 3; ++k) c[static_cast<std::size_t>(k)] = static_cast<std::int64_t>(std::floor(p[k] / cell));
-    for (std::int64_t dx = -1; dx <= 1; ++dx)
-      for (std::int64_t dy = -1; dy <= 1; ++dy)
-        for (std::int64_t dz = -1; dz <= 1; ++dz) {
-          auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
-          if (it == grid.end()) continue;
-          for (std::uint32_t w : it->second)
-            if ((soup.positions.row(w) - p).squaredNorm() <= tol2) uf.unite(v, w);
+  if (tolerance > 0.0) {
+    const double side = tolerance / std::sqrt(3.0);
+    constexpr double kFar = 4.0e18;  // cell indices beyond this are clamped (and not trusted)
+    using Cell = std::array<std::int64_t, 3>;
+    struct Members {
+      std::vector<std::uint32_t> points;
+      bool exact = true;  // no clamped coordinate: every member is within the tolerance of every other
+    };
+    std::unordered_map<Cell, Members, CellHash> grid;
+    grid.reserve(exact.size());
+    for (std::uint32_t v = 0; v < nv; ++v) {
+      if (duplicate[v]) continue;
+      Cell c;
+      bool clamped = false;
+      for (int k = 0; k < 3; ++k) {
+        double i = std::floor(soup.positions(v, k) / side);
+        if (!(std::abs(i) <= kFar)) {
+          i = i > 0 ? kFar : -kFar;
+          clamped = true;
         }
-    grid[c].push_back(v);
+        c[static_cast<std::size_t>(k)] = static_cast<std::int64_t>(i);
+      }
+      Members& m = grid[c];
+      m.points.push_back(v);
+      m.exact = m.exact && !clamped;
+    }
+    auto close = [&](std::uint32_t a, std::uint32_t b) {
+      return (soup.positions.row(a) - soup.positions.row(b)).squaredNorm() <= tol2;
+    };
+    // Scans the pairs of `a` x `b`: two exact cells are each one cluster, so the first close
+    // pair joins them and ends the scan; a clamped cell's members are compared one by one.
+    auto join_if_close = [&](const Members& a, const Members& b) {
+      const bool once = a.exact && b.exact;
+      for (std::uint32_t v : a.points)
+        for (std::uint32_t w : b.points)
+          if (close(v, w)) {
+            uf.unite(v, w);
+            if (once) return;
+          }
+    };
+    for (auto& [c, m] : grid) {
+      if (m.exact) {
+        for (std::uint32_t v : m.points) uf.unite(m.points.front(), v);
+      } else {
+        for (std::size_t i = 0; i < m.points.size(); ++i)
+          for (std::size_t j = i + 1; j < m.points.size(); ++j)
+            if (close(m.points[i], m.points[j])) uf.unite(m.points[i], m.points[j]);
+      }
+    }
+    for (const auto& [c, m] : grid)
+      for (std::int64_t dx = -2; dx <= 2; ++dx)
+        for (std::int64_t dy = -2; dy <= 2; ++dy)
+          for (std::int64_t dz = -2; dz <= 2; ++dz) {
+            const Cell d = {c[0] + dx, c[1] + dy, c[2] + dz};
+            if (!(d > c)) continue;  // each pair of cells once
+            auto it = grid.find(d);
+            if (it == grid.end()) continue;
+            const bool exact_pair = m.exact && it->second.exact;
+            if (exact_pair && uf.find(m.points.front()) == uf.find(it->second.points.front())) continue;
+            // The gap between the two cells' boxes: more than the tolerance, and no pair is close.
+            double gap2 = 0;
+            for (const std::int64_t o : {dx, dy, dz}) {
+              const double g = (static_cast<double>(std::abs(o)) - 1.0) * side;
+              if (g > 0) gap2 += g * g;
+            }
+            if (exact_pair && gap2 > tol2) continue;
+            join_if_close(m, it->second);
+          }
   }
   WeldResult r;
   r.file_to_vertex.assign(nv, 0);

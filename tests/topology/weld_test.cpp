@@ -79,6 +79,45 @@ TEST(Weld, ManyVerticesOnOnePointWeldInOnePass) {
   for (int i = 0; i < extra; i += 9973) ASSERT_EQ(w.file_to_vertex[static_cast<std::size_t>(8 + i)], w.file_to_vertex[0]);
 }
 
+TEST(Weld, AJitteredCloudWeldsToOneVertexAndMatchesPairwiseClusters) {
+  // 300,000 vertices jittered by up to 1e-9 around one point, with a 1e-6 tolerance: one
+  // vertex, in one pass over the grid (CTest's timeout for this test is 60 s).
+  PolygonSoup cloud;
+  const int n = 300000;
+  cloud.positions.resize(n, 3);
+  std::uint64_t state = 1;
+  auto jitter = [&] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5) * 2e-9;
+  };
+  for (int i = 0; i < n; ++i) cloud.positions.row(i) << 0.3 + jitter(), -0.7 + jitter(), 0.1 + jitter();
+  EXPECT_EQ(weld_vertices(cloud, 1e-6).soup.num_vertices(), 1u);
+  // Small random sets against the definition (components of the "closer than tolerance" graph).
+  for (int trial = 0; trial < 20; ++trial) {
+    PolygonSoup s;
+    const int m = 60;
+    s.positions.resize(m, 3);
+    for (int i = 0; i < m; ++i) s.positions.row(i) << 5e8 * jitter(), 5e8 * jitter(), 5e8 * jitter();  // within 0.5
+    const double tol = 0.05 + 0.01 * trial;
+    std::vector<int> label(m);
+    for (int i = 0; i < m; ++i) label[i] = i;
+    for (bool changed = true; changed;) {  // the transitive closure, pair by pair
+      changed = false;
+      for (int i = 0; i < m; ++i)
+        for (int j = 0; j < m; ++j)
+          if ((s.positions.row(i) - s.positions.row(j)).norm() <= tol && label[j] < label[i]) {
+            label[i] = label[j];
+            changed = true;
+          }
+    }
+    const WeldResult w = weld_vertices(s, tol);
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < m; ++j)
+        ASSERT_EQ(label[i] == label[j], w.file_to_vertex[static_cast<std::size_t>(i)] == w.file_to_vertex[static_cast<std::size_t>(j)])
+            << "trial " << trial << ", vertices " << i << " and " << j;
+  }
+}
+
 TEST(Weld, DefaultToleranceIsRelativeToTheBoundingBox) {
   Eigen::MatrixX3d p(2, 3);
   p << 0, 0, 0, 3, 4, 0;
