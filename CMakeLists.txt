@@ -88,6 +88,7 @@ add_library(malha_solver
   solver/contact/collision.cpp
   solver/linear/linear_solver.cpp
   solver/problem.cpp
+  solver/memory_limit.cpp
   solver/energy_balance.cpp
   solver/simulation.cpp)
 add_library(malha::solver ALIAS malha_solver)

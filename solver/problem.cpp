@@ -2,13 +2,12 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
-#include <fstream>
 #include <limits>
 
 #include "solver/discretization/geometry.hpp"
 #include "solver/discretization/operators.hpp"
 #include "solver/integrators/integrator.hpp"
+#include "solver/memory_limit.hpp"
 #include "topology/surface.hpp"
 
 namespace malha {
@@ -90,25 +89,14 @@ Obstacle build_obstacle(const ObstacleOptions& o) {
 // its largest, plus 50 MB for the program.
 double estimated_bytes(double dofs, bool bending) { return 5e7 + dofs * (bending ? 19.5e3 : 6.5e3); }
 
-// The limit: MALHA_MAX_MEMORY_BYTES, or the memory the machine has available now.
-double memory_limit() {
-  if (const char* env = std::getenv("MALHA_MAX_MEMORY_BYTES")) {
-    char* end = nullptr;
-    const double v = std::strtod(env, &end);
-    if (end == env || *end != '\0' || !(v > 0)) throw OptionError("", "MALHA_MAX_MEMORY_BYTES: " + quote_token(env) + " is not a positive number");
-    return v;
-  }
-  std::ifstream meminfo("/proc/meminfo");
-  std::string key;
-  double kb = 0;
-  std::string unit;
-  while (meminfo >> key >> kb >> unit)
-    if (key == "MemAvailable:") return kb * 1024;
-  return std::numeric_limits<double>::infinity();  // unknown: no limit
-}
-
 void check_memory(double dofs, bool bending, const std::string& key) {
-  const double need = estimated_bytes(dofs, bending), limit = memory_limit();
+  double limit = 0;
+  try {
+    limit = memory_limit();
+  } catch (const Error& e) {
+    throw OptionError("", e.what());
+  }
+  const double need = estimated_bytes(dofs, bending);
   if (need > limit) {
     char msg[256];
     std::snprintf(msg, sizeof msg, "%.0f DOFs%s need about %.1f GB, more than the %.1f GB available", dofs,

@@ -15,6 +15,7 @@ ImplicitEuler::ImplicitEuler(std::shared_ptr<const Problem> problem, const Integ
   H_ = BlockHessian(model_.pattern(), dofs_.free_index(), dofs_.num_free());
   solver_ = make_linear_solver(options_.solver);
   solver_->analyze(H_.matrix());
+  check_factor_memory(*solver_);
   stats_.symbolic_analyses = solver_->analyses();
   stats_.active_solver = solver_->kind();
 }

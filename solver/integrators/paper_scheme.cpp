@@ -23,6 +23,7 @@ PaperScheme::PaperScheme(std::shared_ptr<const Problem> problem, IntegratorOptio
   if (options_.constraints == ConstraintMethod::elimination) {
     eliminated_ = EliminatedSystem(A_, dofs_);
     solver_->analyze(eliminated_.matrix());
+    check_factor_memory(*solver_);
   } else {
     const int n = static_cast<int>(model_.num_dofs());
     for (int b = 0; b < n; ++b)
@@ -31,6 +32,7 @@ PaperScheme::PaperScheme(std::shared_ptr<const Problem> problem, IntegratorOptio
         if (a != b && problem_->fixed.is_fixed(static_cast<std::uint32_t>(a))) zeroed_.push_back(k);
       }
     solver_->analyze(A_);
+    check_factor_memory(*solver_);
   }
   stats_.symbolic_analyses = solver_->analyses();
   stats_.active_solver = solver_->kind();

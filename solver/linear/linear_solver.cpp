@@ -5,6 +5,9 @@
 #include <Eigen/SparseLU>
 #include <Eigen/UmfPackSupport>
 
+#include <cstdio>
+
+#include "solver/memory_limit.hpp"
 #include "topology/error.hpp"
 
 namespace malha {
@@ -14,6 +17,23 @@ bool requires_symmetric(LinearSolverKind k) {
 }
 
 namespace {
+
+// After cholmod_analyze the factor is symbolic: a simplicial one knows its column counts, a
+// supernodal one the size of its value array.
+double cholmod_factor_entries(const cholmod_factor* L) {
+  if (!L) return 0;
+  if (L->is_super) return static_cast<double>(L->xsize);
+  if (!L->ColCount || L->itype != CHOLMOD_INT) return 0;
+  const int* count = static_cast<const int*>(L->ColCount);
+  double n = 0;
+  for (std::size_t j = 0; j < L->n; ++j) n += count[j];
+  return n;
+}
+
+class SupernodalLLT : public Eigen::CholmodSupernodalLLT<SparseMatrix> {
+ public:
+  double factor_entries() const { return cholmod_factor_entries(this->m_cholmodFactor); }
+};
 
 // CHOLMOD's simplicial LDL^T factors an indefinite matrix without complaint (no pivoting, D
 // may turn negative); reading D lets it report "not positive definite" like LL^T does, so the
@@ -29,12 +49,19 @@ class CheckedCholmodLDLT : public Eigen::CholmodSimplicialLDLT<SparseMatrix> {
       if (!(x[p[j]] > 0)) return false;  // D_j is the first entry of column j
     return true;
   }
+  double factor_entries() const { return cholmod_factor_entries(this->m_cholmodFactor); }
 };
 
 template <class Impl>
 bool positive_pivots(const Impl&) {
   return true;
 }
+template <class Impl>
+double factor_entries(const Impl&) {
+  return 0;
+}
+double factor_entries(const CheckedCholmodLDLT& f) { return f.factor_entries(); }
+double factor_entries(const SupernodalLLT& f) { return f.factor_entries(); }
 bool positive_pivots(const CheckedCholmodLDLT& f) { return f.positive_pivots(); }
 bool positive_pivots(const Eigen::SimplicialLDLT<SparseMatrix>& f) { return (f.vectorD().array() > 0).all(); }
 
@@ -61,13 +88,14 @@ class EigenStyleSolver final : public LinearSolver {
     X = impl_.solve(B);
     return impl_.info() == Eigen::Success && X.allFinite();
   }
+  double factor_entries() const override { return malha::factor_entries(impl_); }
 
  private:
   Impl impl_;
 };
 
 // CHOLMOD supernodal with an LL^T final factor; simplicial kept as LDL^T (no square roots).
-using CholSuper = EigenStyleSolver<Eigen::CholmodSupernodalLLT<SparseMatrix>,
+using CholSuper = EigenStyleSolver<SupernodalLLT,
                                    LinearSolverKind::cholmod_supernodal, true>;
 using CholSimp = EigenStyleSolver<CheckedCholmodLDLT, LinearSolverKind::cholmod_simplicial, true>;
 using Umf = EigenStyleSolver<Eigen::UmfPackLU<SparseMatrix>, LinearSolverKind::umfpack, false>;
@@ -75,6 +103,17 @@ using EigLdlt = EigenStyleSolver<Eigen::SimplicialLDLT<SparseMatrix>, LinearSolv
 using EigLu = EigenStyleSolver<Eigen::SparseLU<SparseMatrix>, LinearSolverKind::eigen_lu, false>;
 
 }  // namespace
+
+void check_factor_memory(const LinearSolver& solver) {
+  const double bytes = 12 * solver.factor_entries();  // a value and a row index per entry
+  const double limit = memory_limit();
+  if (bytes > limit) {
+    char msg[200];
+    std::snprintf(msg, sizeof msg, "the factorization needs about %.1f GB (%.3g entries, from its symbolic analysis), more than the %.1f GB available",
+                  bytes / 1e9, solver.factor_entries(), limit / 1e9);
+    throw Error(std::string(msg) + " (set MALHA_MAX_MEMORY_BYTES to change the limit)");
+  }
+}
 
 std::unique_ptr<LinearSolver> make_linear_solver(LinearSolverKind kind) {
   switch (kind) {

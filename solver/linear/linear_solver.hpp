@@ -46,11 +46,18 @@ class LinearSolver {
   virtual bool solve(const Eigen::MatrixXd& B, Eigen::MatrixXd& X) = 0;
   /// How many times analyze() ran (the benchmark checks it stays 1).
   int analyses() const { return analyses_; }
+  /// Entries of the factor the last analyze() found (CHOLMOD's symbolic analysis); 0 where the
+  /// method does not say before it factors.
+  virtual double factor_entries() const { return 0; }
 
  protected:
   int analyses_ = 0;
 };
 
 std::unique_ptr<LinearSolver> make_linear_solver(LinearSolverKind kind);
+
+/// Refuses (Error, with the estimate) a factor whose values and indices would not fit in
+/// memory_limit(), before the numeric factorization allocates it.
+void check_factor_memory(const LinearSolver& solver);
 
 }  // namespace malha

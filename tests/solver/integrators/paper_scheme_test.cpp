@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 
 #include "solver/discretization/geometry.hpp"
 #include "solver/integrators/paper_scheme.hpp"
@@ -352,6 +353,37 @@ TEST(PaperScheme, SingularFactorizationIsAStatus) {
   chol->analyze(A);
   A.coeffRef(1, 1) = -1.0;
   EXPECT_EQ(chol->factorize(A), FactorStatus::not_positive_definite);
+}
+
+}  // namespace
+}  // namespace malha
+
+namespace malha {
+namespace {
+
+TEST(PaperScheme, FactorizationMemoryIsCheckedFromTheSymbolicAnalysis) {
+  // CHOLMOD's symbolic analysis says how large the factor will be; beyond the memory limit the
+  // integrator is refused before the numeric factorization allocates it.
+  const auto p = testing::problem_from_json(R"({"surface": {"kind": "plane", "rows": 33, "cols": 33},
+    "fixed": [{"node": [32, 0]}]})");
+  for (LinearSolverKind kind : {LinearSolverKind::cholmod_simplicial, LinearSolverKind::cholmod_supernodal}) {
+    auto solver = make_linear_solver(kind);
+    SparseMatrix A = p->elastic->pattern();
+    A.coeffs().setOnes();
+    solver->analyze(A);
+    // At least the matrix's own lower triangle, and far less than dense.
+    EXPECT_GE(solver->factor_entries(), 0.5 * static_cast<double>(A.nonZeros())) << to_string(kind);
+    EXPECT_LT(solver->factor_entries(), 0.1 * static_cast<double>(A.rows()) * static_cast<double>(A.rows())) << to_string(kind);
+  }
+  ::setenv("MALHA_MAX_MEMORY_BYTES", "1000", 1);
+  try {
+    PaperScheme st(p, p->integrator);
+    FAIL() << "a factor beyond the limit must be refused";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("from its symbolic analysis"), std::string::npos) << e.what();
+  }
+  ::unsetenv("MALHA_MAX_MEMORY_BYTES");
+  EXPECT_NO_THROW(PaperScheme(p, p->integrator));
 }
 
 }  // namespace
