@@ -107,8 +107,8 @@ int run(const SimulateOptions& o) {
   } else if (o.scene.empty() || o.out.empty()) {
     throw Error("give SCENE and --out DIR (or --resume DIR)");
   }
-  io::Scene scene = resumed ? io::parse_scene(resumed->scene_text, resumed->scene_file) : io::read_scene(o.scene);
-  const std::string scene_text = resumed ? resumed->scene_text : io::read_file(o.scene);
+  const std::string scene_text = resumed ? resumed->scene_text : io::read_file(o.scene);  // read once
+  io::Scene scene = io::parse_scene(scene_text, resumed ? resumed->scene_file : o.scene);
   double& dt = scene.problem.dt;
   if (resumed) {
     dt = resumed->dt;
