@@ -60,7 +60,7 @@ case "${1:-}" in
         echo "quickstart: fuzz_$reader found a failure (its input is in the current directory)" >&2
         exit 1
       fi
-      echo "fuzz_$reader: $(grep -E '^#[0-9]+ +DONE' "$log")"
+      echo "fuzz_$reader: $(grep -E '^#[0-9]+[[:space:]]+DONE' "$log")"
     done
     ;;
   *)
