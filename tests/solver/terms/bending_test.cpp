@@ -146,3 +146,30 @@ TEST(Bending, BumpOnAnImportedSheetFlattens) {
 
 }  // namespace
 }  // namespace malha
+
+namespace malha {
+namespace {
+
+TEST(Bending, ThePapersFormDivergesWhereTheEnergyRuns) {
+  // Figure 1's sheet with xi = 0.01: the paper's beta = xi (B - B0) pushes one sign of
+  // curvature outward and the run diverges within a few dozen steps (measured: at step 19); the
+  // bending energy's force restores both signs and runs on.
+  auto steps_run = [](const char* form) {
+    std::string json = io::read_file(std::string(MALHA_DATA_DIR) + "/scenes/figure1_two_fixed_points.json");
+    json.replace(json.find("\"material\": {"), 13, std::string("\"material\": {\"xi\": 0.01, \"bending\": \"") + form + "\", ");
+    const auto p = testing::problem_from_json(json);
+    Simulation sim(p);
+    State x = p->initial_state();
+    int k = 0;
+    try {
+      for (; k < 300; ++k) sim.advance(x);
+    } catch (const SolverError&) {
+    }
+    return k;
+  };
+  EXPECT_EQ(steps_run("paper"), 18) << "18 steps done, diverged at the 19th";
+  EXPECT_EQ(steps_run("energy"), 300);
+}
+
+}  // namespace
+}  // namespace malha
