@@ -61,36 +61,8 @@ INSTANTIATE_TEST_SUITE_P(
       return to_string(p.param.kind) + "_" + to_string(p.param.seams) + (p.param.xi > 0 ? "_bending" : "_stretch");
     });
 
-TEST(ElasticModel, StretchForceIsTheGradientOfTheStretchEnergy) {
-  for (GridKind kind : {GridKind::plane, GridKind::sphere, GridKind::torus}) {
-    const GridSurface g = grid(kind, SeamTreatment::welded, 7, 8);
-    DifferenceOperators ops = grid_operators(g, false);
-    Material m;
-    m.eta.resize(static_cast<Eigen::Index>(ops.num_rows()), 3);
-    m.eta.col(0).setConstant(0.3);
-    m.eta.col(1).setConstant(0.2);
-    m.eta.col(2).setConstant(0.5);
-    const ElasticModel model(std::move(ops), m, g.positions, face_list(g.mesh));
-    std::mt19937 rng(7);
-    std::uniform_real_distribution<double> u(-0.05, 0.05);
-    Points R = g.positions;
-    for (Eigen::Index i = 0; i < R.size(); ++i) R.data()[i] += u(rng);
-    const Points e = model.elastic_force(R);
-    const double h = 1e-6;
-    double worst = 0, largest = 0;
-    for (Eigen::Index i = 0; i < R.rows(); ++i)
-      for (int k = 0; k < 3; ++k) {
-        Points Rp = R, Rm = R;
-        Rp(i, k) += h;
-        Rm(i, k) -= h;
-        const double fd = (model.stretch_energy(Rp) - model.stretch_energy(Rm)) / (2 * h);
-        worst = std::max(worst, std::abs(fd - e(i, k)));
-        largest = std::max(largest, std::abs(e(i, k)));
-      }
-    EXPECT_GT(largest, 1e-3) << "the perturbed surface is loaded";
-    EXPECT_LT(worst, 1e-6 * std::max(1.0, largest)) << to_string(kind);
-  }
-}
+// The stretch force against its energy by finite differences, on plane, sphere, torus and a
+// mesh: tests/solver/terms/term_test.cpp (one helper for every term).
 
 TEST(ElasticModel, WithoutXiNoBendingOperatorsAreBuilt) {
   const GridSurface g = grid(GridKind::plane, SeamTreatment::welded, 8, 8);

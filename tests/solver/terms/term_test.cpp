@@ -30,20 +30,26 @@ Points force_of(const Term& t, const Points& R) {
   return F;
 }
 
-// Largest |force + dE/dR| over all coordinates (central differences) and the largest force.
-std::pair<double, double> gradient_mismatch(const Term& t, const Points& R, double h) {
-  const Points F = force_of(t, R);
+// Largest |gradient - dE/dR| over all coordinates (central differences of `energy`) and the
+// largest gradient component.
+template <class Energy>
+std::pair<double, double> finite_difference_mismatch(const Points& gradient, const Points& R, double h, Energy energy) {
   double worst = 0, largest = 0;
   for (Eigen::Index i = 0; i < R.rows(); ++i)
     for (int k = 0; k < 3; ++k) {
       Points Rp = R, Rm = R;
       Rp(i, k) += h;
       Rm(i, k) -= h;
-      const double dE = (t.energy(Rp) - t.energy(Rm)) / (2 * h);
-      worst = std::max(worst, std::abs(F(i, k) + dE));
-      largest = std::max(largest, std::abs(F(i, k)));
+      const double dE = (energy(Rp) - energy(Rm)) / (2 * h);
+      worst = std::max(worst, std::abs(gradient(i, k) - dE));
+      largest = std::max(largest, std::abs(gradient(i, k)));
     }
   return {worst, largest};
+}
+
+// The same for a term's force against its energy.
+std::pair<double, double> gradient_mismatch(const Term& t, const Points& R, double h) {
+  return finite_difference_mismatch(-force_of(t, R), R, h, [&](const Points& P) { return t.energy(P); });
 }
 
 void expect_potential(const Term& t, const Points& R, double h = 1e-6, double rel = 1e-6) {
@@ -77,18 +83,8 @@ Points step_gradient(const ElasticTerm& t, const Points& R, const Points& frozen
 // of the step energy (central differences).
 void expect_step_potential(const ElasticTerm& t, const Points& R, const Points& frozen) {
   SCOPED_TRACE(t.name());
-  const Points G = step_gradient(t, R, frozen);
-  const double h = 1e-6;
-  double worst = 0, largest = 0;
-  for (Eigen::Index i = 0; i < R.rows(); ++i)
-    for (int k = 0; k < 3; ++k) {
-      Points Rp = R, Rm = R;
-      Rp(i, k) += h;
-      Rm(i, k) -= h;
-      const double dE = (t.step_energy(Rp, frozen) - t.step_energy(Rm, frozen)) / (2 * h);
-      worst = std::max(worst, std::abs(G(i, k) - dE));
-      largest = std::max(largest, std::abs(G(i, k)));
-    }
+  const auto [worst, largest] = finite_difference_mismatch(step_gradient(t, R, frozen), R, 1e-6,
+                                                           [&](const Points& P) { return t.step_energy(P, frozen); });
   EXPECT_GT(largest, 1e-6);
   EXPECT_LT(worst, 1e-6 * std::max(1.0, largest));
 }
