@@ -81,6 +81,9 @@ void BendingTerm::bind(const SparseMatrix& pattern) {
         r.pair_start.push_back(static_cast<int>(r.pairs.size()));
       }
     }
+    // The lagged load multiplies by it every step: kept as a matrix, not rebuilt per step.
+    constant_matrix_ = pattern;
+    std::copy(constant_values_.begin(), constant_values_.end(), constant_matrix_.valuePtr());
   }
 }
 
@@ -96,9 +99,7 @@ void BendingTerm::add_lagged_stiffness(const Points& R, double* values) const {
 void BendingTerm::add_lagged_load(const Points& R, Points& b) const {
   if (linear() || form_ == BendingForm::paper) return;
   // b = K_iso R + f(R): the implicit isotropic part cancels at R itself, leaving f(R).
-  SparseMatrix K = pattern_;
-  std::copy(constant_values_.begin(), constant_values_.end(), K.valuePtr());
-  b += K * R;
+  b += constant_matrix_ * R;
   add_force(R, b);
 }
 

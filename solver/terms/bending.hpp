@@ -78,6 +78,7 @@ class BendingTerm final : public ElasticTerm {
   // The constant matrix: K of a constant beta, or sum_ij H_ij^T diag(w xi_ij) H_ij of the
   // energy form, in pattern order.
   std::vector<double> constant_values_;
+  SparseMatrix constant_matrix_;  // the same values as a matrix on the pattern
   // Energy-form Hessian: per (operator, row) its entries' DOFs and coefficients and the
   // pattern slots between every pair of them.
   struct RowEntries {

@@ -151,6 +151,9 @@ void HingeBendingTerm::bind(const SparseMatrix& pattern) {
       for (std::size_t b = 0; b < m; ++b)
         constant_values_[static_cast<std::size_t>(slots_[k][a * m + b])] += 2 * h.stiffness * normal.dot(g[a]) * normal.dot(g[b]);
   }
+  // The lagged load multiplies by it every step: kept as a matrix, not rebuilt per step.
+  constant_matrix_ = pattern;
+  std::copy(constant_values_.begin(), constant_values_.end(), constant_matrix_.valuePtr());
 }
 
 void HingeBendingTerm::add_lagged_stiffness(const Points&, double* values) const {
@@ -158,9 +161,7 @@ void HingeBendingTerm::add_lagged_stiffness(const Points&, double* values) const
 }
 
 void HingeBendingTerm::add_lagged_load(const Points& R, Points& b) const {
-  SparseMatrix K = pattern_;
-  std::copy(constant_values_.begin(), constant_values_.end(), K.valuePtr());
-  b += K * R;
+  b += constant_matrix_ * R;
   add_force(R, b);
 }
 

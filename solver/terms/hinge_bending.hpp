@@ -55,6 +55,7 @@ class HingeBendingTerm final : public ElasticTerm {
   std::vector<Hinge> hinges_;
   SparseMatrix pattern_;
   std::vector<double> constant_values_;  // the rest hinges' scalar stiffness, pattern order
+  SparseMatrix constant_matrix_;         // the same values as a matrix on the pattern
   std::vector<std::vector<int>> slots_;  // per hinge: pattern slot of every dof pair
 };
 
