@@ -82,11 +82,14 @@ add_library(malha_solver
   solver/integrators/dof_map.cpp
   solver/integrators/integrator.cpp
   solver/integrators/paper_scheme.cpp
-  solver/integrators/implicit_euler.cpp
+  solver/integrators/incremental_potential.cpp
+  solver/integrators/implicit_newton.cpp
+  solver/integrators/quasi_newton.cpp
   solver/contact/rigid_motion.cpp
   solver/contact/obstacle.cpp
   solver/contact/collision.cpp
   solver/linear/linear_solver.cpp
+  solver/linear/conjugate_gradients.cpp
   solver/problem.cpp
   solver/memory_limit.cpp
   solver/energy_balance.cpp

@@ -324,6 +324,9 @@ Scene parse_scene(const std::string& text, const std::string& name) {
   p.gravity = top.vec3("gravity", p.gravity);
   p.pressure = top.number("pressure", 0);
   p.integrator = top.choice("integrator", p.integrator);
+  p.time_scheme = top.choice("time_scheme", p.time_scheme);
+  p.linear_tolerance = top.number("linear_tolerance", p.linear_tolerance, 0, 1);
+  p.step_tolerance = top.number("step_tolerance", p.step_tolerance, 0, 1, true);
   p.constraints = top.choice("constraints", p.constraints);
   if (top.has("solver")) {  // "auto" (nullopt: chosen by build_problem) or a solver's name
     const json& v = top.get("solver");

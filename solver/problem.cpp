@@ -300,7 +300,12 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
 
   IntegratorOptions& io = s.integrator;
   io.kind = o.integrator;
+  io.time_scheme = o.time_scheme;
   io.dt = o.dt;
+  if (!(o.linear_tolerance >= 0 && o.linear_tolerance < 1)) throw OptionError("linear_tolerance", "must be in [0, 1)");
+  if (!(o.step_tolerance > 0 && o.step_tolerance < 1)) throw OptionError("step_tolerance", "must be in (0, 1)");
+  io.linear_tolerance = o.linear_tolerance;
+  io.step_tolerance = o.step_tolerance;
   io.constraints = o.constraints;
   // Automatic choice, from apps/bench/bench_step.cpp: CHOLMOD's simplicial LDL^T is fastest
   // for the 9-point stretch stencil at every size measured (16^2 to 256^2); bending's 25-point

@@ -119,7 +119,10 @@ struct ProblemOptions {
   std::vector<ObstacleOptions> obstacles;
   std::array<double, 3> initial_velocity{0, 0, 0};
   IntegratorKind integrator = IntegratorKind::paper;
+  TimeScheme time_scheme = TimeScheme::backward_euler;
   double dt = 0.03;
+  /// IntegratorOptions::linear_tolerance and step_tolerance.
+  double linear_tolerance = 1e-10, step_tolerance = 1e-7;
   ConstraintMethod constraints = ConstraintMethod::elimination;
   /// nullopt: chosen from measurements (build_problem says which in Problem::integrator).
   std::optional<LinearSolverKind> solver;

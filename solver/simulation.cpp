@@ -23,7 +23,7 @@ void Simulation::begin(const State& s) {
 
 Simulation::Snapshot Simulation::snapshot() const {
   return {steps_, extra_substeps_, most_substeps_, projections_, collision_seconds_, min_distance_,
-          integrator_->statistics(), balance_.snapshot()};
+          integrator_->statistics(), integrator_->history(), balance_.snapshot()};
 }
 
 void Simulation::restore(const Snapshot& s) {
@@ -34,6 +34,7 @@ void Simulation::restore(const Snapshot& s) {
   collision_seconds_ = s.collision_seconds;
   min_distance_ = s.min_distance;
   integrator_->continue_statistics(s.statistics);
+  integrator_->restore_history(s.history);
   balance_ = EnergyBalance(problem_, problem_->initial_state());
   balance_.restore(s.energy);
   started_ = true;

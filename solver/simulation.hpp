@@ -22,11 +22,12 @@ class Simulation {
   void begin(const State& s);
 
   /// What a simulation carries from step to step besides the state: its counters, the
-  /// integrator's statistics and the energy balance (what a checkpoint saves).
+  /// integrator's statistics and history, and the energy balance (what a checkpoint saves).
   struct Snapshot {
     long steps = 0, extra_substeps = 0, most_substeps = 1, projections = 0;
     double collision_seconds = 0, min_distance = 0;
     RunStatistics statistics;
+    IntegratorHistory history;
     EnergyBalance::Snapshot energy;
   };
   Snapshot snapshot() const;

@@ -53,7 +53,7 @@ add_executable(solver_tests
   solver/terms/bending_test.cpp
   solver/integrators/dof_map_test.cpp
   solver/integrators/paper_scheme_test.cpp
-  solver/integrators/implicit_euler_test.cpp
+  solver/integrators/implicit_newton_test.cpp
   solver/contact/collision_test.cpp
   solver/energy_balance_test.cpp
   io/scene_test.cpp)

@@ -45,8 +45,10 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
                  {"mechanical_at_least", s.energy.mechanical_at_least}};
   EnergyLedger ledger = s.energy.ledger;
   for (int k = 0; k < 10; ++k) energy[kLedger[k]] = *ledger_field(ledger, k);
+  json history = {{"points", json::array()}, {"numbers", s.history.numbers}};
+  for (const Points& P : s.history.points) history["points"].push_back(points(P));
   const json j = {
-      {"malha_checkpoint", 1},
+      {"malha_checkpoint", 2},
       {"scene_file", c.scene_file},
       {"scene_text", c.scene_text},
       {"dt", c.dt},
@@ -75,10 +77,13 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
           {"solve", r.solve},
           {"steps", r.steps},
           {"linear_solves", r.linear_solves},
+          {"factorizations", r.factorizations},
+          {"iterations", r.iterations},
           {"unconverged_steps", r.unconverged_steps},
           {"symbolic_analyses", r.symbolic_analyses},
           {"fallback_step", r.fallback_step},
           {"active_solver", to_string(r.active_solver)}}},
+        {"history", history},
         {"energy", energy}}}};
   io::write_file_atomically(path, j.dump() + "\n");
 }
@@ -87,7 +92,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   const std::string text = io::read_file(path);
   try {
     const json j = json::parse(text);
-    if (j.at("malha_checkpoint").get<int>() != 1) throw InputError(path, 0, "not a checkpoint this version of malha wrote");
+    if (j.at("malha_checkpoint").get<int>() != 2) throw InputError(path, 0, "not a checkpoint this version of malha wrote");
     Checkpoint c;
     c.scene_file = j.at("scene_file").get<std::string>();
     c.scene_text = j.at("scene_text").get<std::string>();
@@ -118,12 +123,20 @@ Checkpoint read_checkpoint(const std::string& path) {
     n.statistics.solve = r.at("solve").get<double>();
     n.statistics.steps = r.at("steps").get<long>();
     n.statistics.linear_solves = r.at("linear_solves").get<long>();
+    n.statistics.factorizations = r.at("factorizations").get<long>();
+    n.statistics.iterations = r.at("iterations").get<long>();
     n.statistics.unconverged_steps = r.at("unconverged_steps").get<long>();
     n.statistics.symbolic_analyses = r.at("symbolic_analyses").get<int>();
     n.statistics.fallback_step = r.at("fallback_step").get<long>();
     const auto solver = from_name<LinearSolverKind>(r.at("active_solver").get<std::string>());
     if (!solver) throw InputError(path, 0, "unknown solver in the checkpoint");
     n.statistics.active_solver = *solver;
+    const json& h = s.at("history");
+    for (const json& P : h.at("points")) {
+      if (!P.is_array() || P.size() % 3 != 0) throw InputError(path, 0, "the checkpoint is damaged");
+      n.history.points.push_back(points(P));
+    }
+    n.history.numbers = h.at("numbers").get<std::vector<double>>();
     const json& e = s.at("energy");
     n.energy.throughput = e.at("throughput").get<double>();
     n.energy.least_residual = e.at("least_residual").get<double>();

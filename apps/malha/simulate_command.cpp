@@ -242,8 +242,13 @@ int run(const SimulateOptions& o) {
   j["solve_seconds"] = tm.solve;
   j["symbolic_analyses"] = tm.symbolic_analyses;
   j["linear_solves"] = tm.linear_solves;
+  j["factorizations"] = tm.factorizations;
+  j["iterations"] = tm.iterations;
   j["unconverged_steps"] = tm.unconverged_steps;
   j["integrator"] = to_string(s.integrator.kind);
+  j["time_scheme"] = s.integrator.kind == IntegratorKind::paper ? nlohmann::json(nullptr) : nlohmann::json(to_string(s.integrator.time_scheme));
+  j["linear_tolerance"] = s.integrator.linear_tolerance;
+  j["step_tolerance"] = s.integrator.step_tolerance;
   j["constraints"] = to_string(s.integrator.constraints);
   j["solver_requested"] = to_string(s.integrator.solver);
   j["solver"] = to_string(tm.active_solver);

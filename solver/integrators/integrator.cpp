@@ -1,7 +1,8 @@
 #include "solver/integrators/integrator.hpp"
 
-#include "solver/integrators/implicit_euler.hpp"
+#include "solver/integrators/implicit_newton.hpp"
 #include "solver/integrators/paper_scheme.hpp"
+#include "solver/integrators/quasi_newton.hpp"
 
 namespace malha {
 
@@ -9,15 +10,16 @@ std::optional<OptionRefusal> integrator_refusal(const Problem& p, const Integrat
   if (o.constraints == ConstraintMethod::paper_rows && requires_symmetric(o.solver))
     return OptionRefusal{"solver", "'" + to_string(o.solver) +
                                        "' needs a symmetric matrix, but paper_rows makes it unsymmetric: use umfpack or eigen-lu"};
-  if (o.kind == IntegratorKind::implicit) {
+  if (o.kind != IntegratorKind::paper) {
+    const std::string name = to_string(o.kind);
     const BendingTerm* b = p.elastic->bending();
     if (b && !b->has_hessian())
-      return OptionRefusal{"integrator", "the implicit integrator needs a bending energy: \"bending\": \"energy\" or constant_beta "
+      return OptionRefusal{"integrator", "the " + name + " integrator needs a bending energy: \"bending\": \"energy\" or constant_beta "
                                          "(the paper's xi-bending has no potential)"};
     if (p.elastic->stretch().tension_field())
-      return OptionRefusal{"integrator", "compression: tension_field belongs to the paper's integrator"};
+      return OptionRefusal{"integrator", "compression: tension_field belongs to the paper's integrator, not " + name};
     if (o.constraints != ConstraintMethod::elimination)
-      return OptionRefusal{"integrator", "the implicit integrator holds fixed points by elimination, not paper_rows"};
+      return OptionRefusal{"integrator", "the " + name + " integrator holds fixed points by elimination, not paper_rows"};
   }
   return std::nullopt;
 }
@@ -33,7 +35,8 @@ void check_integrator_inputs(const Problem& p, const IntegratorOptions& o) {
 }
 
 std::unique_ptr<Integrator> make_integrator(std::shared_ptr<const Problem> problem, const IntegratorOptions& options) {
-  if (options.kind == IntegratorKind::implicit) return std::make_unique<ImplicitEuler>(std::move(problem), options);
+  if (options.kind == IntegratorKind::implicit) return std::make_unique<ImplicitNewton>(std::move(problem), options);
+  if (options.kind == IntegratorKind::quasi_newton) return std::make_unique<QuasiNewton>(std::move(problem), options);
   return std::make_unique<PaperScheme>(std::move(problem), options);
 }
 

@@ -5,6 +5,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "solver/problem.hpp"
 
@@ -17,12 +18,26 @@ struct RunStatistics {
   /// Linear systems solved: one per step for the paper's scheme, one per Newton iteration
   /// for the implicit one.
   long linear_solves = 0;
+  /// Numeric factorizations (the paper's scheme with a reused factor refactors only when
+  /// conjugate gradients say so; the quasi-Newton integrator once per step length).
+  long factorizations = 0;
+  /// Inner iterations: conjugate-gradient iterations of the paper's scheme with a reused
+  /// factor, Newton iterations, or L-BFGS iterations.
+  long iterations = 0;
   /// Steps whose nonlinear iteration stopped at its cap before converging.
   long unconverged_steps = 0;
   int symbolic_analyses = 0;
   /// The step at which Cholesky found the matrix not positive definite and LU took over, or -1.
   long fallback_step = -1;
   LinearSolverKind active_solver = LinearSolverKind::cholmod_supernodal;
+};
+
+/// What an integrator carries from one step to the next beyond the state (BDF2's previous
+/// step, the state a reused factorization was made at): a checkpoint saves it so that a resumed
+/// run continues bit for bit.
+struct IntegratorHistory {
+  std::vector<Points> points;
+  std::vector<double> numbers;
 };
 
 class Integrator {
@@ -34,6 +49,12 @@ class Integrator {
   /// Changes the step length (substeps near contact); the pattern and its analysis stay.
   virtual void set_dt(double dt) = 0;
   const RunStatistics& statistics() const { return stats_; }
+  virtual IntegratorHistory history() const { return {}; }
+  /// Takes up a history that history() gave (on the same problem and options). Throws Error
+  /// when it does not fit.
+  virtual void restore_history(const IntegratorHistory& h) {
+    if (!h.points.empty() || !h.numbers.empty()) throw Error("this integrator keeps no history");
+  }
   /// Continues the statistics of an earlier part of the run (a resumed checkpoint).
   void continue_statistics(const RunStatistics& earlier) {
     const LinearSolverKind active = stats_.active_solver;

@@ -10,20 +10,42 @@ namespace malha {
 
 enum class IntegratorKind {
   paper,     ///< the paper's semi-implicit scheme with lagged weights (PaperScheme)
-  implicit,  ///< backward Euler solved by Newton's method (ImplicitEuler)
+  implicit,  ///< an implicit step solved by Newton's method (ImplicitNewton)
+  quasi_newton,  ///< an implicit step solved by L-BFGS on a constant pre-factored matrix (QuasiNewton)
 };
 template <>
 struct EnumNames<IntegratorKind> {
   static constexpr std::pair<IntegratorKind, const char*> table[] = {{IntegratorKind::paper, "paper"},
-                                                                     {IntegratorKind::implicit, "implicit"}};
+                                                                     {IntegratorKind::implicit, "implicit"},
+                                                                     {IntegratorKind::quasi_newton, "quasi_newton"}};
 };
 inline std::string to_string(IntegratorKind i) { return name_of(i); }
+
+/// The time discretization of the implicit integrators (IncrementalPotential).
+enum class TimeScheme {
+  backward_euler,  ///< first order, strongly damping
+  bdf2,            ///< second order (BDF2), backward Euler on a step without history
+};
+template <>
+struct EnumNames<TimeScheme> {
+  static constexpr std::pair<TimeScheme, const char*> table[] = {{TimeScheme::backward_euler, "backward_euler"},
+                                                                 {TimeScheme::bdf2, "bdf2"}};
+};
+inline std::string to_string(TimeScheme t) { return name_of(t); }
 
 struct IntegratorOptions {
   IntegratorKind kind = IntegratorKind::paper;
   double dt = 0.03;
   ConstraintMethod constraints = ConstraintMethod::elimination;
   LinearSolverKind solver = LinearSolverKind::cholmod_supernodal;
+  TimeScheme time_scheme = TimeScheme::backward_euler;
+  /// The paper's scheme: relative residual ||b - A x|| / ||b|| of each column at which
+  /// conjugate gradients, preconditioned by an earlier step's factorization, stop; 0 factors
+  /// every step and solves directly.
+  double linear_tolerance = 1e-10;
+  /// The implicit integrators: a step has converged when its last iteration moved no node by
+  /// more than this times the rest surface's size.
+  double step_tolerance = 1e-7;
 };
 
 }  // namespace malha

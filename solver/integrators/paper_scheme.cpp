@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "solver/linear/conjugate_gradients.hpp"
 #include "solver/timing.hpp"
 
 namespace malha {
@@ -40,6 +41,7 @@ PaperScheme::PaperScheme(std::shared_ptr<const Problem> problem, IntegratorOptio
 
 void PaperScheme::set_dt(double dt) {
   if (!(dt > 0)) throw Error("time step dt must be > 0");
+  if (dt != options_.dt) factored_at_.resize(0, 3);  // the factor in use was of another A
   options_.dt = dt;
   lhs_diag_ = problem_->mass / (dt * dt) + problem_->damping / (2 * dt);  // eq. 23
   velocity_coef_ = problem_->mass / dt - problem_->damping / 2;            // eq. 24
@@ -72,30 +74,80 @@ FactorStatus PaperScheme::factor_and_solve(const SparseMatrix& A, const Eigen::M
   return status;
 }
 
+bool PaperScheme::reuses_factor() const {
+  // Conjugate gradients need a symmetric A and a positive definite preconditioner.
+  return options_.linear_tolerance > 0 && options_.constraints == ConstraintMethod::elimination &&
+         requires_symmetric(solver_->kind());
+}
+
+void PaperScheme::assemble_matrix(const Points& R) {
+  model_.assemble(R, A_);
+  double* a = A_.valuePtr();
+  const std::vector<int>& diag = model_.diagonal_index();
+  for (std::size_t i = 0; i < diag.size(); ++i) a[diag[i]] += lhs_diag_[static_cast<Eigen::Index>(i)];
+  if (options_.constraints == ConstraintMethod::elimination) eliminated_.reduce(a);
+}
+
+IntegratorHistory PaperScheme::history() const {
+  IntegratorHistory h;
+  h.points.push_back(factored_at_);
+  h.numbers.push_back(refactor_due_ ? 1.0 : 0.0);
+  return h;
+}
+
+void PaperScheme::restore_history(const IntegratorHistory& h) {
+  if (h.points.size() != 1 || h.numbers.size() != 1 ||
+      (h.points[0].rows() != 0 && h.points[0].rows() != static_cast<Eigen::Index>(model_.num_dofs())))
+    throw Error("the paper scheme's history does not fit this problem");
+  refactor_due_ = h.numbers[0] != 0;
+  factored_at_.resize(0, 3);
+  if (h.points[0].rows() == 0 || !reuses_factor()) return;
+  // The same matrix as the one the interrupted run had factored: the same factor, bit for bit.
+  assemble_matrix(h.points[0]);
+  if (factorize(eliminated_.matrix()) != FactorStatus::ok)
+    throw SolverError("resuming: the factorization the checkpoint was using failed");
+  factored_at_ = h.points[0];
+}
+
 void PaperScheme::step(State& s, const Points& F) {
   const double dt = options_.dt;
   const double t_next = s.t + dt;
   const std::string where = "step " + std::to_string(stats_.steps + 1) + " (t = " + std::to_string(t_next) + ")";
   // Assemble: A = K(R_t) + M/dt^2 + C/(2 dt) and g (eqs. 22-24).
   auto t0 = Clock::now();
-  model_.assemble(s.R, A_);
+  assemble_matrix(s.R);
   double* a = A_.valuePtr();
   const std::vector<int>& diag = model_.diagonal_index();
-  for (std::size_t i = 0; i < diag.size(); ++i) a[diag[i]] += lhs_diag_[static_cast<Eigen::Index>(i)];
   Points g = F + lhs_diag_.asDiagonal() * s.R + velocity_coef_.asDiagonal() * s.V;  // eq. 24
   if (model_.has_lagged_load()) model_.add_lagged_load(s.R, g);
 
   // Reduce, solve, scatter.
   const Points Xc = problem_->fixed.positions_at(t_next);
   Points R_next(s.R.rows(), 3);
-  FactorStatus status;
+  FactorStatus status = FactorStatus::ok;
   Eigen::MatrixXd x;
   bool solved = false;
   if (options_.constraints == ConstraintMethod::elimination) {
-    eliminated_.reduce(a);
     const Eigen::MatrixXd b = eliminated_.rhs(g, Xc);
     stats_.assembly += seconds_since(t0);
-    status = factor_and_solve(eliminated_.matrix(), b, x, solved);
+    if (reuses_factor() && factored_at_.rows() > 0 && !refactor_due_) {
+      // Warm start from the motion so far: R_t + dt V_t.
+      t0 = Clock::now();
+      x = dofs_.free_rows(s.R + dt * s.V);
+      const CgOutcome cg = preconditioned_cg(eliminated_.matrix(), b, *solver_, options_.linear_tolerance, most_iterations, x);
+      stats_.solve += seconds_since(t0);
+      stats_.iterations += cg.iterations;
+      solved = cg.converged && x.allFinite();
+      refactor_due_ = cg.iterations > refactor_after;
+    }
+    if (!solved) {
+      status = factor_and_solve(eliminated_.matrix(), b, x, solved);
+      ++stats_.factorizations;
+      if (status == FactorStatus::ok) {
+        factored_at_ = s.R;
+        refactor_due_ = false;
+      }
+    }
     if (solved) dofs_.scatter(x, Xc, R_next);
   } else {
     for (int k : zeroed_) a[k] = 0.0;
@@ -113,6 +165,7 @@ void PaperScheme::step(State& s, const Points& F) {
     }
     stats_.assembly += seconds_since(t0);
     status = factor_and_solve(A_, g, x, solved);
+    ++stats_.factorizations;
     if (solved) R_next = x;
   }
   if (status != FactorStatus::ok)

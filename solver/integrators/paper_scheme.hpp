@@ -3,8 +3,12 @@
 //   A_t = K(R_t) + M/dt^2 + C/(2 dt)
 //   g_t = F_t + (M/dt^2 + C/(2 dt)) R_t + (M/dt - C/2) V_t
 //   A_t R_{t+dt} = g_t,   V_{t+dt} = (R_{t+dt} - R_t) / dt
-// One factorization per step serves x, y and z. Fixed points by elimination (the DOF map) or
-// by the paper's rows. The pattern of A never changes, so symbolic analysis runs once.
+// One factorization serves x, y and z. Fixed points by elimination (the DOF map) or by the
+// paper's rows. The pattern of A never changes, so symbolic analysis runs once.
+// A changes little from one step to the next: with elimination and a Cholesky solver, a step
+// is solved by conjugate gradients preconditioned by the factorization of an earlier step's A,
+// to options.linear_tolerance, and A is factored afresh only when that takes too many
+// iterations (or fails: A no longer positive definite). linear_tolerance 0 factors every step.
 #include <memory>
 
 #include "solver/integrators/dof_map.hpp"
@@ -23,9 +27,21 @@ class PaperScheme final : public Integrator {
   void step(State& s, const Points& F) override;
   void set_dt(double dt) override;
   const IntegratorOptions& options() const { return options_; }
+  /// The state the factorization in use was made at (checkpoints: a resumed run refactors
+  /// the same matrix and goes on bit for bit).
+  IntegratorHistory history() const override;
+  void restore_history(const IntegratorHistory& h) override;
+
+  /// More conjugate-gradient iterations than this in one step factor A afresh at the next.
+  static constexpr int refactor_after = 6;
+  /// A step whose iterations reach this is solved by a fresh factorization at once.
+  static constexpr int most_iterations = 25;
 
  private:
   FactorStatus factorize(const SparseMatrix& A);
+  /// A with dt's diagonal at R, on the pattern, fixed rows eliminated or zeroed (values in A_).
+  void assemble_matrix(const Points& R);
+  bool reuses_factor() const;
   /// Numeric factorization of A, then A x = b; both timed. `solved` is false on any failure.
   FactorStatus factor_and_solve(const SparseMatrix& A, const Eigen::MatrixXd& b, Eigen::MatrixXd& x, bool& solved);
 
@@ -42,6 +58,10 @@ class PaperScheme final : public Integrator {
   std::unique_ptr<LinearSolver> solver_, fallback_;
   double divergence_limit_ = 0;  // largest believable one-step move
   int analyses_before_fallback_ = 0;
+  // Factor reuse: the positions the factorization in use was made at (empty: none yet, or
+  // dt changed since), and whether the last step asked for a fresh one.
+  Points factored_at_;
+  bool refactor_due_ = false;
 };
 
 }  // namespace malha

@@ -9,12 +9,45 @@
 namespace malha {
 
 namespace {
-// Row-wise dot products of two (rows x 3) matrices.
-Eigen::VectorXd rowdot(const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b) {
-  return (a.array() * b.array()).rowwise().sum();
-}
 // Each H_ij counted as often as it appears in sum_ij (H12 = H21).
 constexpr double kMultiplicity[3] = {1.0, 2.0, 1.0};
+
+// n_q . (H r)_q for every row q of H, straight from the compressed rows (this runs at every
+// iteration of the implicit integrators; sparse products into temporaries cost twice as much).
+Eigen::VectorXd normal_component(const RowSparseMatrix& H, const Points& R, const Points& n) {
+  Eigen::VectorXd b(H.rows());
+  const Eigen::Index stride = R.rows();
+  const double* x = R.data();
+  for (Eigen::Index q = 0; q < H.rows(); ++q) {
+    double h[3] = {0, 0, 0};
+    for (int k = H.outerIndexPtr()[q]; k < H.outerIndexPtr()[q + 1]; ++k) {
+      const Eigen::Index c = H.innerIndexPtr()[k];
+      const double v = H.valuePtr()[k];
+      h[0] += v * x[c];
+      h[1] += v * x[c + stride];
+      h[2] += v * x[c + 2 * stride];
+    }
+    b[q] = n(q, 0) * h[0] + n(q, 1) * h[1] + n(q, 2) * h[2];
+  }
+  return b;
+}
+
+// G += H^T diag(s) n, row by row.
+void add_transposed(const RowSparseMatrix& H, const Eigen::VectorXd& s, const Points& n, Points& G) {
+  const Eigen::Index stride = G.rows();
+  double* g = G.data();
+  for (Eigen::Index q = 0; q < H.rows(); ++q) {
+    if (s[q] == 0.0) continue;
+    const double f[3] = {s[q] * n(q, 0), s[q] * n(q, 1), s[q] * n(q, 2)};
+    for (int k = H.outerIndexPtr()[q]; k < H.outerIndexPtr()[q + 1]; ++k) {
+      const Eigen::Index c = H.innerIndexPtr()[k];
+      const double v = H.valuePtr()[k];
+      g[c] += v * f[0];
+      g[c + stride] += v * f[1];
+      g[c + 2 * stride] += v * f[2];
+    }
+  }
+}
 }  // namespace
 
 BendingTerm::BendingTerm(std::shared_ptr<const DifferenceOperators> ops, Eigen::MatrixX3d xi,
@@ -38,9 +71,9 @@ Points BendingTerm::row_normals(const Points& R) const {
 
 Eigen::MatrixX3d BendingTerm::curvature(const Points& R, const Points& n) const {
   Eigen::MatrixX3d B(n.rows(), 3);
-  B.col(0) = rowdot(n, ops_->H11 * R);
-  B.col(1) = rowdot(n, ops_->H12 * R);
-  B.col(2) = rowdot(n, ops_->H22 * R);
+  B.col(0) = normal_component(ops_->H11, R, n);
+  B.col(1) = normal_component(ops_->H12, R, n);
+  B.col(2) = normal_component(ops_->H22, R, n);
   return B;
 }
 
@@ -127,7 +160,7 @@ void BendingTerm::add_step_gradient(const Points& R, const Points& n, Points& G)
   const RowSparseMatrix* H[3] = {&ops_->H11, &ops_->H12, &ops_->H22};
   for (int c = 0; c < 3; ++c) {
     const Eigen::VectorXd s = kMultiplicity[c] * ops_->weight.cwiseProduct(xi_.col(c)).cwiseProduct(d.col(c));
-    G += H[c]->transpose() * (s.asDiagonal() * n);
+    add_transposed(*H[c], s, n, G);
   }
 }
 

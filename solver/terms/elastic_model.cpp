@@ -99,4 +99,11 @@ void ElasticModel::add_hessian(const Points& R, const std::vector<Points>& froze
   for (std::size_t k = 0; k < terms_.size(); ++k) terms_[k]->add_hessian(R, frozen[k], H);
 }
 
+SparseMatrix ElasticModel::rest_stiffness() const {
+  SparseMatrix S = pattern_;
+  S.coeffs().setZero();
+  for (const ElasticTerm* t : terms_) t->add_rest_stiffness(rest_, S.valuePtr());
+  return S;
+}
+
 }  // namespace malha

@@ -60,6 +60,8 @@ class ElasticModel {
   void assemble(const Points& R, SparseMatrix& K) const;
   /// K(R) on the fixed pattern.
   SparseMatrix stiffness(const Points& R) const;
+  /// The sum of the terms' rest stiffness (ElasticTerm::add_rest_stiffness) on the pattern.
+  SparseMatrix rest_stiffness() const;
   /// Adds every term's lagged load b(R) (the force the lagged matrix leaves out) to b.
   void add_lagged_load(const Points& R, Points& b) const;
   /// Whether some term has a lagged load (the paper's scheme then evaluates them).

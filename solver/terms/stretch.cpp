@@ -59,27 +59,65 @@ Eigen::MatrixX3d StretchTerm::metric(const Points& R) const {
   return G;
 }
 
+namespace {
+// The tension field: the symmetric 2x2 [a b; b c] with its negative eigenvalue set to 0.
+void project_onto_tension(double& a, double& b, double& c) {
+  const double mean = 0.5 * (a + c), radius = std::hypot(0.5 * (a - c), b);
+  const double l1 = mean + radius, l2 = mean - radius;
+  if (l2 >= 0) return;
+  if (l1 <= 0) {
+    a = b = c = 0;
+    return;
+  }
+  // Keep only the l1 part: l1 u u^T with u the unit eigenvector of l1.
+  Eigen::Vector2d u = std::abs(b) > 1e-300 ? Eigen::Vector2d(b, l1 - a) : (a >= c ? Eigen::Vector2d(1, 0) : Eigen::Vector2d(0, 1));
+  u.normalize();
+  a = l1 * u.x() * u.x();
+  b = l1 * u.x() * u.y();
+  c = l1 * u.y() * u.y();
+}
+}  // namespace
+
 Eigen::MatrixX3d StretchTerm::alpha(const Points& R) const {
   Eigen::MatrixX3d alpha = eta_.cwiseProduct(metric(R) - G0_);
   if (tension_field_)
-    for (Eigen::Index q = 0; q < alpha.rows(); ++q) {
-      // Eigen-decomposition of the symmetric 2x2 [a b; b c], negative eigenvalues set to 0.
-      const double a = alpha(q, 0), b = alpha(q, 1), c = alpha(q, 2);
-      const double mean = 0.5 * (a + c), radius = std::hypot(0.5 * (a - c), b);
-      const double l1 = mean + radius, l2 = mean - radius;
-      if (l2 >= 0) continue;
-      if (l1 <= 0) {
-        alpha.row(q).setZero();
-        continue;
-      }
-      // Keep only the l1 part: l1 u u^T with u the unit eigenvector of l1.
-      Eigen::Vector2d u = std::abs(b) > 1e-300 ? Eigen::Vector2d(b, l1 - a) : (a >= c ? Eigen::Vector2d(1, 0) : Eigen::Vector2d(0, 1));
-      u.normalize();
-      alpha(q, 0) = l1 * u.x() * u.x();
-      alpha(q, 1) = l1 * u.x() * u.y();
-      alpha(q, 2) = l1 * u.y() * u.y();
-    }
+    for (Eigen::Index q = 0; q < alpha.rows(); ++q) project_onto_tension(alpha(q, 0), alpha(q, 1), alpha(q, 2));
   return alpha;
+}
+
+void StretchTerm::add_gradient(const Points& R, double sign, Points& G) const {
+  // e = sum_ij D_i^T diag(w alpha_ij) D_j r in one pass over the rows of D1 and D2, without
+  // assembling K: per row, f_i = w sum_j alpha_ij D_j r, then D_i^T f_i.
+  const RowSparseMatrix* D[2] = {&ops_->D[0], &ops_->D[1]};
+  const Eigen::Index n = R.rows();
+  const double* x = R.data();
+  double* g = G.data();
+  for (Eigen::Index q = 0; q < static_cast<Eigen::Index>(ops_->num_rows()); ++q) {
+    double d[2][3] = {{0, 0, 0}, {0, 0, 0}};
+    for (int i = 0; i < 2; ++i)
+      for (int k = D[i]->outerIndexPtr()[q]; k < D[i]->outerIndexPtr()[q + 1]; ++k) {
+        const Eigen::Index c = D[i]->innerIndexPtr()[k];
+        const double v = D[i]->valuePtr()[k];
+        for (int j = 0; j < 3; ++j) d[i][j] += v * x[c + j * n];
+      }
+    const double g11 = d[0][0] * d[0][0] + d[0][1] * d[0][1] + d[0][2] * d[0][2];
+    const double g12 = d[0][0] * d[1][0] + d[0][1] * d[1][1] + d[0][2] * d[1][2];
+    const double g22 = d[1][0] * d[1][0] + d[1][1] * d[1][1] + d[1][2] * d[1][2];
+    double a11 = eta_(q, 0) * (g11 - G0_(q, 0)), a12 = eta_(q, 1) * (g12 - G0_(q, 1)), a22 = eta_(q, 2) * (g22 - G0_(q, 2));
+    if (tension_field_) project_onto_tension(a11, a12, a22);
+    const double w = sign * ops_->weight[q];
+    double f[2][3];
+    for (int j = 0; j < 3; ++j) {
+      f[0][j] = w * (a11 * d[0][j] + a12 * d[1][j]);
+      f[1][j] = w * (a12 * d[0][j] + a22 * d[1][j]);
+    }
+    for (int i = 0; i < 2; ++i)
+      for (int k = D[i]->outerIndexPtr()[q]; k < D[i]->outerIndexPtr()[q + 1]; ++k) {
+        const Eigen::Index c = D[i]->innerIndexPtr()[k];
+        const double v = D[i]->valuePtr()[k];
+        for (int j = 0; j < 3; ++j) g[c + j * n] += v * f[i][j];
+      }
+  }
 }
 
 double StretchTerm::energy(const Points& R) const {
@@ -89,7 +127,6 @@ double StretchTerm::energy(const Points& R) const {
 }
 
 void StretchTerm::bind(const SparseMatrix& pattern) {
-  pattern_ = pattern;
   // alpha11 depends only on the row of D1 (and eta11), alpha22 on D2's: equal keys mean
   // equal coefficients, so the cell corners that share an edge share one group. Not so with
   // the tension field: its projected alpha11 depends on the row's alpha12 and alpha22 too.
@@ -132,19 +169,17 @@ void StretchTerm::add_lagged_stiffness(const Points& R, double* values) const {
   products_.add_to(values, [&](std::uint32_t q, std::uint8_t slot) { return a(q, slot); });
 }
 
-void StretchTerm::add_force(const Points& R, Points& F) const {
-  SparseMatrix K = pattern_;
-  K.coeffs().setZero();
-  add_lagged_stiffness(R, K.valuePtr());
-  F -= K * R;
+void StretchTerm::add_rest_stiffness(const Points&, double* values) const {
+  // Coefficient columns are 11, 12, 22; the mixed slot is left out so the sum stays a
+  // positive semi-definite Laplacian.
+  products_.add_to(values, [&](std::uint32_t q, std::uint8_t slot) {
+    return slot == 1 ? 0.0 : 2.0 * eta_(q, slot) * G0_(q, slot);
+  });
 }
 
-void StretchTerm::add_step_gradient(const Points& R, const Points&, Points& G) const {
-  SparseMatrix K = pattern_;
-  K.coeffs().setZero();
-  add_lagged_stiffness(R, K.valuePtr());
-  G += K * R;
-}
+void StretchTerm::add_force(const Points& R, Points& F) const { add_gradient(R, -1.0, F); }
+
+void StretchTerm::add_step_gradient(const Points& R, const Points&, Points& G) const { add_gradient(R, 1.0, G); }
 
 void StretchTerm::add_hessian(const Points& x, const Points&, BlockHessian& H) const {
   const DifferenceOperators& ops = *ops_;

@@ -27,6 +27,10 @@ class StretchTerm final : public ElasticTerm {
   void pattern_entries(std::vector<std::pair<int, int>>& entries) const override { products_.pattern_entries(entries); }
   void bind(const SparseMatrix& pattern) override;
   void add_lagged_stiffness(const Points& R, double* values) const override;
+  /// sum_q w (2 eta11 G0_11 D1^T D1 + 2 eta22 G0_22 D2^T D2): the Hessian at rest along each
+  /// parameter direction's own tangent, 2 eta_ii g_i g_i^T, given to every direction (the
+  /// lagged alpha vanishes at rest and would leave out the stiffest part).
+  void add_rest_stiffness(const Points& rest, double* values) const override;
   bool has_hessian() const override { return !tension_field_; }
   void add_step_gradient(const Points& R, const Points& frozen, Points& G) const override;
   void add_hessian(const Points& R, const Points& frozen, BlockHessian& H) const override;
@@ -40,11 +44,13 @@ class StretchTerm final : public ElasticTerm {
   bool tension_field() const { return tension_field_; }
 
  private:
+  /// Adds sign times the energy's gradient K(R) R to G.
+  void add_gradient(const Points& R, double sign, Points& G) const;
+
   std::shared_ptr<const DifferenceOperators> ops_;
   Eigen::MatrixX3d eta_, G0_;
   bool tension_field_;
   OperatorProducts products_;
-  SparseMatrix pattern_;
   // Per quadrature row for the Hessian: its DOFs, their D1 and D2 coefficients, and the
   // pattern slots between every pair of them.
   std::vector<int> row_start_, row_dofs_, row_pairs_, pair_start_;

@@ -66,6 +66,11 @@ class ElasticTerm : public Term {
     add_force(R, F);
     G -= F;
   }
+  /// Adds to `values` (pattern order) a constant scalar matrix near this term's Hessian at
+  /// the rest positions, the same for x, y and z and positive semi-definite: what the
+  /// quasi-Newton integrator factors once as its initial Hessian. The lagged matrix at rest by
+  /// default (constant for the bending energy and the hinges).
+  virtual void add_rest_stiffness(const Points& rest, double* values) const { add_lagged_stiffness(rest, values); }
   /// Whether add_hessian is available (a term without a potential has no Hessian).
   virtual bool has_hessian() const = 0;
   /// Adds the Hessian of step_energy() at R, projected onto the positive semi-definite

@@ -250,9 +250,10 @@ TEST(PaperScheme, TimeStepRefinementConverges) {
 
 TEST(PaperScheme, NodalForceChangesMomentumByExactlyItsImpulse) {
   // Elastic forces are internal (every difference operator annihilates constants), so with no
-  // damping the total momentum grows by exactly F t.
+  // damping the total momentum grows by exactly F t: with exact solves (a reused factor's
+  // conjugate gradients leave a residual, LinearTolerance below).
   const ProblemPtr s = setup(R"({
-    "surface": {"kind": "plane", "rows": 7, "cols": 7}, "gravity": [0, 0, 0],
+    "surface": {"kind": "plane", "rows": 7, "cols": 7}, "gravity": [0, 0, 0], "linear_tolerance": 0,
     "material": {"damping": 0}, "forces": [{"node": [3, 0], "force": [0.5, 2.0, -1.0]}] })");
   PaperScheme st(s, s->integrator);
   State x = initial(s);

@@ -1,7 +1,9 @@
-// The implicit (backward Euler, Newton) integrator against the paper's lagged scheme.
+// The implicit integrators (Newton's method and L-BFGS on backward Euler's or BDF2's
+// incremental potential) against the paper's lagged scheme and each other.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "solver/simulation.hpp"
 #include "tests/solver/problems.hpp"
@@ -30,16 +32,33 @@ Result run(const std::string& json, double T) {
   return r;
 }
 
-TEST(ImplicitEuler, StableAtThePapersTimeStepWhereTheLaggedSchemeDiverges) {
+// Every implicit integrator with each time scheme.
+struct Implicit {
+  const char* integrator;
+  const char* scheme;
+};
+class ImplicitIntegrators : public ::testing::TestWithParam<Implicit> {
+ protected:
+  // The scene's integrator and time scheme keys for this parameter.
+  std::string keys() const {
+    return std::string(GetParam().integrator) + R"(", "time_scheme": ")" + GetParam().scheme;
+  }
+};
+INSTANTIATE_TEST_SUITE_P(All, ImplicitIntegrators,
+                         ::testing::Values(Implicit{"implicit", "backward_euler"}, Implicit{"implicit", "bdf2"},
+                                           Implicit{"quasi_newton", "backward_euler"}, Implicit{"quasi_newton", "bdf2"}),
+                         [](const auto& p) { return std::string(p.param.integrator) + "_" + p.param.scheme; });
+
+TEST_P(ImplicitIntegrators, StableAtThePapersTimeStepWhereTheLaggedSchemeDiverges) {
   EXPECT_THROW(run(sheet("paper", 0.03), 3.0), SolverError);
-  const Result r = run(sheet("implicit", 0.03), 3.0);
+  const Result r = run(sheet(keys().c_str(), 0.03), 3.0);
   EXPECT_TRUE(r.state.R.allFinite());
   const double ke = 0.5 * (r.setup->mass.array() * r.state.V.rowwise().squaredNorm().array()).sum();
   // Settling, not ringing: less than 1% of the energy of a fall of one sheet size (1 m).
   EXPECT_LT(ke, 0.01 * r.setup->mass.sum() * 9.8 * 1.0);
 }
 
-TEST(ImplicitEuler, SettlesWhereThePapersSchemeSettles) {
+TEST_P(ImplicitIntegrators, SettlesWhereThePapersSchemeSettles) {
   // Both schemes solve the same static problem in the end; the paper's needs its small dt.
   // Hung along its whole top edge the sheet is in tension everywhere, so the equilibrium is
   // unique (a compressed membrane without bending has a whole family of wrinkled ones).
@@ -50,33 +69,36 @@ TEST(ImplicitEuler, SettlesWhereThePapersSchemeSettles) {
       "material": {"density": 0.02, "damping": 0.04}, "dt": )") + std::to_string(dt) + R"(, "integrator": ")" +
            integrator + R"(", "fixed": [)" + fixed + "]}";
   };
-  const Result a = run(hung("paper", 0.005), 8.0), b = run(hung("implicit", 0.03), 8.0);
+  const Result a = run(hung("paper", 0.005), 8.0), b = run(hung(keys().c_str(), 0.03), 8.0);
   const double diff = (a.state.R - b.state.R).rowwise().norm().maxCoeff();
   EXPECT_LT(diff, 1e-3) << "equilibria differ by " << diff;
   for (const FixedPoint& p : b.setup->fixed.points()) EXPECT_EQ(b.state.R.row(p.dof), b.setup->rest.row(p.dof));
 }
 
-TEST(ImplicitEuler, TimeStepRefinementIsFirstOrder) {
+TEST_P(ImplicitIntegrators, TimeStepRefinementHasTheSchemesOrder) {
   // A 9 x 9 sheet hung along its top edge (in tension everywhere: one smooth solution; held at
   // two corners a membrane wrinkles and the differences are not asymptotic), the bottom edge's
-  // middle node at t = 0.6 s.
-  auto at = [](double dt) {
+  // middle node at t = 0.6 s. Tight step tolerance: the iteration's error must stay below the
+  // differences measured.
+  auto at = [this](double dt) {
     std::string fixed;
     for (int k = 0; k < 9; ++k) fixed += std::string(k ? ", " : "") + "{\"node\": [8, " + std::to_string(k) + "]}";
     const Result r = run(R"({"surface": {"kind": "plane", "rows": 9, "cols": 9}, "material": {"damping": 0.2}, "dt": )" +
-                             std::to_string(dt) + R"(, "integrator": "implicit", "fixed": [)" + fixed + "]}",
+                             std::to_string(dt) + R"(, "step_tolerance": 1e-11, "integrator": ")" + keys() + R"(", "fixed": [)" + fixed + "]}",
                          0.6);
     return Eigen::RowVector3d(r.state.R.row(r.setup->grid->vertex(0, 4).idx()));
   };
   const Eigen::RowVector3d a = at(0.004), b = at(0.002), c = at(0.001);
   const double e1 = (a - b).norm(), e2 = (b - c).norm(), order = std::log2(e1 / e2);
-  RecordProperty("implicit_time_order", std::to_string(order));
-  EXPECT_NEAR(order, 1.0, 0.15) << "differences " << e1 << ", " << e2;
+  RecordProperty("time_order", std::to_string(order));
+  std::printf("%s %s: time order %.3f (differences %.3g, %.3g)\n", GetParam().integrator, GetParam().scheme, order, e1, e2);
+  const bool bdf2 = std::string(GetParam().scheme) == "bdf2";
+  EXPECT_NEAR(order, bdf2 ? 2.0 : 1.0, 0.05) << "differences " << e1 << ", " << e2;
 }
 
-TEST(ImplicitEuler, DampedFreeMotionLosesEnergyMonotonically) {
+TEST_P(ImplicitIntegrators, DampedFreeMotionLosesEnergyMonotonically) {
   const std::shared_ptr<const Problem> s = testing::problem_from_json(R"({
-    "surface": {"kind": "plane", "rows": 9, "cols": 9}, "integrator": "implicit", "dt": 0.05,
+    "surface": {"kind": "plane", "rows": 9, "cols": 9}, "integrator": ")" + keys() + R"(", "dt": 0.05,
     "material": {"density": 0.02, "damping": 0.01}, "gravity": [0, 0, 0] })", "t.json");
   Simulation sim(s);
   State x = s->initial_state();
@@ -94,7 +116,7 @@ TEST(ImplicitEuler, DampedFreeMotionLosesEnergyMonotonically) {
   EXPECT_LT(e, 0.5 * e0);
 }
 
-TEST(ImplicitEuler, RefusesWhatItCannotIntegrate) {
+TEST_P(ImplicitIntegrators, RefusesWhatItCannotIntegrate) {
   auto msg = [](const std::string& json) {
     try {
       testing::problem_from_json(json, "t.json");
@@ -103,11 +125,12 @@ TEST(ImplicitEuler, RefusesWhatItCannotIntegrate) {
     }
     return std::string();
   };
-  EXPECT_NE(msg(sheet("implicit", 0.03, R"(, "xi": 0.1, "bending": "paper")")).find("no potential"), std::string::npos);
-  EXPECT_EQ(msg(sheet("implicit", 0.03, R"(, "xi": 0.1)")), "") << "the bending energy has a Hessian";
-  EXPECT_NE(msg(sheet("implicit", 0.03, R"(, "compression": "tension_field")")).find("tension_field"), std::string::npos);
-  // Constant beta is a true energy: the implicit integrator takes it.
-  EXPECT_EQ(msg(sheet("implicit", 0.03, R"(, "constant_beta": 100)")), "");
+  const std::string k = keys();
+  EXPECT_NE(msg(sheet(k.c_str(), 0.03, R"(, "xi": 0.1, "bending": "paper")")).find("no potential"), std::string::npos);
+  EXPECT_EQ(msg(sheet(k.c_str(), 0.03, R"(, "xi": 0.1)")), "") << "the bending energy has a Hessian";
+  EXPECT_NE(msg(sheet(k.c_str(), 0.03, R"(, "compression": "tension_field")")).find("tension_field"), std::string::npos);
+  // Constant beta is a true energy: the implicit integrators take it.
+  EXPECT_EQ(msg(sheet(k.c_str(), 0.03, R"(, "constant_beta": 100)")), "");
 }
 
 }  // namespace

@@ -1,0 +1,66 @@
+#include "solver/integrators/incremental_potential.hpp"
+
+namespace malha {
+
+bool StepHistory::continues(const State& s, double dt) const {
+  // Bitwise: anything that moved the state after the step (a contact projection) breaks it.
+  return dt == dt_ && s.t == last_.t && s.R.rows() == last_.R.rows() && s.R == last_.R && s.V == last_.V;
+}
+
+void StepHistory::record(const State& before, const State& after, double dt) {
+  previous_ = before;
+  last_ = after;
+  dt_ = dt;
+}
+
+IntegratorHistory StepHistory::save() const {
+  IntegratorHistory h;
+  h.points = {previous_.R, previous_.V, last_.R, last_.V};
+  h.numbers = {previous_.t, last_.t, dt_};
+  return h;
+}
+
+void StepHistory::restore(const IntegratorHistory& h, Eigen::Index dofs) {
+  if (h.points.size() != 4 || h.numbers.size() != 3) throw Error("the implicit step history does not fit this integrator");
+  for (const Points& P : h.points)
+    if (P.rows() != 0 && P.rows() != dofs) throw Error("the implicit step history does not fit this problem");
+  previous_ = State{h.points[0], h.points[1], h.numbers[0]};
+  last_ = State{h.points[2], h.points[3], h.numbers[1]};
+  dt_ = h.numbers[2];
+}
+
+IncrementalPotential::IncrementalPotential(const Problem& problem, TimeScheme scheme, const StepHistory* history,
+                                           const State& s, const Points& F, double dt)
+    : problem_(problem), F_(F), scheme_(scheme) {
+  if (scheme_ == TimeScheme::bdf2 && !(history && history->continues(s, dt))) scheme_ = TimeScheme::backward_euler;
+  if (scheme_ == TimeScheme::bdf2) {
+    const State& p = history->previous();
+    h_ = 2.0 * dt / 3.0;
+    z_ = (4.0 * s.R - p.R) / 3.0;
+    y_ = z_ + h_ * (4.0 * s.V - p.V) / 3.0;
+    // What the terms freeze (bending's normals) taken at the linear extrapolation to the
+    // step's end, 2 R_n - R_{n-1}: frozen at R_n the lag alone would make the scheme first
+    // order in dt.
+    frozen_at_ = 2.0 * s.R - p.R;
+  } else {
+    h_ = dt;
+    z_ = s.R;
+    y_ = s.R + dt * s.V;
+    frozen_at_ = s.R;
+  }
+  frozen_ = problem_.elastic->freeze(frozen_at_);
+  inertia_ = problem_.mass / (h_ * h_) + problem_.damping / h_;
+}
+
+double IncrementalPotential::value(const Points& x) const {
+  return 0.5 / (h_ * h_) * problem_.mass.dot((x - y_).rowwise().squaredNorm()) +
+         0.5 / h_ * problem_.damping.dot((x - z_).rowwise().squaredNorm()) + problem_.elastic->step_energy(x, frozen_) -
+         (F_.array() * x.array()).sum();
+}
+
+Points IncrementalPotential::gradient(const Points& x) const {
+  return (problem_.mass / (h_ * h_)).asDiagonal() * (x - y_) + (problem_.damping / h_).asDiagonal() * (x - z_) +
+         problem_.elastic->step_gradient(x, frozen_) - F_;
+}
+
+}  // namespace malha

@@ -1,0 +1,71 @@
+#pragma once
+// An implicit step as the minimization of an incremental potential (the variational form of
+// implicit time stepping): x_{n+1} = argmin Phi(x),
+//   Phi(x) = 1/(2h^2) |x - y|_M^2 + 1/(2h) |x - z|_C^2 + E(x) - F . x,
+// stationary where M (x - y)/h^2 + C (x - z)/h + grad E(x) = F. The time scheme gives h, z, w
+// and y = z + h w; the new velocity is (x - z)/h:
+//   backward Euler  h = dt,      z = R_n,                  w = V_n
+//   BDF2            h = 2 dt/3,  z = (4 R_n - R_{n-1})/3,  w = (4 V_n - V_{n-1})/3
+// E is the elastic model's step energy, bending's normals frozen at R_n (backward Euler) or at
+// 2 R_n - R_{n-1} (BDF2, so the lag is second order too). The implicit
+// integrators differ only in how they minimize Phi.
+#include <vector>
+
+#include "solver/integrators/integrator.hpp"
+
+namespace malha {
+
+/// The step before the current one, which BDF2 needs; a step that does not continue the last
+/// one this integrator took (the first, one after a contact projection moved the state, or
+/// after dt changed) falls back to backward Euler.
+class StepHistory {
+ public:
+  /// Whether the last recorded step ended exactly at `s` with this dt.
+  bool continues(const State& s, double dt) const;
+  /// Remembers a step from `before` to `after` of length dt.
+  void record(const State& before, const State& after, double dt);
+  const State& previous() const { return previous_; }
+
+  IntegratorHistory save() const;
+  /// Throws Error when `h` is not what save() gives for `dofs` DOFs.
+  void restore(const IntegratorHistory& h, Eigen::Index dofs);
+
+ private:
+  State previous_, last_;  // the step's start and end
+  double dt_ = 0;
+};
+
+class IncrementalPotential {
+ public:
+  /// `history` null or not continuing: backward Euler.
+  IncrementalPotential(const Problem& problem, TimeScheme scheme, const StepHistory* history, const State& s,
+                       const Points& F, double dt);
+
+  /// The scheme this step uses (BDF2 needs a step to continue).
+  TimeScheme scheme() const { return scheme_; }
+  double h() const { return h_; }
+  /// y = z + h w, where the step would go without forces (the natural first guess).
+  const Points& predictor() const { return y_; }
+  /// m/h^2 + c/h per DOF: the inertia's and damping's share of the Hessian.
+  const Eigen::VectorXd& inertia() const { return inertia_; }
+  const std::vector<Points>& frozen() const { return frozen_; }
+  /// The positions the frozen state was taken at.
+  const Points& frozen_at() const { return frozen_at_; }
+
+  double value(const Points& x) const;
+  /// dPhi/dx at x (every row; the fixed DOFs' rows are the caller's to ignore).
+  Points gradient(const Points& x) const;
+  /// The velocity at the end of a step to x.
+  Points velocity(const Points& x) const { return (x - z_) / h_; }
+
+ private:
+  const Problem& problem_;
+  const Points& F_;
+  TimeScheme scheme_;
+  double h_;
+  Points y_, z_, frozen_at_;
+  Eigen::VectorXd inertia_;
+  std::vector<Points> frozen_;
+};
+
+}  // namespace malha

@@ -1,0 +1,150 @@
+#include "solver/integrators/quasi_newton.hpp"
+
+#include <algorithm>
+
+#include "solver/timing.hpp"
+
+namespace malha {
+
+namespace {
+double dot(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a.array() * b.array()).sum(); }
+}  // namespace
+
+QuasiNewton::QuasiNewton(std::shared_ptr<const Problem> problem, const IntegratorOptions& options)
+    : problem_(std::move(problem)), model_(*problem_->elastic), options_(options) {
+  check_integrator_inputs(*problem_, options_);
+  dofs_ = DofMap(problem_->fixed);
+  const Points& rest = model_.rest_positions();
+  size_ = std::max(1e-3, (rest.colwise().maxCoeff() - rest.colwise().minCoeff()).norm());
+  S_ = model_.rest_stiffness();
+  reduced_ = EliminatedSystem(S_, dofs_);
+  initial_hessian(options_.dt);  // analysis, factorization and the memory check at set-up
+  stats_.active_solver = options_.solver;
+}
+
+void QuasiNewton::set_dt(double dt) {
+  if (!(dt > 0)) throw Error("time step dt must be > 0");
+  options_.dt = dt;
+}
+
+LinearSolver& QuasiNewton::initial_hessian(double h) {
+  for (auto& [key, solver] : factors_)
+    if (key == h) return *solver;
+  auto t0 = Clock::now();
+  SparseMatrix A = S_;
+  const std::vector<int>& diag = model_.diagonal_index();
+  for (std::size_t i = 0; i < diag.size(); ++i) {
+    const auto d = static_cast<Eigen::Index>(i);
+    A.valuePtr()[diag[i]] += problem_->mass[d] / (h * h) + problem_->damping[d] / h;
+  }
+  reduced_.reduce(A.valuePtr());
+  std::unique_ptr<LinearSolver> solver = make_linear_solver(options_.solver);
+  solver->analyze(reduced_.matrix());
+  check_factor_memory(*solver);
+  stats_.assembly += seconds_since(t0);
+  t0 = Clock::now();
+  if (solver->factorize(reduced_.matrix()) != FactorStatus::ok)
+    throw SolverError("the quasi-Newton initial Hessian M/h^2 + C/h + S is not positive definite");
+  stats_.factorization += seconds_since(t0);
+  ++stats_.factorizations;
+  stats_.symbolic_analyses += solver->analyses();
+  if (factors_.size() == 3) factors_.pop_front();
+  factors_.emplace_back(h, std::move(solver));
+  return *factors_.back().second;
+}
+
+Eigen::MatrixXd QuasiNewton::apply_inverse(const Eigen::MatrixXd& g, LinearSolver& H0) const {
+  Eigen::MatrixXd q = g;
+  const std::size_t k = s_.size();
+  std::vector<double> a(k);
+  for (std::size_t i = k; i-- > 0;) {
+    a[i] = rho_[i] * dot(s_[i], q);
+    q -= a[i] * y_[i];
+  }
+  Eigen::MatrixXd r;
+  if (!H0.solve(q, r)) throw SolverError("step: the quasi-Newton back-substitution is not finite");
+  for (std::size_t i = 0; i < k; ++i) {
+    const double b = rho_[i] * dot(y_[i], r);
+    r += (a[i] - b) * s_[i];
+  }
+  return r;
+}
+
+void QuasiNewton::step(State& s, const Points& F) {
+  const double dt = options_.dt, t_next = s.t + dt;
+  const std::string where = "step " + std::to_string(stats_.steps + 1);
+  auto t0 = Clock::now();
+  const IncrementalPotential phi(*problem_, options_.time_scheme, &history_, s, F, dt);
+  LinearSolver& H0 = initial_hessian(phi.h());
+  t0 = Clock::now();
+  // Start where the step would go without forces, the fixed DOFs on their paths.
+  Points x = phi.predictor();
+  const Points Xc = problem_->fixed.positions_at(t_next);
+  for (std::size_t i = 0; i < dofs_.fixed_dofs().size(); ++i) x.row(dofs_.fixed_dofs()[i]) = Xc.row(static_cast<Eigen::Index>(i));
+  const double tol = options_.step_tolerance * size_;
+  s_.clear();
+  y_.clear();
+  rho_.clear();
+  double value = phi.value(x);
+  Eigen::MatrixXd g = dofs_.free_rows(phi.gradient(x));
+  bool converged = false;
+  double solve_seconds = 0;
+  for (int iter = 0; iter < most_iterations && !converged; ++iter) {
+    ++stats_.iterations;
+    const auto ts = Clock::now();
+    Eigen::MatrixXd d = -apply_inverse(g, H0);
+    solve_seconds += seconds_since(ts);
+    ++stats_.linear_solves;
+    double slope = dot(g, d);
+    if (!(slope < 0)) {  // the pairs lost positive definiteness: start them afresh
+      s_.clear();
+      y_.clear();
+      rho_.clear();
+      d = -apply_inverse(g, H0);
+      slope = dot(g, d);
+    }
+    // Backtracking line search on the potential (Armijo), full step first.
+    double step = 1.0, trial_value = 0;
+    Points trial = x;
+    int halvings = 0;
+    for (;; ++halvings) {
+      trial = x;
+      const std::vector<int>& free = dofs_.free_dofs();
+      for (std::size_t f = 0; f < free.size(); ++f) trial.row(free[f]) += step * d.row(static_cast<Eigen::Index>(f));
+      trial_value = phi.value(trial);
+      if (trial_value <= value + 1e-4 * step * slope || halvings == 30) break;
+      step *= 0.5;
+    }
+    if (!std::isfinite(trial_value)) throw SolverError(where + ": the quasi-Newton iterate is not finite");
+    Eigen::MatrixXd g_new = dofs_.free_rows(phi.gradient(trial));
+    const double move = step * d.cwiseAbs().maxCoeff();
+    Eigen::MatrixXd sk = step * d, yk = g_new - g;
+    const double sy = dot(sk, yk);
+    if (sy > 1e-12 * std::sqrt(dot(sk, sk) * dot(yk, yk))) {  // keep only pairs of positive curvature
+      if (static_cast<int>(s_.size()) == memory) {
+        s_.pop_front();
+        y_.pop_front();
+        rho_.pop_front();
+      }
+      s_.push_back(std::move(sk));
+      y_.push_back(std::move(yk));
+      rho_.push_back(1.0 / sy);
+    }
+    x = std::move(trial);
+    value = trial_value;
+    g = std::move(g_new);
+    converged = move < tol;
+  }
+  stats_.solve += solve_seconds;
+  stats_.assembly += seconds_since(t0) - solve_seconds;
+  if (!converged) ++stats_.unconverged_steps;
+  if (!x.allFinite()) throw SolverError(where + ": the solution is not finite");
+  const State before = s;
+  s.V = phi.velocity(x);
+  s.R = std::move(x);
+  s.t = t_next;
+  history_.record(before, s, dt);
+  ++stats_.steps;
+}
+
+}  // namespace malha
