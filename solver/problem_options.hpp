@@ -122,7 +122,7 @@ struct ProblemOptions {
   TimeScheme time_scheme = TimeScheme::backward_euler;
   double dt = 0.03;
   /// IntegratorOptions::linear_tolerance and step_tolerance.
-  double linear_tolerance = 1e-10, step_tolerance = 1e-7;
+  double linear_tolerance = 1e-11, step_tolerance = 1e-7;
   ConstraintMethod constraints = ConstraintMethod::elimination;
   /// nullopt: chosen from measurements (build_problem says which in Problem::integrator).
   std::optional<LinearSolverKind> solver;

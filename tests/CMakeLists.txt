@@ -54,6 +54,7 @@ add_executable(solver_tests
   solver/integrators/dof_map_test.cpp
   solver/integrators/paper_scheme_test.cpp
   solver/integrators/implicit_newton_test.cpp
+  solver/integrators/factor_reuse_test.cpp
   solver/contact/collision_test.cpp
   solver/energy_balance_test.cpp
   io/scene_test.cpp)
@@ -75,6 +76,10 @@ add_test(NAME cli.simulate_bad_scene_exits_2 COMMAND ${EXPECT} 2 "surface.rows: 
 foreach(case setup_failure user_files no_manifest planted_tmp killed_tmp lock signal resume)
   add_test(NAME cli.run_directory_${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_directory.sh ${case}
     $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/run_directory)
+endforeach()
+foreach(integrator implicit quasi_newton)
+  add_test(NAME cli.run_directory_resume_${integrator} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_directory.sh resume_implicit
+    $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/run_directory ${integrator})
 endforeach()
 add_test(NAME cli.simulate_dt_nan_exits_2 COMMAND ${EXPECT} 2 "--dt: .* is not a finite number"
   $<TARGET_FILE:malha> simulate ${SCENES}/figure1_two_fixed_points.json --out ${SIMOUT}/nan --dt nan)

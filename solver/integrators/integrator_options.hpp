@@ -39,10 +39,10 @@ struct IntegratorOptions {
   ConstraintMethod constraints = ConstraintMethod::elimination;
   LinearSolverKind solver = LinearSolverKind::cholmod_supernodal;
   TimeScheme time_scheme = TimeScheme::backward_euler;
-  /// The paper's scheme: relative residual ||b - A x|| / ||b|| of each column at which
-  /// conjugate gradients, preconditioned by an earlier step's factorization, stop; 0 factors
-  /// every step and solves directly.
-  double linear_tolerance = 1e-10;
+  /// The paper's scheme: conjugate gradients, preconditioned by an earlier step's
+  /// factorization M, stop when their error estimate M^-1 (b - A x) is below this times the
+  /// rest surface's size at every node; 0 factors every step and solves directly.
+  double linear_tolerance = 1e-11;
   /// The implicit integrators: a step has converged when its last iteration moved no node by
   /// more than this times the rest surface's size.
   double step_tolerance = 1e-7;

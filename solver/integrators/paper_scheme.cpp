@@ -20,7 +20,8 @@ PaperScheme::PaperScheme(std::shared_ptr<const Problem> problem, IntegratorOptio
   set_dt(options_.dt);
   A_ = model_.pattern();
   const Points& rest = model_.rest_positions();
-  divergence_limit_ = 10.0 * std::max(1e-3, (rest.colwise().maxCoeff() - rest.colwise().minCoeff()).norm());
+  size_ = std::max(1e-3, (rest.colwise().maxCoeff() - rest.colwise().minCoeff()).norm());
+  divergence_limit_ = 10.0 * size_;
   if (options_.constraints == ConstraintMethod::elimination) {
     eliminated_ = EliminatedSystem(A_, dofs_);
     solver_->analyze(eliminated_.matrix());
@@ -134,7 +135,8 @@ void PaperScheme::step(State& s, const Points& F) {
       // Warm start from the motion so far: R_t + dt V_t.
       t0 = Clock::now();
       x = dofs_.free_rows(s.R + dt * s.V);
-      const CgOutcome cg = preconditioned_cg(eliminated_.matrix(), b, *solver_, options_.linear_tolerance, most_iterations, x);
+      const CgOutcome cg =
+          preconditioned_cg(eliminated_.matrix(), b, *solver_, options_.linear_tolerance * size_, most_iterations, x);
       stats_.solve += seconds_since(t0);
       stats_.iterations += cg.iterations;
       solved = cg.converged && x.allFinite();

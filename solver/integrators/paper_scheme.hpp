@@ -7,7 +7,8 @@
 // paper's rows. The pattern of A never changes, so symbolic analysis runs once.
 // A changes little from one step to the next: with elimination and a Cholesky solver, a step
 // is solved by conjugate gradients preconditioned by the factorization of an earlier step's A,
-// to options.linear_tolerance, and A is factored afresh only when that takes too many
+// until their error estimate is below options.linear_tolerance times the surface's size at
+// every node, and A is factored afresh only when that takes too many
 // iterations (or fails: A no longer positive definite). linear_tolerance 0 factors every step.
 #include <memory>
 
@@ -56,6 +57,7 @@ class PaperScheme final : public Integrator {
   // Paper rows: value slots of A to zero (off-diagonal entries of fixed rows).
   std::vector<int> zeroed_;
   std::unique_ptr<LinearSolver> solver_, fallback_;
+  double size_ = 1;              // rest bounding-box diagonal
   double divergence_limit_ = 0;  // largest believable one-step move
   int analyses_before_fallback_ = 0;
   // Factor reuse: the positions the factorization in use was made at (empty: none yet, or

@@ -3,25 +3,24 @@
 namespace malha {
 
 CgOutcome preconditioned_cg(const SparseMatrix& A, const Eigen::MatrixXd& B, LinearSolver& preconditioner,
-                            double tolerance, int max_iterations, Eigen::MatrixXd& X) {
+                            double limit, int max_iterations, Eigen::MatrixXd& X) {
   const Eigen::Index cols = B.cols();
   CgOutcome out;
-  Eigen::MatrixXd R = B - A * X;
-  Eigen::VectorXd limit(cols), rz(cols);
+  Eigen::MatrixXd R = B - A * X, Z, P, Q;
+  Eigen::VectorXd rz(cols);
   Eigen::Array<bool, Eigen::Dynamic, 1> done(cols);
-  for (Eigen::Index j = 0; j < cols; ++j) {
-    limit[j] = tolerance * B.col(j).norm();
-    done[j] = R.col(j).norm() <= limit[j];
-  }
-  if (done.all()) {
-    out.converged = true;
-    return out;
-  }
-  Eigen::MatrixXd Z, P, Q;
-  if (!preconditioner.solve(R, Z)) return out;
+  // Z = M^-1 R is both the next search direction's source and the error estimate.
+  auto precondition = [&]() {
+    if (!preconditioner.solve(R, Z)) return false;
+    for (Eigen::Index j = 0; j < cols; ++j) done[j] = done[j] || Z.col(j).cwiseAbs().maxCoeff() <= limit;
+    return true;
+  };
+  done.setConstant(false);
+  if (!precondition()) return out;
   P = Z;
   for (Eigen::Index j = 0; j < cols; ++j) rz[j] = R.col(j).dot(Z.col(j));
-  while (out.iterations < max_iterations) {
+  while (!done.all()) {
+    if (out.iterations == max_iterations) return out;
     Q = A * P;
     ++out.iterations;
     for (Eigen::Index j = 0; j < cols; ++j) {
@@ -31,13 +30,8 @@ CgOutcome preconditioned_cg(const SparseMatrix& A, const Eigen::MatrixXd& B, Lin
       const double alpha = rz[j] / curvature;
       X.col(j) += alpha * P.col(j);
       R.col(j) -= alpha * Q.col(j);
-      done[j] = R.col(j).norm() <= limit[j];
     }
-    if (done.all()) {
-      out.converged = true;
-      return out;
-    }
-    if (!preconditioner.solve(R, Z)) return out;
+    if (!precondition()) return out;
     for (Eigen::Index j = 0; j < cols; ++j) {
       if (done[j]) continue;
       const double next = R.col(j).dot(Z.col(j));
@@ -45,6 +39,7 @@ CgOutcome preconditioned_cg(const SparseMatrix& A, const Eigen::MatrixXd& B, Lin
       rz[j] = next;
     }
   }
+  out.converged = true;
   return out;
 }
 

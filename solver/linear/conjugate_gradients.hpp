@@ -10,15 +10,18 @@ namespace malha {
 struct CgOutcome {
   /// Iterations (each: one product with A and one preconditioner solve, all columns at once).
   int iterations = 0;
-  /// Every column reached ||B_j - A X_j|| <= tolerance ||B_j||.
+  /// Every column's error estimate reached the limit.
   bool converged = false;
 };
 
-/// Improves X (the initial guess on entry) until every column's residual is below
-/// tolerance times its right-hand side's norm, or max_iterations pass. A must be symmetric
-/// and `preconditioner` a factorization of a symmetric positive definite matrix; a search
-/// direction of non-positive curvature (A not positive definite) ends it unconverged.
+/// Improves X (the initial guess on entry) until the preconditioned residual
+/// M^-1 (B - A X), the error M^-1 A (A^-1 B - X) of X, that is nearly the error itself while
+/// M is near A, has no entry above `limit` in any column, or max_iterations pass. (A plain
+/// residual norm relative to B says little about the error where A is ill-conditioned, as a
+/// stiff plate's is.) A must be symmetric and `preconditioner` M a factorization of a
+/// symmetric positive definite matrix; a search direction of non-positive curvature (A not
+/// positive definite) ends it unconverged.
 CgOutcome preconditioned_cg(const SparseMatrix& A, const Eigen::MatrixXd& B, LinearSolver& preconditioner,
-                            double tolerance, int max_iterations, Eigen::MatrixXd& X);
+                            double limit, int max_iterations, Eigen::MatrixXd& X);
 
 }  // namespace malha

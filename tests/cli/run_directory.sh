@@ -9,8 +9,9 @@
 #   signal         SIGTERM ends the run after a step: frame, summary "interrupted": true, exit 143
 #   resume         runs stopped at several steps and resumed give frames and energy log
 #                  bit-identical to an uninterrupted run's
+#   resume_implicit  the same with BDF2 and the implicit integrator named by the fifth argument
 set -u
-case_=$1 malha=$2 scenes=$3 work=$4/$1
+case_=$1 malha=$2 scenes=$3 work=$4/$1${5:+_$5}
 rm -rf "$work" && mkdir -p "$work"
 fig1=$scenes/figure1_two_fixed_points.json
 fail() { printf 'FAIL %s: %s\n' "$case_" "$*"; exit 1; }
@@ -79,8 +80,14 @@ case $case_ in
     n=$(ls "$work/d" | grep -c '^frame_.*\.obj$')
     [ "$n" -eq 2 ] || fail "expected the first frame and the interrupted step's frame, got $n"
     ;;
-  resume)
+  resume | resume_implicit)
     scene=$scenes/figure5_plane_onto_sphere.json  # contact, substeps, friction: every piece of state
+    if [ "$case_" = resume_implicit ]; then
+      # BDF2's previous step and Newton's reused factorization are state too.
+      integrator=${5:?integrator}
+      sed "1s/{/{\"integrator\": \"$integrator\", \"time_scheme\": \"bdf2\", /" "$scene" > "$work/scene.json"
+      scene=$work/scene.json
+    fi
     run "$scene" --out "$work/whole" --steps 60 --every 6 || fail "uninterrupted run"
     for stop in 1 13 24 37; do
       run "$scene" --out "$work/part$stop" --steps $stop --every 6 --checkpoint-every 5 || fail "run to $stop"
