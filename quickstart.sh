@@ -7,8 +7,10 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 
+# libopenblas0-pthread: Debian's alternatives then give CHOLMOD an optimized BLAS in place of
+# the reference one (the measured speeds assume it).
 packages=(build-essential cmake libeigen3-dev libcgal-dev libsuitesparse-dev libgtest-dev
-          libbenchmark-dev libcli11-dev nlohmann-json3-dev clang libclang-rt-14-dev)
+          libbenchmark-dev libcli11-dev nlohmann-json3-dev clang libclang-rt-14-dev libopenblas0-pthread)
 
 install_missing() {
   local missing=()

@@ -58,6 +58,14 @@ double IncrementalPotential::value(const Points& x) const {
          (F_.array() * x.array()).sum();
 }
 
+double IncrementalPotential::value_and_gradient(const Points& x, Points& gradient) const {
+  const Points inertial = x - y_, moved = x - z_;
+  gradient = (problem_.mass / (h_ * h_)).asDiagonal() * inertial + (problem_.damping / h_).asDiagonal() * moved - F_;
+  const double elastic = problem_.elastic->add_step_energy_and_gradient(x, frozen_, gradient);
+  return 0.5 / (h_ * h_) * problem_.mass.dot(inertial.rowwise().squaredNorm()) +
+         0.5 / h_ * problem_.damping.dot(moved.rowwise().squaredNorm()) + elastic - (F_.array() * x.array()).sum();
+}
+
 Points IncrementalPotential::gradient(const Points& x) const {
   return (problem_.mass / (h_ * h_)).asDiagonal() * (x - y_) + (problem_.damping / h_).asDiagonal() * (x - z_) +
          problem_.elastic->step_gradient(x, frozen_) - F_;

@@ -55,6 +55,8 @@ class IncrementalPotential {
   double value(const Points& x) const;
   /// dPhi/dx at x (every row; the fixed DOFs' rows are the caller's to ignore).
   Points gradient(const Points& x) const;
+  /// value(x), with the gradient written to `gradient`.
+  double value_and_gradient(const Points& x, Points& gradient) const;
   /// The velocity at the end of a step to x.
   Points velocity(const Points& x) const { return (x - z_) / h_; }
 

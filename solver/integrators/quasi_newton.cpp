@@ -85,10 +85,12 @@ void QuasiNewton::step(State& s, const Points& F) {
   s_.clear();
   y_.clear();
   rho_.clear();
-  double value = phi.value(x);
-  Eigen::MatrixXd g = dofs_.free_rows(phi.gradient(x));
+  Points full_gradient;
+  double value = phi.value_and_gradient(x, full_gradient);
+  Eigen::MatrixXd g = dofs_.free_rows(full_gradient);
   bool converged = false;
   double solve_seconds = 0;
+  const std::vector<int>& free = dofs_.free_dofs();
   for (int iter = 0; iter < most_iterations && !converged; ++iter) {
     ++stats_.iterations;
     const auto ts = Clock::now();
@@ -103,20 +105,19 @@ void QuasiNewton::step(State& s, const Points& F) {
       d = -apply_inverse(g, H0);
       slope = dot(g, d);
     }
-    // Backtracking line search on the potential (Armijo), full step first.
+    // Backtracking line search on the potential (Armijo), full step first; the gradient comes
+    // with each trial's value (the full step is nearly always taken).
     double step = 1.0, trial_value = 0;
     Points trial = x;
-    int halvings = 0;
-    for (;; ++halvings) {
+    for (int halvings = 0;; ++halvings) {
       trial = x;
-      const std::vector<int>& free = dofs_.free_dofs();
       for (std::size_t f = 0; f < free.size(); ++f) trial.row(free[f]) += step * d.row(static_cast<Eigen::Index>(f));
-      trial_value = phi.value(trial);
+      trial_value = phi.value_and_gradient(trial, full_gradient);
       if (trial_value <= value + 1e-4 * step * slope || halvings == 30) break;
       step *= 0.5;
     }
     if (!std::isfinite(trial_value)) throw SolverError(where + ": the quasi-Newton iterate is not finite");
-    Eigen::MatrixXd g_new = dofs_.free_rows(phi.gradient(trial));
+    Eigen::MatrixXd g_new = dofs_.free_rows(full_gradient);
     const double move = step * d.cwiseAbs().maxCoeff();
     Eigen::MatrixXd sk = step * d, yk = g_new - g;
     const double sy = dot(sk, yk);

@@ -164,6 +164,19 @@ void BendingTerm::add_step_gradient(const Points& R, const Points& n, Points& G)
   }
 }
 
+double BendingTerm::add_step_energy_and_gradient(const Points& R, const Points& n, Points& G) const {
+  if (linear() || form_ == BendingForm::paper) return ElasticTerm::add_step_energy_and_gradient(R, n, G);
+  const Eigen::MatrixX3d d = curvature(R, n) - B0_;
+  const RowSparseMatrix* H[3] = {&ops_->H11, &ops_->H12, &ops_->H22};
+  double energy = 0;
+  for (int c = 0; c < 3; ++c) {
+    const Eigen::VectorXd s = kMultiplicity[c] * ops_->weight.cwiseProduct(xi_.col(c)).cwiseProduct(d.col(c));
+    energy += 0.5 * s.dot(d.col(c));
+    add_transposed(*H[c], s, n, G);
+  }
+  return energy;
+}
+
 void BendingTerm::add_force(const Points& R, Points& F) const {
   if (linear() || form_ == BendingForm::paper) {
     SparseMatrix K = pattern_;

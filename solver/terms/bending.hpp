@@ -53,6 +53,7 @@ class BendingTerm final : public ElasticTerm {
   Points freeze(const Points& R) const override;
   double step_energy(const Points& R, const Points& frozen) const override;
   void add_step_gradient(const Points& R, const Points& frozen, Points& G) const override;
+  double add_step_energy_and_gradient(const Points& R, const Points& frozen, Points& G) const override;
   bool has_hessian() const override { return constant_beta_.has_value() || form_ == BendingForm::energy; }
   void add_hessian(const Points& R, const Points& frozen, BlockHessian& H) const override;
 

@@ -83,6 +83,12 @@ double ElasticModel::step_energy(const Points& R, const std::vector<Points>& fro
   return e;
 }
 
+double ElasticModel::add_step_energy_and_gradient(const Points& R, const std::vector<Points>& frozen, Points& G) const {
+  double e = 0;
+  for (std::size_t k = 0; k < terms_.size(); ++k) e += terms_[k]->add_step_energy_and_gradient(R, frozen[k], G);
+  return e;
+}
+
 Points ElasticModel::step_gradient(const Points& R, const std::vector<Points>& frozen) const {
   Points G = Points::Zero(R.rows(), 3);
   for (std::size_t k = 0; k < terms_.size(); ++k) terms_[k]->add_step_gradient(R, frozen[k], G);

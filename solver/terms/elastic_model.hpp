@@ -77,6 +77,8 @@ class ElasticModel {
   double step_energy(const Points& R, const std::vector<Points>& frozen) const;
   /// d step_energy / dR.
   Points step_gradient(const Points& R, const std::vector<Points>& frozen) const;
+  /// step_energy, with its gradient added to G.
+  double add_step_energy_and_gradient(const Points& R, const std::vector<Points>& frozen, Points& G) const;
 
   double stretch_energy(const Points& R) const { return stretch_->energy(R); }
   double bending_energy(const Points& R) const {

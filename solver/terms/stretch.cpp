@@ -85,13 +85,14 @@ Eigen::MatrixX3d StretchTerm::alpha(const Points& R) const {
   return alpha;
 }
 
-void StretchTerm::add_gradient(const Points& R, double sign, Points& G) const {
+double StretchTerm::add_gradient(const Points& R, double sign, Points& G) const {
   // e = sum_ij D_i^T diag(w alpha_ij) D_j r in one pass over the rows of D1 and D2, without
   // assembling K: per row, f_i = w sum_j alpha_ij D_j r, then D_i^T f_i.
   const RowSparseMatrix* D[2] = {&ops_->D[0], &ops_->D[1]};
   const Eigen::Index n = R.rows();
   const double* x = R.data();
   double* g = G.data();
+  double energy = 0;
   for (Eigen::Index q = 0; q < static_cast<Eigen::Index>(ops_->num_rows()); ++q) {
     double d[2][3] = {{0, 0, 0}, {0, 0, 0}};
     for (int i = 0; i < 2; ++i)
@@ -103,7 +104,9 @@ void StretchTerm::add_gradient(const Points& R, double sign, Points& G) const {
     const double g11 = d[0][0] * d[0][0] + d[0][1] * d[0][1] + d[0][2] * d[0][2];
     const double g12 = d[0][0] * d[1][0] + d[0][1] * d[1][1] + d[0][2] * d[1][2];
     const double g22 = d[1][0] * d[1][0] + d[1][1] * d[1][1] + d[1][2] * d[1][2];
-    double a11 = eta_(q, 0) * (g11 - G0_(q, 0)), a12 = eta_(q, 1) * (g12 - G0_(q, 1)), a22 = eta_(q, 2) * (g22 - G0_(q, 2));
+    const double e11 = g11 - G0_(q, 0), e12 = g12 - G0_(q, 1), e22 = g22 - G0_(q, 2);
+    double a11 = eta_(q, 0) * e11, a12 = eta_(q, 1) * e12, a22 = eta_(q, 2) * e22;
+    energy += 0.25 * ops_->weight[q] * (a11 * e11 + 2 * a12 * e12 + a22 * e22);
     if (tension_field_) project_onto_tension(a11, a12, a22);
     const double w = sign * ops_->weight[q];
     double f[2][3];
@@ -118,6 +121,7 @@ void StretchTerm::add_gradient(const Points& R, double sign, Points& G) const {
         for (int j = 0; j < 3; ++j) g[c + j * n] += v * f[i][j];
       }
   }
+  return energy;
 }
 
 double StretchTerm::energy(const Points& R) const {
@@ -180,6 +184,10 @@ void StretchTerm::add_rest_stiffness(const Points&, double* values) const {
 void StretchTerm::add_force(const Points& R, Points& F) const { add_gradient(R, -1.0, F); }
 
 void StretchTerm::add_step_gradient(const Points& R, const Points&, Points& G) const { add_gradient(R, 1.0, G); }
+
+double StretchTerm::add_step_energy_and_gradient(const Points& R, const Points&, Points& G) const {
+  return add_gradient(R, 1.0, G);
+}
 
 void StretchTerm::add_hessian(const Points& x, const Points&, BlockHessian& H) const {
   const DifferenceOperators& ops = *ops_;

@@ -33,6 +33,7 @@ class StretchTerm final : public ElasticTerm {
   void add_rest_stiffness(const Points& rest, double* values) const override;
   bool has_hessian() const override { return !tension_field_; }
   void add_step_gradient(const Points& R, const Points& frozen, Points& G) const override;
+  double add_step_energy_and_gradient(const Points& R, const Points& frozen, Points& G) const override;
   void add_hessian(const Points& R, const Points& frozen, BlockHessian& H) const override;
 
   /// Metric G (columns 11, 12, 22) at every quadrature row of positions R.
@@ -44,8 +45,8 @@ class StretchTerm final : public ElasticTerm {
   bool tension_field() const { return tension_field_; }
 
  private:
-  /// Adds sign times the energy's gradient K(R) R to G.
-  void add_gradient(const Points& R, double sign, Points& G) const;
+  /// Adds sign times the energy's gradient K(R) R to G; returns the energy.
+  double add_gradient(const Points& R, double sign, Points& G) const;
 
   std::shared_ptr<const DifferenceOperators> ops_;
   Eigen::MatrixX3d eta_, G0_;

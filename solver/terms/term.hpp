@@ -66,6 +66,12 @@ class ElasticTerm : public Term {
     add_force(R, F);
     G -= F;
   }
+  /// step_energy and add_step_gradient at once (terms override it to share the differences
+  /// both need: quasi-Newton's line search evaluates both at every trial point).
+  virtual double add_step_energy_and_gradient(const Points& R, const Points& frozen, Points& G) const {
+    add_step_gradient(R, frozen, G);
+    return step_energy(R, frozen);
+  }
   /// Adds to `values` (pattern order) a constant scalar matrix near this term's Hessian at
   /// the rest positions, the same for x, y and z and positive semi-definite: what the
   /// quasi-Newton integrator factors once as its initial Hessian. The lagged matrix at rest by

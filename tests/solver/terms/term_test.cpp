@@ -87,6 +87,11 @@ void expect_step_potential(const ElasticTerm& t, const Points& R, const Points& 
                                                            [&](const Points& P) { return t.step_energy(P, frozen); });
   EXPECT_GT(largest, 1e-6);
   EXPECT_LT(worst, 1e-6 * std::max(1.0, largest));
+  // The fused evaluation the quasi-Newton line search uses gives the same two.
+  Points G = Points::Zero(R.rows(), 3);
+  const double e = t.add_step_energy_and_gradient(R, frozen, G);
+  EXPECT_NEAR(e, t.step_energy(R, frozen), 1e-12 * std::max(1.0, std::abs(e)));
+  EXPECT_LT((G - step_gradient(t, R, frozen)).cwiseAbs().maxCoeff(), 1e-12 * std::max(1.0, largest));
 }
 
 // H v = (grad(R + e v) - grad(R - e v)) / 2e for random directions v, every DOF free.
@@ -134,6 +139,52 @@ TEST(Terms, StretchForceIsMinusTheGradientOfItsEnergyAndItsLaggedMatrixGivesIt) 
     expect_potential(p->elastic->stretch(), R);
     expect_lagged_matrix_gives_force(p->elastic->stretch(), p->elastic->pattern(), R);
   }
+}
+
+TEST(Terms, StretchStepEnergyAndGradientFusedAgree) {
+  for (const char* json : kSurfaces) {
+    SCOPED_TRACE(json);
+    const ProblemPtr p = testing::problem_from_json(json, std::string(MALHA_DATA_DIR) + "/t.json");
+    expect_step_potential(p->elastic->stretch(), perturbed(p->rest, 0.05, 9), Points());
+  }
+}
+
+TEST(Terms, RestStiffnessIsSemidefiniteFreeUnderTranslationAndExactAlongEachDirection) {
+  // The quasi-Newton integrator's constant matrix S: symmetric, positive semi-definite, no
+  // stiffness against a translation, and along a uniform stretch of a flat sheet in either
+  // parameter direction the rest Hessian's own value, 2 eta_ii eps^2 per unit area.
+  const ProblemPtr p = testing::problem_from_json(
+      R"({"surface": {"kind": "plane", "rows": 6, "cols": 7, "width": 1.0, "length": 1.5}, "material": {"eta": [2.0, 0.7, 3.0]}})");
+  const SparseMatrix S = p->elastic->rest_stiffness();
+  EXPECT_LT((S - SparseMatrix(S.transpose())).norm(), 1e-12 * S.norm());
+  EXPECT_LT((S * Eigen::VectorXd::Ones(S.rows())).cwiseAbs().maxCoeff(), 1e-12 * S.norm());
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n01;
+  for (int k = 0; k < 20; ++k) {
+    Eigen::VectorXd v(S.rows());
+    for (Eigen::Index i = 0; i < v.size(); ++i) v[i] = n01(rng);
+    EXPECT_GE(v.dot(S * v), -1e-12 * S.norm() * v.squaredNorm());
+  }
+  const int n = static_cast<int>(p->rest.rows());
+  std::vector<int> all(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) all[static_cast<std::size_t>(i)] = i;
+  BlockHessian H(p->elastic->pattern(), all, n);
+  H.set_zero();
+  p->elastic->stretch().add_hessian(p->rest, Points(), H);
+  int tested = 0;
+  for (int axis : {0, 1, 2}) {
+    if (p->rest.col(axis).maxCoeff() == p->rest.col(axis).minCoeff()) continue;  // the plane's normal
+    ++tested;
+    SCOPED_TRACE(axis);
+    Points u = Points::Zero(n, 3);
+    u.col(axis) = 0.01 * p->rest.col(axis);
+    Eigen::VectorXd flat(3 * n);
+    for (int i = 0; i < n; ++i) flat.segment<3>(3 * i) = u.row(i).transpose();
+    const double exact = flat.dot(H.matrix() * flat), scalar = (u.transpose() * S * u).trace();
+    EXPECT_GT(exact, 0);
+    EXPECT_NEAR(scalar, exact, 1e-9 * exact);
+  }
+  EXPECT_EQ(tested, 2);
 }
 
 TEST(Terms, StretchHessianIsTheJacobianOfItsGradientInTension) {

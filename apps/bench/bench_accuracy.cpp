@@ -1,0 +1,124 @@
+// Speed at equal accuracy: wall time per simulated run against the error at its end, for
+// every integrator on one scene (data/scenes/stiff_sheet_64.json by default).
+//
+// The reference is BDF2 (second order, measured 2.00) minimized to a tight tolerance at dt_ref
+// and dt_ref / 2, Richardson-extrapolated: R = (4 R(dt/2) - R(dt)) / 3. Both runs and their
+// difference are printed, so the reference's own uncertainty is on the page. Every method then
+// runs the same scene; the error is the RMS (and largest) node distance at the final time.
+// Ratios within one run only: the machine is shared.
+//
+//   bench_accuracy [SCENE] [--reference-dt DT] [--quick]
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "io/scene.hpp"
+#include "solver/simulation.hpp"
+
+namespace {
+
+using namespace malha;
+
+struct Method {
+  const char* name;
+  IntegratorKind kind;
+  TimeScheme scheme;
+  double dt;
+  double linear_tolerance = 1e-11, step_tolerance = 1e-6;
+};
+
+struct Outcome {
+  Points R;
+  double wall = 0;
+  RunStatistics stats;
+  bool finite = true;
+  std::string error;
+};
+
+Outcome run(const io::Scene& scene, const Method& m, double duration) {
+  ProblemOptions o = scene.problem;
+  o.integrator = m.kind;
+  o.time_scheme = m.scheme;
+  o.dt = m.dt;
+  o.linear_tolerance = m.linear_tolerance;
+  o.step_tolerance = m.step_tolerance;
+  o.solver.reset();  // the automatic choice
+  Outcome out;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::shared_ptr<const Problem> p = build_problem(o);
+  Simulation sim(p);
+  State x = p->initial_state();
+  const long steps = std::lround(duration / m.dt);
+  try {
+    for (long k = 0; k < steps; ++k) sim.advance(x);
+  } catch (const SolverError& e) {
+    out.finite = false;
+    out.error = e.what();
+  }
+  out.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.R = x.R;
+  out.stats = sim.statistics();
+  return out;
+}
+
+double rms(const Points& a, const Points& b) { return std::sqrt((a - b).rowwise().squaredNorm().mean()); }
+double largest(const Points& a, const Points& b) { return (a - b).rowwise().norm().maxCoeff(); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string path = "data/scenes/stiff_sheet_64.json";
+  double dt_ref = 0.000625;
+  bool quick = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--reference-dt") && i + 1 < argc) dt_ref = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--quick")) quick = true;
+    else path = argv[i];
+  }
+  try {
+    const io::Scene scene = io::read_scene(path);
+    const double duration = scene.duration ? *scene.duration : static_cast<double>(scene.steps) * scene.problem.dt;
+    const Method coarse{"reference", IntegratorKind::quasi_newton, TimeScheme::bdf2, dt_ref, 0, 1e-9};
+    Method fine = coarse;
+    fine.dt = dt_ref / 2;
+    const Outcome a = run(scene, coarse, duration), b = run(scene, fine, duration);
+    if (!a.finite || !b.finite) throw Error("a reference run failed: " + a.error + b.error);
+    const Points reference = (4.0 * b.R - a.R) / 3.0;
+    std::printf("scene %s, %.3g s simulated\n", path.c_str(), duration);
+    std::printf("reference: BDF2 at dt %g and %g (%.1f s and %.1f s wall), RMS difference %.3g m, largest %.3g m; "
+                "extrapolated\n\n",
+                coarse.dt, fine.dt, a.wall, b.wall, rms(a.R, b.R), largest(a.R, b.R));
+    std::vector<Method> methods = {
+        {"paper, exact solve every step", IntegratorKind::paper, TimeScheme::backward_euler, 0.0005, 0},
+        {"paper, reused factor", IntegratorKind::paper, TimeScheme::backward_euler, 0.0005},
+        {"paper, reused factor", IntegratorKind::paper, TimeScheme::backward_euler, 0.00025},
+        {"implicit (Newton), backward Euler", IntegratorKind::implicit, TimeScheme::backward_euler, 0.03},
+        {"implicit (Newton), BDF2", IntegratorKind::implicit, TimeScheme::bdf2, 0.005},
+        {"quasi-Newton, backward Euler", IntegratorKind::quasi_newton, TimeScheme::backward_euler, 0.03},
+        {"quasi-Newton, BDF2", IntegratorKind::quasi_newton, TimeScheme::bdf2, 0.01},
+        {"quasi-Newton, BDF2", IntegratorKind::quasi_newton, TimeScheme::bdf2, 0.005},
+        {"quasi-Newton, BDF2", IntegratorKind::quasi_newton, TimeScheme::bdf2, 0.0025},
+    };
+    if (quick) methods.resize(2);
+    std::printf("| method | dt | steps | wall s | linear solves | factorizations | iterations | RMS error m | largest m |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|\n");
+    for (const Method& m : methods) {
+      const Outcome r = run(scene, m, duration);
+      if (!r.finite) {
+        std::printf("| %s | %g | | %.2f | | | | failed: %s | |\n", m.name, m.dt, r.wall, r.error.c_str());
+        continue;
+      }
+      std::printf("| %s | %g | %ld | %.2f | %ld | %ld | %ld | %.3g | %.3g |\n", m.name, m.dt, r.stats.steps, r.wall,
+                  r.stats.linear_solves, r.stats.factorizations, r.stats.iterations, rms(r.R, reference),
+                  largest(r.R, reference));
+      std::fflush(stdout);
+    }
+  } catch (const Error& e) {
+    std::fprintf(stderr, "bench_accuracy: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}
