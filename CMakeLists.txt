@@ -100,6 +100,7 @@ target_link_libraries(malha_solver PUBLIC malha::topology PRIVATE malha_suitespa
 # ---- io: OFF/OBJ meshes, scene files into the solver's options -----------------------------
 add_library(malha_io
   io/mesh_io.cpp
+  io/vtk_io.cpp
   io/scene.cpp)
 add_library(malha::io ALIAS malha_io)
 target_link_libraries(malha_io PUBLIC malha::topology malha::solver PRIVATE nlohmann_json::nlohmann_json malha_warnings)
@@ -110,6 +111,7 @@ add_executable(malha
   apps/malha/inspect_command.cpp
   apps/malha/simulate_command.cpp
   apps/malha/run_directory.cpp
+  apps/malha/paraview_output.cpp
   apps/malha/checkpoint.cpp)
 target_link_libraries(malha PRIVATE malha::io malha::solver nlohmann_json::nlohmann_json CLI11::CLI11 malha_warnings)
 

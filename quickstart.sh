@@ -8,9 +8,11 @@ set -euo pipefail
 cd "$(dirname "$0")"
 
 # libopenblas0-pthread: Debian's alternatives then give CHOLMOD an optimized BLAS in place of
-# the reference one (the measured speeds assume it).
+# the reference one (the measured speeds assume it). python3-meshio: the tests read the
+# ParaView frames back with a real reader.
 packages=(build-essential cmake libeigen3-dev libcgal-dev libsuitesparse-dev libgtest-dev
-          libbenchmark-dev libcli11-dev nlohmann-json3-dev clang libclang-rt-14-dev libopenblas0-pthread)
+          libbenchmark-dev libcli11-dev nlohmann-json3-dev clang libclang-rt-14-dev libopenblas0-pthread
+          python3-meshio python3-numpy)
 
 install_missing() {
   local missing=()

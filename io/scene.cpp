@@ -369,11 +369,15 @@ Scene parse_scene(const std::string& text, const std::string& name) {
     s.output_every = r.integer("every", s.output_every, 1, 100000000);
     if (r.has("formats")) {
       const json& f = r.get("formats");
-      if (!f.is_array() || f.empty()) r.fail("expected a non-empty array of \"obj\" / \"off\"", "formats");
+      if (!f.is_array() || f.empty()) r.fail("expected a non-empty array of \"obj\" / \"off\" / \"vtu\"", "formats");
       s.formats.clear();
       for (const auto& x : f) {
+        if (x.is_string() && x.get<std::string>() == "vtu") {
+          s.vtu = true;
+          continue;
+        }
         const std::optional<MeshFormat> fmt = x.is_string() ? from_name<MeshFormat>(x.get<std::string>()) : std::nullopt;
-        if (!fmt) r.fail("each format must be \"obj\" or \"off\"", "formats");
+        if (!fmt) r.fail("each format must be \"obj\", \"off\" or \"vtu\"", "formats");
         s.formats.push_back(*fmt);
       }
     }

@@ -21,6 +21,8 @@ struct Scene {
   // Output.
   long output_every = 10;
   std::vector<MeshFormat> formats{MeshFormat::obj};
+  /// ParaView frames too ("vtu" in formats): frame_NNNNN.vtu with fields and frames.pvd.
+  bool vtu = false;
 };
 
 /// Reads and checks a scene. Throws InputError: `FILE:LINE: ...` for JSON syntax,

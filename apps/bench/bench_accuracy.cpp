@@ -7,11 +7,16 @@
 // runs the same scene; the error is the RMS (and largest) node distance at the final time.
 // Ratios within one run only: the machine is shared.
 //
-//   bench_accuracy [SCENE] [--reference-dt DT] [--quick]
+// --growth instead: wall time per simulated second of each method's configuration on the same
+// sheet at 16^2 .. 128^2 (0.2 s simulated each), with the exponent p of wall ~ N^p fitted by
+// least squares over the sizes.
+//
+//   bench_accuracy [SCENE] [--reference-dt DT] [--growth]
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <variant>
 #include <string>
 #include <vector>
 
@@ -64,6 +69,52 @@ Outcome run(const io::Scene& scene, const Method& m, double duration) {
   return out;
 }
 
+// The scene's grid at n x n, held at the two corners of its last row.
+io::Scene resized(const io::Scene& scene, int n) {
+  io::Scene s = scene;
+  GridSpec* g = std::get_if<GridSpec>(&s.problem.surface);
+  if (!g) throw Error("--growth needs a grid scene");
+  g->rows = g->cols = n;
+  s.problem.fixed.clear();
+  for (long c : {0L, static_cast<long>(n - 1)}) {
+    FixedOptions f;
+    f.at.m = n - 1;
+    f.at.n = c;
+    s.problem.fixed.push_back(f);
+  }
+  return s;
+}
+
+int cost_growth(const io::Scene& scene) {
+  const std::vector<Method> methods = {
+      {"paper, reused factor", IntegratorKind::paper, TimeScheme::backward_euler, 0.0005},
+      {"implicit (Newton), BDF2", IntegratorKind::implicit, TimeScheme::bdf2, 0.005},
+      {"quasi-Newton, BDF2", IntegratorKind::quasi_newton, TimeScheme::bdf2, 0.004},
+  };
+  const std::vector<int> sizes = {16, 32, 64, 128};
+  const double duration = 0.2;
+  std::printf("| method | dt |");
+  for (int n : sizes) std::printf(" %d^2 s/s |", n);
+  std::printf(" exponent p (wall ~ N^p) |\n|---|---|");
+  for (std::size_t k = 0; k <= sizes.size(); ++k) std::printf("---|");
+  std::printf("\n");
+  for (const Method& m : methods) {
+    std::printf("| %s | %g |", m.name, m.dt);
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (int n : sizes) {
+      const Outcome r = run(resized(scene, n), m, duration);
+      const double per_second = r.wall / duration;
+      std::printf(" %.3g%s |", per_second, r.finite ? "" : " (failed)");
+      std::fflush(stdout);
+      const double x = std::log(static_cast<double>(n) * n), y = std::log(per_second);
+      sx += x, sy += y, sxx += x * x, sxy += x * y;
+    }
+    const double k = static_cast<double>(sizes.size());
+    std::printf(" %.2f |\n", (k * sxy - sx * sy) / (k * sxx - sx * sx));
+  }
+  return 0;
+}
+
 double rms(const Points& a, const Points& b) { return std::sqrt((a - b).rowwise().squaredNorm().mean()); }
 double largest(const Points& a, const Points& b) { return (a - b).rowwise().norm().maxCoeff(); }
 
@@ -72,15 +123,16 @@ double largest(const Points& a, const Points& b) { return (a - b).rowwise().norm
 int main(int argc, char** argv) {
   std::string path = "data/scenes/stiff_sheet_64.json";
   double dt_ref = 0.000625;
-  bool quick = false;
+  bool growth = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--reference-dt") && i + 1 < argc) dt_ref = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--quick")) quick = true;
+    else if (!std::strcmp(argv[i], "--growth")) growth = true;
     else path = argv[i];
   }
   try {
     const io::Scene scene = io::read_scene(path);
     const double duration = scene.duration ? *scene.duration : static_cast<double>(scene.steps) * scene.problem.dt;
+    if (growth) return cost_growth(scene);
     const Method coarse{"reference", IntegratorKind::quasi_newton, TimeScheme::bdf2, dt_ref, 0, 1e-9};
     Method fine = coarse;
     fine.dt = dt_ref / 2;
@@ -100,9 +152,9 @@ int main(int argc, char** argv) {
         {"quasi-Newton, backward Euler", IntegratorKind::quasi_newton, TimeScheme::backward_euler, 0.03},
         {"quasi-Newton, BDF2", IntegratorKind::quasi_newton, TimeScheme::bdf2, 0.01},
         {"quasi-Newton, BDF2", IntegratorKind::quasi_newton, TimeScheme::bdf2, 0.005},
+        {"quasi-Newton, BDF2", IntegratorKind::quasi_newton, TimeScheme::bdf2, 0.004},
         {"quasi-Newton, BDF2", IntegratorKind::quasi_newton, TimeScheme::bdf2, 0.0025},
     };
-    if (quick) methods.resize(2);
     std::printf("| method | dt | steps | wall s | linear solves | factorizations | iterations | RMS error m | largest m |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|\n");
     for (const Method& m : methods) {

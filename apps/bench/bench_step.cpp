@@ -1,7 +1,8 @@
 // One time step of the paper's scheme at grid sizes 16x16 .. 256x256, stretch only and with
 // bending, split into assembly, factorization and solve, beside a naive baseline in the same
 // run: a general sparse LU whose symbolic analysis is redone every step, as the paper's
-// implementation (meschach) did.
+// implementation (meschach) did. `reuse` 1: conjugate gradients preconditioned by the
+// factorization of an earlier step (the default), 0: a factorization every step.
 #include <benchmark/benchmark.h>
 
 #include <Eigen/SparseLU>
@@ -53,14 +54,21 @@ void run_steps(benchmark::State& state, bool naive) {
   const int n = static_cast<int>(state.range(0));
   const bool bending = state.range(1) != 0;
   const auto kind = static_cast<LinearSolverKind>(state.range(2));
+  const bool reuse = state.range(3) != 0;
   const std::shared_ptr<const Problem> p = sheet(n, bending);
   std::unique_ptr<LinearSolver> solver = naive ? std::unique_ptr<LinearSolver>(new ReanalysingLU) : make_linear_solver(kind);
-  PaperScheme st(p, p->integrator, std::move(solver));
+  IntegratorOptions o = p->integrator;
+  if (!reuse) o.linear_tolerance = 0;
+  PaperScheme st(p, o, std::move(solver));
   State x = p->initial_state();
   for (int k = 0; k < 3; ++k) st.step(x, p->loads.force(x.R));  // loaded state
   const RunStatistics before = st.statistics();
+  // Steps go on from each other (a reused factor sees the matrix drift as in a run); every
+  // 50 steps the run starts again from the loaded state so it stays in its regime.
+  State y = x;
+  long taken = 0;
   for (auto _ : state) {
-    State y = x;
+    if (++taken % 50 == 0) y = x;
     st.step(y, p->loads.force(y.R));
     benchmark::DoNotOptimize(y.R.data());
   }
@@ -71,6 +79,8 @@ void run_steps(benchmark::State& state, bool naive) {
   state.counters["solve_ms"] = 1e3 * (t.solve - before.solve) / k;
   state.counters["assembly_share"] = (t.assembly - before.assembly) / (t.assembly + t.factorization + t.solve - before.assembly - before.factorization - before.solve);
   state.counters["analyses"] = t.symbolic_analyses;
+  state.counters["factorizations_per_step"] = static_cast<double>(t.factorizations - before.factorizations) / k;
+  state.counters["cg_iterations_per_step"] = static_cast<double>(t.iterations - before.iterations) / k;
   state.counters["dofs"] = static_cast<double>(p->num_dofs());
 }
 
@@ -81,13 +91,14 @@ void BM_Step_NaiveLU(benchmark::State& state) { run_steps(state, true); }
 void sizes(benchmark::internal::Benchmark* b) {
   for (int bending : {0, 1})
     for (int n : {16, 32, 64, 128, 256})
-      for (int solver : {0, 1, 3}) b->Args({n, bending, solver});
-  b->ArgNames({"n", "bending", "solver"})->Unit(benchmark::kMillisecond);
+      for (int solver : {0, 1, 3})
+        for (int reuse : {0, 1}) b->Args({n, bending, solver, reuse});
+  b->ArgNames({"n", "bending", "solver", "reuse"})->Unit(benchmark::kMillisecond);
 }
 void baseline(benchmark::internal::Benchmark* b) {
   for (int bending : {0, 1})
-    for (int n : {16, 32, 64, 128, 256}) b->Args({n, bending, 4});
-  b->ArgNames({"n", "bending", "solver"})->Unit(benchmark::kMillisecond);
+    for (int n : {16, 32, 64, 128, 256}) b->Args({n, bending, 4, 0});
+  b->ArgNames({"n", "bending", "solver", "reuse"})->Unit(benchmark::kMillisecond);
 }
 
 }  // namespace

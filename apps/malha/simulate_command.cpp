@@ -12,6 +12,7 @@
 
 #include "apps/malha/checkpoint.hpp"
 #include "apps/malha/commands.hpp"
+#include "apps/malha/paraview_output.hpp"
 #include "apps/malha/run_directory.hpp"
 #include "io/mesh_io.hpp"
 #include "io/scene.hpp"
@@ -35,11 +36,13 @@ struct SimulateOptions {
 volatile std::sig_atomic_t g_signal = 0;
 extern "C" void on_signal(int sig) { g_signal = sig; }
 
-void write_frame(const Problem& p, const io::Scene& scene, RunDirectory& dir, long index, const Points& R) {
+void write_frame(const Problem& p, const io::Scene& scene, RunDirectory& dir, long index, const State& s,
+                 ParaViewOutput* paraview, const Collisions& collisions) {
   char name[32];
   std::snprintf(name, sizeof name, "frame_%05ld", index);
-  const PolygonSoup frame = p.output_frame(R);
+  const PolygonSoup frame = p.output_frame(s.R);
   for (const io::MeshFormat fmt : scene.formats) io::write_mesh(dir.file(std::string(name) + "." + name_of(fmt)), frame);
+  if (paraview) paraview->write(index, s, collisions);
 }
 
 double kinetic_energy(const Eigen::VectorXd& mass, const Points& V) {
@@ -154,6 +157,9 @@ int run(const SimulateOptions& o) {
   bool extra_frame = false;
   double max_drift = 0, max_gap = 0, frame_distance = 0, earlier_wall = 0;
   EnergyLog energy_log(dir.file("energy.csv"), resumed ? resumed->step : -1, scene.output_every);
+  std::optional<ParaViewOutput> paraview_output;
+  if (scene.vtu) paraview_output.emplace(s, dir, resumed ? resumed->frames : -1);
+  ParaViewOutput* paraview = paraview_output ? &*paraview_output : nullptr;
   if (resumed) {
     sim.restore(resumed->simulation);
     frames = resumed->frames;
@@ -164,7 +170,7 @@ int run(const SimulateOptions& o) {
     earlier_wall = resumed->wall_seconds;
   } else {
     sim.begin(st);
-    write_frame(s, scene, dir, frames++, st.R);
+    write_frame(s, scene, dir, frames++, st, paraview, collisions);
     energy_log.add(0, st.t, sim.energy().ledger());
     max_gap = s.max_seam_gap(st.R);
     // Exact node-obstacle distance at every frame; between frames the simulation tracks the
@@ -209,7 +215,7 @@ int run(const SimulateOptions& o) {
     // its regular frame there, as an uninterrupted run would have.
     const bool regular = k % scene.output_every == 0;
     if (regular || k == scene.steps || g_signal) {
-      write_frame(s, scene, dir, frames, st.R);
+      write_frame(s, scene, dir, frames, st, paraview, collisions);
       energy_log.add(k, st.t, sim.energy().ledger());
       if (!collisions.empty()) frame_distance = std::min(frame_distance, collisions.min_distance(st.R, st.t));
       if (regular) ++frames;
@@ -276,6 +282,7 @@ int run(const SimulateOptions& o) {
   j["frames"] = frames;
   nlohmann::json formats = nlohmann::json::array();
   for (const io::MeshFormat f : scene.formats) formats.push_back(name_of(f));
+  if (scene.vtu) formats.push_back("vtu");
   j["frame_formats"] = formats;
   io::write_file_atomically(dir.file("summary.json"), j.dump(2) + "\n");
   if (!o.quiet)

@@ -81,18 +81,21 @@ case $case_ in
     [ "$n" -eq 2 ] || fail "expected the first frame and the interrupted step's frame, got $n"
     ;;
   resume | resume_implicit)
-    scene=$scenes/figure5_plane_onto_sphere.json  # contact, substeps, friction: every piece of state
+    # Contact, substeps, friction: every piece of state; ParaView frames too (frames.pvd is
+    # continued, not restarted).
+    scene=$work/scene.json
+    sed 's/"output": {/"output": {"formats": ["obj", "vtu"], /' "$scenes/figure5_plane_onto_sphere.json" > "$scene"
     if [ "$case_" = resume_implicit ]; then
       # BDF2's previous step and Newton's reused factorization are state too.
       integrator=${5:?integrator}
-      sed "1s/{/{\"integrator\": \"$integrator\", \"time_scheme\": \"bdf2\", /" "$scene" > "$work/scene.json"
-      scene=$work/scene.json
+      sed -i "1s/{/{\"integrator\": \"$integrator\", \"time_scheme\": \"bdf2\", /" "$scene"
     fi
+    grep -q '"vtu"' "$scene" || fail "the scene did not get its vtu format"
     run "$scene" --out "$work/whole" --steps 60 --every 6 || fail "uninterrupted run"
     for stop in 1 13 24 37; do
       run "$scene" --out "$work/part$stop" --steps $stop --every 6 --checkpoint-every 5 || fail "run to $stop"
       run --resume "$work/part$stop" --steps 60 || fail "resume after $stop"
-      for f in "$work"/whole/frame_*.obj "$work/whole/energy.csv"; do
+      for f in "$work"/whole/frame_*.obj "$work"/whole/frame_*.vtu "$work/whole/frames.pvd" "$work/whole/energy.csv"; do
         cmp -s "$f" "$work/part$stop/$(basename "$f")" || fail "stopped at $stop: $(basename "$f") differs"
       done
       [ "$(ls "$work/part$stop" | grep -c '^frame_.*\.obj$')" = "$(ls "$work/whole" | grep -c '^frame_.*\.obj$')" ] ||

@@ -1,0 +1,131 @@
+#include "apps/malha/paraview_output.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <regex>
+#include <set>
+
+#include "io/mesh_io.hpp"
+
+namespace malha::app {
+
+namespace {
+
+// |vector area| of every polygon (a non-planar polygon's projected area, the same for a fan).
+std::vector<double> face_areas(const PolygonSoup& s) {
+  std::vector<double> area(s.num_faces());
+  for (std::size_t f = 0; f < s.num_faces(); ++f) {
+    Eigen::Vector3d a = Eigen::Vector3d::Zero();
+    const Eigen::Vector3d o = s.positions.row(s.face_vertices[s.face_start[f]]).transpose();
+    for (std::uint32_t k = s.face_start[f] + 1; k + 1 < s.face_start[f + 1]; ++k)
+      a += (s.positions.row(s.face_vertices[k]).transpose() - o).cross(s.positions.row(s.face_vertices[k + 1]).transpose() - o);
+    area[f] = 0.5 * a.norm();
+  }
+  return area;
+}
+
+}  // namespace
+
+FrameFields::FrameFields(const Problem& p) : problem_(p) {
+  const PolygonSoup rest = p.output_frame(p.rest);
+  rest_area_ = face_areas(rest);
+  const std::size_t n = p.output_dof.size();
+  fixed_.assign(n, 0);
+  std::vector<char> held(p.num_dofs(), 0);
+  for (const FixedPoint& f : p.fixed.points()) held[f.dof] = 1;
+  // A vertex is on a seam when another output vertex stands for its DOF (an imported mesh's
+  // welded vertices), its DOF coincides with another at rest (an open seam) or closes a
+  // welded grid.
+  std::vector<int> uses(p.num_dofs(), 0);
+  for (std::uint32_t d : p.output_dof) ++uses[d];
+  std::vector<char> seam_dof(p.num_dofs(), 0);
+  for (const auto& [a, b] : p.seam_pairs) seam_dof[a] = seam_dof[b] = 1;
+  // A welded grid closes its periodic directions by nodes that are another node's vertex
+  // (a cylinder's column N is column 0): those vertices are the seam.
+  if (p.grid)
+    for (std::size_t node = 0; node < p.grid->num_nodes(); ++node)
+      if (!p.grid->node_is_quadrature[node]) seam_dof[p.grid->node_vertex[node]] = 1;
+  std::vector<char> on_seam(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t d = p.output_dof[i];
+    fixed_[i] = held[d];
+    on_seam[i] = uses[d] > 1 || seam_dof[d];
+  }
+  std::set<std::pair<std::uint32_t, std::uint32_t>> lines;
+  for (std::size_t f = 0; f < rest.num_faces(); ++f) {
+    const std::uint32_t b = rest.face_start[f], e = rest.face_start[f + 1];
+    for (std::uint32_t k = b; k < e; ++k) {
+      const std::uint32_t u = rest.face_vertices[k], v = rest.face_vertices[k + 1 < e ? k + 1 : b];
+      if (on_seam[u] && on_seam[v] && p.output_dof[u] != p.output_dof[v]) lines.insert({std::min(u, v), std::max(u, v)});
+    }
+  }
+  seam_lines_.assign(lines.begin(), lines.end());
+}
+
+io::VtkFrame FrameFields::at(const State& s, const PolygonSoup& frame, const Collisions& collisions) const {
+  const std::size_t n = problem_.output_dof.size();
+  io::VtkFrame out;
+  out.surface = &frame;
+  out.lines = seam_lines_;
+  io::VtkField velocity{"velocity", 3, {}}, fixed{"fixed", 1, {}}, stretch{"stretch_ratio", 1, {}};
+  velocity.values.reserve(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) velocity.values.push_back(s.V(problem_.output_dof[i], k));
+    fixed.values.push_back(fixed_[i]);
+  }
+  const std::vector<double> area = face_areas(frame);
+  io::VtkField area_ratio{"area_ratio", 1, {}};
+  std::vector<double> around(n, 0.0), around_rest(n, 0.0);
+  for (std::size_t f = 0; f < frame.num_faces(); ++f) {
+    area_ratio.values.push_back(rest_area_[f] > 0 ? area[f] / rest_area_[f] : std::nan(""));
+    for (std::uint32_t k = frame.face_start[f]; k < frame.face_start[f + 1]; ++k) {
+      around[frame.face_vertices[k]] += area[f];
+      around_rest[frame.face_vertices[k]] += rest_area_[f];
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) stretch.values.push_back(around_rest[i] > 0 ? std::sqrt(around[i] / around_rest[i]) : std::nan(""));
+  out.point_fields = {std::move(velocity), std::move(stretch), std::move(fixed)};
+  if (!collisions.empty()) {
+    io::VtkField distance{"contact_distance", 1, {}};
+    for (std::size_t i = 0; i < n; ++i) {
+      double d = std::numeric_limits<double>::infinity();
+      for (const Obstacle& o : collisions.obstacles())
+        d = std::min(d, o.signed_distance(frame.positions.row(static_cast<Eigen::Index>(i)).transpose(), s.t));
+      distance.values.push_back(d);
+    }
+    out.point_fields.push_back(std::move(distance));
+  }
+  out.cell_fields = {std::move(area_ratio)};
+  return out;
+}
+
+ParaViewOutput::ParaViewOutput(const Problem& problem, RunDirectory& dir, long resumed_frames) : fields_(problem), dir_(dir) {
+  if (resumed_frames < 0) return;
+  const std::string pvd = dir_.file("frames.pvd");
+  if (!std::filesystem::exists(pvd)) throw Error(pvd + ": missing; the run being resumed wrote ParaView frames");
+  // Our own format: one DataSet line per frame.
+  const std::string text = io::read_file(pvd);
+  const std::regex entry("timestep=\"([^\"]+)\" part=\"0\" file=\"([^\"]+)\"");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), entry); it != std::sregex_iterator(); ++it) {
+    if (static_cast<long>(entries_.size()) == resumed_frames) break;
+    entries_.emplace_back(std::stod((*it)[1].str()), (*it)[2].str());
+  }
+  if (static_cast<long>(entries_.size()) != resumed_frames)
+    throw Error(pvd + ": lists " + std::to_string(entries_.size()) + " frames, the checkpoint " + std::to_string(resumed_frames));
+}
+
+void ParaViewOutput::write(long index, const State& s, const Collisions& collisions) {
+  char name[32];
+  std::snprintf(name, sizeof name, "frame_%05ld.vtu", index);
+  const PolygonSoup frame = fields_.problem().output_frame(s.R);
+  io::write_file_atomically(dir_.file(name), io::format_vtu(fields_.at(s, frame, collisions)));
+  // A frame written again (a resumed run's, at the same index) replaces its entry.
+  while (!entries_.empty() && entries_.size() > static_cast<std::size_t>(index)) entries_.pop_back();
+  entries_.emplace_back(s.t, name);
+  io::write_file_atomically(dir_.file("frames.pvd"), io::format_pvd(entries_));
+}
+
+}  // namespace malha::app

@@ -1,0 +1,41 @@
+#pragma once
+// A run's frames for ParaView: DIR/frame_NNNNN.vtu beside the OBJ/OFF frames and DIR/frames.pvd,
+// rewritten (atomically) at every frame, listing them with their simulated times. Besides the
+// surface a frame shows per vertex the velocity, the stretch ratio (sqrt of the deformed over
+// the rest area of the faces around it), the signed distance to the nearest obstacle and
+// whether it is fixed; per face the area ratio; the seams as lines.
+#include "apps/malha/run_directory.hpp"
+#include "io/vtk_io.hpp"
+#include "solver/simulation.hpp"
+
+namespace malha::app {
+
+class FrameFields {
+ public:
+  explicit FrameFields(const Problem& problem);
+  /// The frame of state `s` in the output layout; `frame` is problem.output_frame(s.R) (kept
+  /// alive by the caller: the result points into it).
+  io::VtkFrame at(const State& s, const PolygonSoup& frame, const Collisions& collisions) const;
+  const Problem& problem() const { return problem_; }
+
+ private:
+  const Problem& problem_;
+  std::vector<double> rest_area_;      // per output face
+  std::vector<char> fixed_;            // per output vertex
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> seam_lines_;
+};
+
+/// The series of one run directory.
+class ParaViewOutput {
+ public:
+  /// `resumed_frames` >= 0: a resumed run, whose frames.pvd lists that many frames to keep.
+  ParaViewOutput(const Problem& problem, RunDirectory& dir, long resumed_frames);
+  void write(long index, const State& s, const Collisions& collisions);
+
+ private:
+  FrameFields fields_;
+  RunDirectory& dir_;
+  std::vector<std::pair<double, std::string>> entries_;
+};
+
+}  // namespace malha::app

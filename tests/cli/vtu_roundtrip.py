@@ -1,0 +1,107 @@
+#!/usr/bin/python3
+"""ParaView frames read back through a real reader (meshio): every frame's points and faces are
+the OBJ frame's, the fields mean what they say, and frames.pvd lists every frame with its
+simulated time.
+
+    vtu_roundtrip.py MALHA SCENES WORK
+"""
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+
+import meshio
+import numpy as np
+
+malha, scenes, work = sys.argv[1:4]
+failures = []
+
+
+def check(ok, what):
+    if not ok:
+        failures.append(what)
+
+
+def obj(path):
+    v, f = [], []
+    for line in open(path):
+        t = line.split()
+        if t and t[0] == "v":
+            v.append([float(x) for x in t[1:4]])
+        elif t and t[0] == "f":
+            f.append([int(x.split("/")[0]) - 1 for x in t[1:]])
+    return np.array(v), f
+
+
+def run(name, scene_file, steps):
+    scene = json.load(open(os.path.join(scenes, scene_file)))
+    scene["output"] = {"every": 1, "formats": ["obj", "vtu"]}
+    scene["steps"] = steps
+    scene.pop("duration", None)
+    for o in scene.get("obstacles", []):  # mesh obstacles resolve beside the original scene
+        if "mesh" in o:
+            o["mesh"] = os.path.join(scenes, o["mesh"])
+    os.makedirs(work, exist_ok=True)
+    path = os.path.join(work, name + ".json")
+    json.dump(scene, open(path, "w"))
+    out = os.path.join(work, name)
+    subprocess.run([malha, "simulate", path, "--out", out, "--overwrite", "--quiet"], check=True)
+    return scene, out
+
+
+for name, scene_file, steps in [("fig4", "figure4_sphere_stays_closed.json", 8),
+                                ("fig5", "figure5_plane_onto_sphere.json", 8)]:
+    scene, out = run(name, scene_file, steps)
+    summary = json.load(open(os.path.join(out, "summary.json")))
+    dt = scene["dt"]
+    pvd = open(os.path.join(out, "frames.pvd")).read()
+    entries = re.findall(r'timestep="([^"]+)" part="0" file="([^"]+)"', pvd)
+    check(len(entries) == summary["frames"] == steps + 1, f"{name}: {len(entries)} pvd entries for {summary['frames']} frames")
+    previous = None
+    for k, (t, file) in enumerate(entries):
+        check(file == f"frame_{k:05d}.vtu", f"{name}: entry {k} names {file}")
+        check(abs(float(t) - k * dt) <= 1e-12, f"{name}: frame {k} at t = {t}, expected {k * dt}")
+        m = meshio.read(os.path.join(out, file))
+        v, faces = obj(os.path.join(out, f"frame_{k:05d}.obj"))
+        check(m.points.shape == v.shape and np.abs(m.points - v).max() <= 1e-12 * max(1.0, np.abs(v).max()),
+              f"{name}: frame {k} points differ from the OBJ frame's")
+        polygons = [list(c) for block in m.cells if block.type != "line" for c in block.data]
+        check(sorted(map(tuple, polygons)) == sorted(map(tuple, faces)), f"{name}: frame {k} faces differ from the OBJ's")
+        lines = sum(len(b.data) for b in m.cells if b.type == "line")
+        if name == "fig4":
+            check(lines > 0, f"{name}: no seam lines on the welded sphere")
+        for field in ["velocity", "stretch_ratio", "fixed"]:
+            check(field in m.point_data, f"{name}: frame {k} lacks {field}")
+        fixed = m.point_data["fixed"].ravel() == 1
+        check(fixed.sum() >= 1, f"{name}: no fixed vertex")
+        vel = m.point_data["velocity"]
+        if previous is not None:
+            # The paper's scheme: V_{t+dt} = (R_{t+dt} - R_t) / dt, eq. 25 (fig 5 has contact:
+            # only the nodes the safety net did not move satisfy it, so check fig 4 only).
+            if name == "fig4":
+                expected = (m.points - previous) / dt
+                check(np.abs(vel - expected).max() <= 1e-9 * max(1.0, np.abs(expected).max()),
+                      f"{name}: frame {k} velocity is not the frame difference over dt")
+            check(np.abs(m.points[fixed] - previous[fixed]).max() == 0.0, f"{name}: a fixed vertex moved at frame {k}")
+        else:
+            check(np.abs(vel).max() == 0.0, f"{name}: the first frame is not at rest")
+            check(np.abs(m.point_data["stretch_ratio"] - 1).max() <= 1e-12, f"{name}: rest stretch ratio is not 1")
+        ratios = [r for block, r in zip(m.cells, m.cell_data["area_ratio"]) if block.type != "line"]
+        check(all(np.all(r > 0) for r in ratios), f"{name}: frame {k} has a non-positive area ratio")
+        check(all(np.all(np.isnan(r)) for block, r in zip(m.cells, m.cell_data["area_ratio"]) if block.type == "line"),
+              f"{name}: seam lines carry an area ratio")
+        if name == "fig5":
+            d = m.point_data.get("contact_distance")
+            check(d is not None and np.isfinite(d).all(), f"{name}: frame {k} lacks a finite contact_distance")
+            if d is not None:
+                check(d.min() >= summary["min_obstacle_distance"] - 1e-12,
+                      f"{name}: frame {k} is closer to the obstacle than the summary's minimum")
+        previous = m.points
+    check("vtu" in summary["frame_formats"], f"{name}: the summary does not list vtu")
+
+for f in failures:
+    print("FAIL", f)
+print(f"vtu_roundtrip: {len(failures)} failures")
+sys.exit(1 if failures else 0)
