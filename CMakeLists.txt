@@ -112,6 +112,7 @@ add_executable(malha
   apps/malha/simulate_command.cpp
   apps/malha/run_directory.cpp
   apps/malha/paraview_output.cpp
+  apps/malha/progress.cpp
   apps/malha/checkpoint.cpp)
 target_link_libraries(malha PRIVATE malha::io malha::solver nlohmann_json::nlohmann_json CLI11::CLI11 malha_warnings)
 

@@ -80,6 +80,9 @@ endforeach()
 # ParaView frames through a real reader (Debian's python3-meshio).
 add_test(NAME cli.vtu_roundtrip COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/vtu_roundtrip.py
   $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/vtu_roundtrip)
+# Progress lines and the partial summary.
+add_test(NAME cli.progress COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/progress.py
+  $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/progress)
 foreach(integrator implicit quasi_newton)
   add_test(NAME cli.run_directory_resume_${integrator} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_directory.sh resume_implicit
     $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/run_directory ${integrator})

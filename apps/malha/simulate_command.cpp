@@ -13,6 +13,7 @@
 #include "apps/malha/checkpoint.hpp"
 #include "apps/malha/commands.hpp"
 #include "apps/malha/paraview_output.hpp"
+#include "apps/malha/progress.hpp"
 #include "apps/malha/run_directory.hpp"
 #include "io/mesh_io.hpp"
 #include "io/scene.hpp"
@@ -28,7 +29,7 @@ struct SimulateOptions {
   std::string scene, out, resume;
   long steps = -1, every = -1, checkpoint_every = 0;
   double dt = -1;
-  bool overwrite = false, quiet = false;
+  bool overwrite = false, quiet = false, progress = false;
 };
 
 // SIGINT and SIGTERM end a run after the step in progress: its frame and a summary that says
@@ -197,6 +198,75 @@ int run(const SimulateOptions& o) {
   };
   std::string error;
   long done = first - 1;
+  // DIR/summary.json: written when the run starts and every few frames with "complete":
+  // false (a long run can be inspected), and at the end with true. Always atomically, so a
+  // reader never sees half of one.
+  int interrupted = 0;
+  auto summary = [&](bool complete) {
+    const double wall = earlier_wall + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const RunStatistics& tm = sim.statistics();
+    nlohmann::json j;
+    j["scene"] = resumed ? resumed->scene_file : o.scene;
+    j["resumed_from_step"] = resumed ? nlohmann::json(resumed->step) : nlohmann::json(nullptr);
+    j["surface"] = s.description;
+    j["dofs"] = s.num_dofs();
+    j["quadrature_points"] = s.elastic->operators().num_rows();
+    j["bending"] = s.elastic->has_bending();
+    j["steps"] = done;
+    j["steps_requested"] = scene.steps;
+    j["dt"] = dt;
+    j["simulated_seconds"] = st.t;
+    j["wall_seconds"] = wall;
+    j["seconds_per_step"] = done ? wall / static_cast<double>(done) : 0.0;
+    j["assembly_seconds"] = tm.assembly;
+    j["factorization_seconds"] = tm.factorization;
+    j["solve_seconds"] = tm.solve;
+    j["symbolic_analyses"] = tm.symbolic_analyses;
+    j["linear_solves"] = tm.linear_solves;
+    j["factorizations"] = tm.factorizations;
+    j["iterations"] = tm.iterations;
+    j["unconverged_steps"] = tm.unconverged_steps;
+    j["integrator"] = to_string(s.integrator.kind);
+    j["time_scheme"] = s.integrator.kind == IntegratorKind::paper ? nlohmann::json(nullptr) : nlohmann::json(to_string(s.integrator.time_scheme));
+    j["linear_tolerance"] = s.integrator.linear_tolerance;
+    j["step_tolerance"] = s.integrator.step_tolerance;
+    j["constraints"] = to_string(s.integrator.constraints);
+    j["solver_requested"] = to_string(s.integrator.solver);
+    j["solver"] = to_string(tm.active_solver);
+    j["solver_fallback_step"] = tm.fallback_step >= 0 ? nlohmann::json(tm.fallback_step) : nlohmann::json(nullptr);
+    j["mass_lumping"] = to_string(s.mass_lumping);
+    j["total_mass"] = s.mass.sum();
+    j["fixed_points"] = s.fixed.size();
+    j["max_fixed_point_drift"] = max_drift;
+    j["max_seam_gap"] = max_gap;
+    j["seam_pairs"] = s.seam_pairs.size();
+    j["reoriented_components"] = s.reoriented_components;
+    j["kinetic_energy"] = kinetic_energy(s.mass, st.V);
+    j["elastic_energy"] = s.elastic->energy(st.R);
+    j["energy"] = ledger_json(sim.energy());
+    j["finite"] = error.empty();
+    j["interrupted"] = interrupted != 0;
+    j["error"] = error.empty() ? nlohmann::json(nullptr) : nlohmann::json(error);
+    j["obstacles"] = collisions.obstacles().size();
+    j["min_obstacle_distance"] = collisions.empty() ? nlohmann::json(nullptr) : nlohmann::json(std::min(frame_distance, sim.min_obstacle_distance()));
+    j["substeps_taken"] = done + sim.extra_substeps();
+    j["most_substeps"] = sim.most_substeps();
+    j["max_substeps"] = s.max_substeps;
+    j["collision_seconds"] = sim.collision_seconds();
+    j["contact_projections"] = sim.projections();
+    j["frames"] = frames;
+    nlohmann::json formats = nlohmann::json::array();
+    for (const io::MeshFormat f : scene.formats) formats.push_back(name_of(f));
+    if (scene.vtu) formats.push_back("vtu");
+    j["frame_formats"] = formats;
+    j["complete"] = complete;
+    io::write_file_atomically(dir.file("summary.json"), j.dump(2) + "\n");
+    return j;
+  };
+
+  summary(false);
+  // Runs of more than 2 s say how far they have got (--progress: from the start).
+  Progress progress(!o.quiet, o.progress ? 0.0 : 2.0, first, scene.steps);
   g_signal = 0;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -208,6 +278,7 @@ int run(const SimulateOptions& o) {
       break;
     }
     done = k;
+    progress.step(k, st.t, k + sim.extra_substeps());
     max_drift = std::max(max_drift, s.fixed.max_drift(st.R, st.t));
     max_gap = std::max(max_gap, s.max_seam_gap(st.R));
     // Frames every output_every steps, plus the last step's (the run's end, or a signal's). That
@@ -218,73 +289,21 @@ int run(const SimulateOptions& o) {
       write_frame(s, scene, dir, frames, st, paraview, collisions);
       energy_log.add(k, st.t, sim.energy().ledger());
       if (!collisions.empty()) frame_distance = std::min(frame_distance, collisions.min_distance(st.R, st.t));
+      progress.frame(frames, k, st.t);
       if (regular) ++frames;
       else extra_frame = true;
+      if (regular && frames % 5 == 0) summary(false);
     }
     if (checkpoint_every > 0 && (k % checkpoint_every == 0 || k == scene.steps || g_signal)) checkpoint(k);
     if (g_signal) break;
   }
+  progress.finish();
   if (extra_frame && done % scene.output_every != 0) ++frames;
-  const int interrupted = g_signal;
+  interrupted = g_signal;
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   const double wall = earlier_wall + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const RunStatistics& tm = sim.statistics();
-  nlohmann::json j;
-  j["scene"] = resumed ? resumed->scene_file : o.scene;
-  j["resumed_from_step"] = resumed ? nlohmann::json(resumed->step) : nlohmann::json(nullptr);
-  j["surface"] = s.description;
-  j["dofs"] = s.num_dofs();
-  j["quadrature_points"] = s.elastic->operators().num_rows();
-  j["bending"] = s.elastic->has_bending();
-  j["steps"] = done;
-  j["steps_requested"] = scene.steps;
-  j["dt"] = dt;
-  j["simulated_seconds"] = st.t;
-  j["wall_seconds"] = wall;
-  j["seconds_per_step"] = done ? wall / static_cast<double>(done) : 0.0;
-  j["assembly_seconds"] = tm.assembly;
-  j["factorization_seconds"] = tm.factorization;
-  j["solve_seconds"] = tm.solve;
-  j["symbolic_analyses"] = tm.symbolic_analyses;
-  j["linear_solves"] = tm.linear_solves;
-  j["factorizations"] = tm.factorizations;
-  j["iterations"] = tm.iterations;
-  j["unconverged_steps"] = tm.unconverged_steps;
-  j["integrator"] = to_string(s.integrator.kind);
-  j["time_scheme"] = s.integrator.kind == IntegratorKind::paper ? nlohmann::json(nullptr) : nlohmann::json(to_string(s.integrator.time_scheme));
-  j["linear_tolerance"] = s.integrator.linear_tolerance;
-  j["step_tolerance"] = s.integrator.step_tolerance;
-  j["constraints"] = to_string(s.integrator.constraints);
-  j["solver_requested"] = to_string(s.integrator.solver);
-  j["solver"] = to_string(tm.active_solver);
-  j["solver_fallback_step"] = tm.fallback_step >= 0 ? nlohmann::json(tm.fallback_step) : nlohmann::json(nullptr);
-  j["mass_lumping"] = to_string(s.mass_lumping);
-  j["total_mass"] = s.mass.sum();
-  j["fixed_points"] = s.fixed.size();
-  j["max_fixed_point_drift"] = max_drift;
-  j["max_seam_gap"] = max_gap;
-  j["seam_pairs"] = s.seam_pairs.size();
-  j["reoriented_components"] = s.reoriented_components;
-  j["kinetic_energy"] = kinetic_energy(s.mass, st.V);
-  j["elastic_energy"] = s.elastic->energy(st.R);
-  j["energy"] = ledger_json(sim.energy());
-  j["finite"] = error.empty();
-  j["interrupted"] = interrupted != 0;
-  j["error"] = error.empty() ? nlohmann::json(nullptr) : nlohmann::json(error);
-  j["obstacles"] = collisions.obstacles().size();
-  j["min_obstacle_distance"] = collisions.empty() ? nlohmann::json(nullptr) : nlohmann::json(std::min(frame_distance, sim.min_obstacle_distance()));
-  j["substeps_taken"] = done + sim.extra_substeps();
-  j["most_substeps"] = sim.most_substeps();
-  j["max_substeps"] = s.max_substeps;
-  j["collision_seconds"] = sim.collision_seconds();
-  j["contact_projections"] = sim.projections();
-  j["frames"] = frames;
-  nlohmann::json formats = nlohmann::json::array();
-  for (const io::MeshFormat f : scene.formats) formats.push_back(name_of(f));
-  if (scene.vtu) formats.push_back("vtu");
-  j["frame_formats"] = formats;
-  io::write_file_atomically(dir.file("summary.json"), j.dump(2) + "\n");
+  const nlohmann::json j = summary(true);
   if (!o.quiet)
     std::cout << s.description << ": " << done << " steps of " << dt << " s in " << wall << " s ("
               << (done ? 1e3 * wall / static_cast<double>(done) : 0.0) << " ms/step), " << frames << " frames in " << out
@@ -323,7 +342,10 @@ Command add_simulate_command(CLI::App& app) {
   sub->add_option("--every", o->every, "write a frame every K steps (overrides the scene)")->check(CLI::PositiveNumber);
   sub->add_flag("--overwrite", o->overwrite,
                 "replace an earlier run in DIR: exactly the files its manifest lists (a user's files stay)");
-  sub->add_flag("--quiet", o->quiet, "print nothing on success");
+  sub->add_flag("--quiet", o->quiet, "print nothing on success, and no progress");
+  sub->add_flag("--progress", o->progress,
+                "show progress from the start (otherwise once a run has taken 2 s): one updating line on a terminal, "
+                "a line per frame elsewhere");
   sub->footer("Exit status: 0 on success; 2 for a bad scene, mesh or option, or an output directory in\n"
               "use; 3 when the run became singular, non-finite or diverged (by its motion or its energy\n"
               "balance; summary.json is still written and says where); 130 / 143 after SIGINT / SIGTERM\n"

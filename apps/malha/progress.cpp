@@ -1,0 +1,49 @@
+#include "apps/malha/progress.hpp"
+
+#include <unistd.h>
+
+namespace malha::app {
+
+Progress::Progress(bool enabled, double after, long first_step, long total_steps)
+    : enabled_(enabled), terminal_(isatty(STDERR_FILENO) != 0), after_(after), first_(first_step), total_(total_steps),
+      start_(std::chrono::steady_clock::now()), last_draw_(start_) {}
+
+double Progress::elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+
+bool Progress::due() { return enabled_ && elapsed() >= after_; }
+
+void Progress::line(char* buf, std::size_t size, long k, double t, long substeps) const {
+  const long done = k - first_ + 1;
+  const double wall = elapsed(), per_step = done > 0 ? wall / static_cast<double>(done) : 0.0;
+  const double left = per_step * static_cast<double>(total_ - k);
+  std::snprintf(buf, size, "step %ld/%ld  t = %.4g s  %.3g ms/step  %ld substeps  %.0f s left", k, total_, t, 1e3 * per_step,
+                substeps, left);
+}
+
+void Progress::step(long k, double t, long substeps) {
+  last_step_ = k;
+  substeps_ = substeps;
+  if (!terminal_ || !due()) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (drawn_ && std::chrono::duration<double>(now - last_draw_).count() < 0.2 && k != total_) return;
+  last_draw_ = now;
+  char buf[200];
+  line(buf, sizeof buf, k, t, substeps);
+  std::fprintf(stderr, "\r%-79s", buf);
+  std::fflush(stderr);
+  drawn_ = true;
+}
+
+void Progress::frame(long index, long k, double t) {
+  if (terminal_ || !due()) return;
+  char buf[200];
+  line(buf, sizeof buf, k, t, substeps_);
+  std::fprintf(stderr, "frame %ld: %s\n", index, buf);
+}
+
+void Progress::finish() {
+  if (drawn_) std::fprintf(stderr, "\n");
+  drawn_ = false;
+}
+
+}  // namespace malha::app

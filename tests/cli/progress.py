@@ -1,0 +1,75 @@
+#!/usr/bin/python3
+"""Progress and the partial summary, on real runs of the program.
+
+    progress.py MALHA SCENES WORK
+
+- with --progress and standard error not a terminal: one plain line per frame, naming it;
+- with --quiet (even with --progress): nothing on standard error or output;
+- summary.json read again and again while a run goes on: every read is valid JSON, some say
+  "complete": false with steps that never decrease, and the last says "complete": true.
+"""
+import json
+import os
+import subprocess
+import sys
+import time
+
+malha, scenes, work = sys.argv[1:4]
+os.makedirs(work, exist_ok=True)
+fig1 = os.path.join(scenes, "figure1_two_fixed_points.json")
+failures = []
+
+
+def check(ok, what):
+    if not ok:
+        failures.append(what)
+
+
+r = subprocess.run([malha, "simulate", fig1, "--out", os.path.join(work, "p"), "--overwrite", "--steps", "60", "--every", "6",
+                    "--progress"], capture_output=True, text=True)
+lines = [l for l in r.stderr.splitlines() if l.startswith("frame ")]
+check(r.returncode == 0, f"--progress run exited {r.returncode}: {r.stderr}")
+check(len(lines) == 10, f"expected 10 progress lines (frames 1..10), got {len(lines)}: {r.stderr!r}")
+check(all(f"frame {i + 1}: step {6 * (i + 1)}/60" in l for i, l in enumerate(lines)), f"progress lines: {lines}")
+
+r = subprocess.run([malha, "simulate", fig1, "--out", os.path.join(work, "q"), "--overwrite", "--steps", "60", "--progress",
+                    "--quiet"], capture_output=True, text=True)
+check(r.returncode == 0 and r.stderr == "" and r.stdout == "", f"--quiet printed: {r.stdout!r} {r.stderr!r}")
+
+# A run of a few seconds: the 25 x 36 sphere of Figure 4's kind, frames every 10 steps.
+scene = json.load(open(os.path.join(scenes, "figure4_sphere_stays_closed.json")))
+scene["steps"], scene["output"] = 3000, {"every": 10}
+scene.pop("duration", None)
+path = os.path.join(work, "long.json")
+json.dump(scene, open(path, "w"))
+out = os.path.join(work, "long")
+proc = subprocess.Popen([malha, "simulate", path, "--out", out, "--overwrite", "--quiet"])
+reads, partial, last_steps, last = 0, 0, -1, None
+while True:
+    running = proc.poll() is None
+    try:
+        text = open(os.path.join(out, "summary.json")).read()
+    except FileNotFoundError:
+        text = None
+    if text is not None:
+        reads += 1
+        try:
+            j = json.loads(text)
+        except ValueError as e:
+            failures.append(f"summary.json read {reads} is not JSON: {e}")
+            break
+        check(j["steps"] >= last_steps, f"steps went back from {last_steps} to {j['steps']}")
+        last_steps = j["steps"]
+        partial += j["complete"] is False
+        last = j
+    if not running:
+        break
+    time.sleep(0.002)
+check(proc.returncode == 0, f"the long run exited {proc.returncode}")
+check(partial >= 2, f"only {partial} of {reads} reads saw a partial summary")
+check(last is not None and last["complete"] is True and last["steps"] == 3000, "the final summary is not complete")
+
+for f in failures:
+    print("FAIL", f)
+print(f"progress: {len(failures)} failures ({reads} summary reads, {partial} partial)")
+sys.exit(1 if failures else 0)
