@@ -113,8 +113,14 @@ add_executable(malha
   apps/malha/run_directory.cpp
   apps/malha/paraview_output.cpp
   apps/malha/progress.cpp
+  apps/malha/view_command.cpp
   apps/malha/checkpoint.cpp)
 target_link_libraries(malha PRIVATE malha::io malha::solver nlohmann_json::nlohmann_json CLI11::CLI11 malha_warnings)
+# The viewer page's template, compiled in (apps/malha/viewer.html).
+file(READ ${PROJECT_SOURCE_DIR}/apps/malha/viewer.html MALHA_VIEWER_HTML)
+configure_file(${PROJECT_SOURCE_DIR}/apps/malha/viewer_html.hpp.in ${PROJECT_BINARY_DIR}/generated/viewer_html.hpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/malha/viewer.html)
+target_include_directories(malha PRIVATE ${PROJECT_BINARY_DIR}/generated)
 
 if(MALHA_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

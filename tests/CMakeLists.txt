@@ -80,6 +80,10 @@ endforeach()
 # ParaView frames through a real reader (Debian's python3-meshio).
 add_test(NAME cli.vtu_roundtrip COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/vtu_roundtrip.py
   $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/vtu_roundtrip)
+# The viewer page in headless Chromium, and malha render's pictures.
+add_test(NAME cli.viewer_browser COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/viewer_browser.py
+  $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/viewer_browser)
+set_tests_properties(cli.viewer_browser PROPERTIES TIMEOUT 300)
 # Progress lines and the partial summary.
 add_test(NAME cli.progress COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/progress.py
   $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/progress)

@@ -13,6 +13,8 @@ int main(int argc, char** argv) {
   const std::vector<malha::app::Command> commands = {
       malha::app::add_inspect_command(app),
       malha::app::add_simulate_command(app),
+      malha::app::add_view_command(app),
+      malha::app::add_render_command(app),
   };
   try {
     app.parse(argc, argv);

@@ -65,6 +65,27 @@ FrameFields::FrameFields(const Problem& p) : problem_(p) {
   seam_lines_.assign(lines.begin(), lines.end());
 }
 
+std::vector<double> FrameFields::stretch_ratio(const PolygonSoup& frame) const {
+  const std::size_t n = static_cast<std::size_t>(frame.positions.rows());
+  const std::vector<double> area = face_areas(frame);
+  std::vector<double> around(n, 0.0), around_rest(n, 0.0), out(n);
+  for (std::size_t f = 0; f < frame.num_faces(); ++f)
+    for (std::uint32_t k = frame.face_start[f]; k < frame.face_start[f + 1]; ++k) {
+      around[frame.face_vertices[k]] += area[f];
+      around_rest[frame.face_vertices[k]] += rest_area_[f];
+    }
+  for (std::size_t i = 0; i < n; ++i) out[i] = around_rest[i] > 0 ? std::sqrt(around[i] / around_rest[i]) : std::nan("");
+  return out;
+}
+
+std::vector<double> FrameFields::contact_distance(const PolygonSoup& frame, const std::vector<Obstacle>& obstacles, double t) {
+  std::vector<double> out(static_cast<std::size_t>(frame.positions.rows()), std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < out.size(); ++i)
+    for (const Obstacle& o : obstacles)
+      out[i] = std::min(out[i], o.signed_distance(frame.positions.row(static_cast<Eigen::Index>(i)).transpose(), t));
+  return out;
+}
+
 io::VtkFrame FrameFields::at(const State& s, const PolygonSoup& frame, const Collisions& collisions) const {
   const std::size_t n = problem_.output_dof.size();
   io::VtkFrame out;
@@ -76,28 +97,13 @@ io::VtkFrame FrameFields::at(const State& s, const PolygonSoup& frame, const Col
     for (int k = 0; k < 3; ++k) velocity.values.push_back(s.V(problem_.output_dof[i], k));
     fixed.values.push_back(fixed_[i]);
   }
-  const std::vector<double> area = face_areas(frame);
   io::VtkField area_ratio{"area_ratio", 1, {}};
-  std::vector<double> around(n, 0.0), around_rest(n, 0.0);
-  for (std::size_t f = 0; f < frame.num_faces(); ++f) {
+  const std::vector<double> area = face_areas(frame);
+  for (std::size_t f = 0; f < frame.num_faces(); ++f)
     area_ratio.values.push_back(rest_area_[f] > 0 ? area[f] / rest_area_[f] : std::nan(""));
-    for (std::uint32_t k = frame.face_start[f]; k < frame.face_start[f + 1]; ++k) {
-      around[frame.face_vertices[k]] += area[f];
-      around_rest[frame.face_vertices[k]] += rest_area_[f];
-    }
-  }
-  for (std::size_t i = 0; i < n; ++i) stretch.values.push_back(around_rest[i] > 0 ? std::sqrt(around[i] / around_rest[i]) : std::nan(""));
+  stretch.values = stretch_ratio(frame);
   out.point_fields = {std::move(velocity), std::move(stretch), std::move(fixed)};
-  if (!collisions.empty()) {
-    io::VtkField distance{"contact_distance", 1, {}};
-    for (std::size_t i = 0; i < n; ++i) {
-      double d = std::numeric_limits<double>::infinity();
-      for (const Obstacle& o : collisions.obstacles())
-        d = std::min(d, o.signed_distance(frame.positions.row(static_cast<Eigen::Index>(i)).transpose(), s.t));
-      distance.values.push_back(d);
-    }
-    out.point_fields.push_back(std::move(distance));
-  }
+  if (!collisions.empty()) out.point_fields.push_back({"contact_distance", 1, contact_distance(frame, collisions.obstacles(), s.t)});
   out.cell_fields = {std::move(area_ratio)};
   return out;
 }

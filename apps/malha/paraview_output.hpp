@@ -17,6 +17,15 @@ class FrameFields {
   /// alive by the caller: the result points into it).
   io::VtkFrame at(const State& s, const PolygonSoup& frame, const Collisions& collisions) const;
   const Problem& problem() const { return problem_; }
+  /// Per output vertex: whether its DOF is fixed.
+  const std::vector<char>& fixed() const { return fixed_; }
+  /// Output edges along seams (welded or open).
+  const std::vector<std::pair<std::uint32_t, std::uint32_t>>& seam_lines() const { return seam_lines_; }
+  /// Per output vertex of `frame`: sqrt of the deformed over the rest area of its faces.
+  std::vector<double> stretch_ratio(const PolygonSoup& frame) const;
+  /// Per output vertex of `frame`: the signed distance to the nearest obstacle at t
+  /// (infinity without obstacles).
+  static std::vector<double> contact_distance(const PolygonSoup& frame, const std::vector<Obstacle>& obstacles, double t);
 
  private:
   const Problem& problem_;

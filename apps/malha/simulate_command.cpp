@@ -255,6 +255,7 @@ int run(const SimulateOptions& o) {
     j["collision_seconds"] = sim.collision_seconds();
     j["contact_projections"] = sim.projections();
     j["frames"] = frames;
+    j["output_every"] = scene.output_every;
     nlohmann::json formats = nlohmann::json::array();
     for (const io::MeshFormat f : scene.formats) formats.push_back(name_of(f));
     if (scene.vtu) formats.push_back("vtu");

@@ -80,6 +80,10 @@ class Obstacle {
   void set_motion(const std::vector<double>& times, const std::vector<Eigen::Vector3d>& offsets,
                   const std::vector<Eigen::Vector3d>& rotations);
   Eigen::Vector3d reference_point() const { return reference_; }
+  /// Every k-th sample (k chosen for at most `at_most`), in the modelled pose, for drawing.
+  Points drawing_samples(std::size_t at_most) const;
+  /// The pose at t as a 3 x 4 matrix [Q | o]: world = Q * modelled + o.
+  Eigen::Matrix<double, 3, 4> pose(double t) const;
   /// Velocity of the obstacle's surface point at `world`, over [t, t + dt].
   Eigen::Vector3d velocity(const Eigen::Vector3d& world, double t, double dt) const {
     return motion_.velocity(world, t, dt);
