@@ -10,6 +10,7 @@
 """
 import json
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -43,6 +44,7 @@ scene.pop("duration", None)
 path = os.path.join(work, "long.json")
 json.dump(scene, open(path, "w"))
 out = os.path.join(work, "long")
+shutil.rmtree(out, ignore_errors=True)  # an earlier run's summary is not this one's
 proc = subprocess.Popen([malha, "simulate", path, "--out", out, "--overwrite", "--quiet"])
 reads, partial, last_steps, last = 0, 0, -1, None
 while True:
