@@ -58,6 +58,24 @@ TEST_P(ImplicitIntegrators, StableAtThePapersTimeStepWhereTheLaggedSchemeDiverge
   EXPECT_LT(ke, 0.01 * r.setup->mass.sum() * 9.8 * 1.0);
 }
 
+TEST_P(ImplicitIntegrators, StableOnTheStiffSheetAtTenTimesThePapersLimit) {
+  // data/scenes/stiff_sheet_64.json at 24 x 24 (eta = 100, xi = 0.001, density 1): the paper's
+  // scheme diverges at dt = 0.02, about 12 times its limit (0.4 h sqrt(mu / eta) = 0.0017 at
+  // this size); the implicit ones let the sheet fall and hang, the fixed corners where they
+  // were and no node farther from the sheet's rest centre than 1.4 of its diagonal.
+  auto stiff = [](const std::string& integrator) {
+    return std::string(R"({"surface": {"kind": "plane", "rows": 24, "cols": 24},
+      "material": {"eta": 100, "xi": 0.001, "density": 1, "damping": 1}, "dt": 0.02, "integrator": ")") +
+           integrator + R"(", "fixed": [{"node": [23, 0]}, {"node": [23, 23]}]})";
+  };
+  EXPECT_THROW(run(stiff("paper"), 0.6), SolverError);
+  const Result r = run(stiff(keys()), 0.6);
+  ASSERT_TRUE(r.state.R.allFinite());
+  EXPECT_LT((r.state.R.rowwise() - r.setup->rest.colwise().mean()).rowwise().norm().maxCoeff(), 1.4 * std::sqrt(2.0));
+  EXPECT_LT(r.state.R.col(1).minCoeff(), -0.3) << "the sheet did not fall";
+  for (const FixedPoint& p : r.setup->fixed.points()) EXPECT_EQ(r.state.R.row(p.dof), r.setup->rest.row(p.dof));
+}
+
 TEST_P(ImplicitIntegrators, SettlesWhereThePapersSchemeSettles) {
   // Both schemes solve the same static problem in the end; the paper's needs its small dt.
   // Hung along its whole top edge the sheet is in tension everywhere, so the equilibrium is
