@@ -94,8 +94,8 @@ std::vector<double> frame_times(const std::string& dir, const json& summary, lon
 
 }  // namespace
 
-/// Writes DIR/index.html; returns its path.
-std::string write_viewer(const std::string& dir) {
+/// Writes DIR/index.html; returns its path. `frames`, when given, receives the run's frame count.
+std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
   const fs::path summary_path = fs::path(dir) / "summary.json";
   if (!fs::is_regular_file(summary_path)) throw Error(dir + ": no summary.json: not a malha run directory");
   json summary;
@@ -106,6 +106,7 @@ std::string write_viewer(const std::string& dir) {
   }
   const long frames = summary.at("frames").get<long>();
   if (frames < 1) throw Error(dir + ": the run wrote no frames");
+  if (frame_count) *frame_count = frames;
   const std::string three = read_script(three_dir() + "/three.min.js");
   const std::string orbit = read_script(three_dir() + "/examples/js/controls/OrbitControls.js");
 
@@ -212,13 +213,22 @@ struct RenderOptions {
 };
 
 int render(const RenderOptions& o) {
-  const std::string page = fs::absolute(write_viewer(o.dir)).string();
+  long frames = 0;
+  const std::string page = fs::absolute(write_viewer(o.dir, &frames)).string();
+  auto check_frame = [&](long k, const char* option) {
+    if (k >= frames) throw Error(std::string(option) + ": frame " + std::to_string(k) + " does not exist; the run has frames 0 to " + std::to_string(frames - 1));
+  };
+  if (o.frame >= 0) check_frame(o.frame, "--frame");
+  if (!o.frames.empty() && std::regex_match(o.frames, std::regex("[0-9]{1,9}(,[0-9]{1,9})*"))) {
+    std::stringstream list(o.frames);
+    for (std::string k; std::getline(list, k, ',');) check_frame(std::stol(k), "--frames");
+  }
   const fs::path out = fs::absolute(o.out);
   if (out.extension() != ".png") throw Error("--out: " + o.out + " is not a .png file");
   if (!fs::is_directory(out.parent_path())) throw Error("--out: " + out.parent_path().string() + " is not a directory");
   std::string hash = "render&field=" + o.field + "&width=" + std::to_string(o.width) + "&height=" + std::to_string(o.height);
   if (!o.frames.empty()) {
-    if (!std::regex_match(o.frames, std::regex("[0-9]+(,[0-9]+)*"))) throw Error("--frames: '" + o.frames + "' is not a list like 0,10,20");
+    if (!std::regex_match(o.frames, std::regex("[0-9]{1,9}(,[0-9]{1,9})*"))) throw Error("--frames: '" + o.frames + "' is not a list like 0,10,20");
     hash += "&frames=" + o.frames;
   } else {
     hash += "&frame=" + std::to_string(o.frame < 0 ? 0 : o.frame);

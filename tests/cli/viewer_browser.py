@@ -85,6 +85,10 @@ for name, scene_file, steps, every in [("fig4", "figure4_sphere_stays_closed.jso
         pictures.append(mask)
     changed = len(pictures[0] ^ pictures[1])
     check(changed > 0.01 * 320 * 240, f"{name}: the surface moved but only {changed} pixels changed")
+r = subprocess.run([malha, "render", os.path.join(work, "fig4"), "--frame", "999", "--out", os.path.join(work, "x.png")],
+                   capture_output=True, text=True)
+check(r.returncode == 2 and "frame 999 does not exist" in r.stderr, f"render of a frame past the end: {r.returncode} {r.stderr}")
+check(not os.path.exists(os.path.join(work, "x.png")), "a refused render left a picture")
 r = subprocess.run([malha, "render", os.path.join(work, "nothing"), "--out", os.path.join(work, "x.png")],
                    capture_output=True, text=True)
 check(r.returncode == 2 and "not a malha run directory" in r.stderr, f"render of no run: {r.returncode} {r.stderr}")
