@@ -116,10 +116,10 @@ void ImplicitNewton::step(State& s, const Points& F) {
     // line search had to shorten is not trusted for convergence either).
     refactor = halvings > 0 || (iter > 0 && move > 0.5 * last_move);
     x = std::move(trial);
-    // A full step of a fresh factorization is Newton's own estimate of the error; a reused
-    // one's first step is not (its matrix may be stiffer than the true one), so it converges
-    // only from the second iteration on.
-    converged = move < tol && halvings == 0 && (fresh || iter > 0);
+    // The full Newton step (not the move the line search allowed) estimates the error; with a
+    // reused factorization the first step's estimate is not trusted (its matrix may be stiffer
+    // than the true one), so it converges only from the second iteration on.
+    converged = dx.cwiseAbs().maxCoeff() < tol && (fresh || iter > 0);
     last_move = move;
   }
   if (!converged) ++stats_.unconverged_steps;

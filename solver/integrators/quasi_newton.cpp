@@ -109,19 +109,16 @@ void QuasiNewton::step(State& s, const Points& F) {
     // with each trial's value (the full step is nearly always taken).
     double step = 1.0, trial_value = 0;
     Points trial = x;
-    int halvings = 0;
-    bool decreased = false;
-    for (;; ++halvings) {
+    for (int halvings = 0;; ++halvings) {
       trial = x;
       for (std::size_t f = 0; f < free.size(); ++f) trial.row(free[f]) += step * d.row(static_cast<Eigen::Index>(f));
       trial_value = phi.value_and_gradient(trial, full_gradient);
-      decreased = trial_value <= value + 1e-4 * step * slope;
-      if (decreased || halvings == 30) break;
+      if (trial_value <= value + 1e-4 * step * slope || halvings == 30) break;
       step *= 0.5;
     }
     if (!std::isfinite(trial_value)) throw SolverError(where + ": the quasi-Newton iterate is not finite");
     Eigen::MatrixXd g_new = dofs_.free_rows(full_gradient);
-    const double move = step * d.cwiseAbs().maxCoeff();
+    const double full_step = d.cwiseAbs().maxCoeff();
     Eigen::MatrixXd sk = step * d, yk = g_new - g;
     const double sy = dot(sk, yk);
     if (sy > 1e-12 * std::sqrt(dot(sk, sk) * dot(yk, yk))) {  // keep only pairs of positive curvature
@@ -137,9 +134,9 @@ void QuasiNewton::step(State& s, const Points& F) {
     x = std::move(trial);
     value = trial_value;
     g = std::move(g_new);
-    // Only a full step says how far the iterate still is from the minimum: a step the line
-    // search shortened (or one that found no decrease) is small for another reason.
-    converged = move < tol && decreased && halvings == 0;
+    // The full quasi-Newton step estimates how far the iterate still is from the minimum; the
+    // move the line search allowed may be small for another reason (no decrease found).
+    converged = full_step < tol;
   }
   stats_.solve += solve_seconds;
   stats_.assembly += seconds_since(t0) - solve_seconds;
