@@ -75,7 +75,8 @@ void QuasiNewton::step(State& s, const Points& F) {
   const std::string where = "step " + std::to_string(stats_.steps + 1);
   auto t0 = Clock::now();
   const IncrementalPotential phi(*problem_, options_.time_scheme, &history_, s, F, dt);
-  LinearSolver& H0 = initial_hessian(phi.h());
+  stats_.assembly += seconds_since(t0);
+  LinearSolver& H0 = initial_hessian(phi.h());  // times its own factorization
   t0 = Clock::now();
   // Start where the step would go without forces, the fixed DOFs on their paths.
   Points x = phi.predictor();
