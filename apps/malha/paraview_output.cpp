@@ -65,9 +65,10 @@ FrameFields::FrameFields(const Problem& p) : problem_(p) {
   seam_lines_.assign(lines.begin(), lines.end());
 }
 
-std::vector<double> FrameFields::stretch_ratio(const PolygonSoup& frame) const {
+std::vector<double> FrameFields::stretch_ratio(const PolygonSoup& frame) const { return stretch_ratio(frame, face_areas(frame)); }
+
+std::vector<double> FrameFields::stretch_ratio(const PolygonSoup& frame, const std::vector<double>& area) const {
   const std::size_t n = static_cast<std::size_t>(frame.positions.rows());
-  const std::vector<double> area = face_areas(frame);
   std::vector<double> around(n, 0.0), around_rest(n, 0.0), out(n);
   for (std::size_t f = 0; f < frame.num_faces(); ++f)
     for (std::uint32_t k = frame.face_start[f]; k < frame.face_start[f + 1]; ++k) {
@@ -101,7 +102,7 @@ io::VtkFrame FrameFields::at(const State& s, const PolygonSoup& frame, const Col
   const std::vector<double> area = face_areas(frame);
   for (std::size_t f = 0; f < frame.num_faces(); ++f)
     area_ratio.values.push_back(rest_area_[f] > 0 ? area[f] / rest_area_[f] : std::nan(""));
-  stretch.values = stretch_ratio(frame);
+  stretch.values = stretch_ratio(frame, area);
   out.point_fields = {std::move(velocity), std::move(stretch), std::move(fixed)};
   if (!collisions.empty()) out.point_fields.push_back({"contact_distance", 1, contact_distance(frame, collisions.obstacles(), s.t)});
   out.cell_fields = {std::move(area_ratio)};
@@ -123,10 +124,9 @@ ParaViewOutput::ParaViewOutput(const Problem& problem, RunDirectory& dir, long r
     throw Error(pvd + ": lists " + std::to_string(entries_.size()) + " frames, the checkpoint " + std::to_string(resumed_frames));
 }
 
-void ParaViewOutput::write(long index, const State& s, const Collisions& collisions) {
+void ParaViewOutput::write(long index, const State& s, const PolygonSoup& frame, const Collisions& collisions) {
   char name[32];
   std::snprintf(name, sizeof name, "frame_%05ld.vtu", index);
-  const PolygonSoup frame = fields_.problem().output_frame(s.R);
   io::write_file_atomically(dir_.file(name), io::format_vtu(fields_.at(s, frame, collisions)));
   // A frame written again (a resumed run's, at the same index) replaces its entry.
   while (!entries_.empty() && entries_.size() > static_cast<std::size_t>(index)) entries_.pop_back();

@@ -23,6 +23,8 @@ class FrameFields {
   const std::vector<std::pair<std::uint32_t, std::uint32_t>>& seam_lines() const { return seam_lines_; }
   /// Per output vertex of `frame`: sqrt of the deformed over the rest area of its faces.
   std::vector<double> stretch_ratio(const PolygonSoup& frame) const;
+  /// The same with the frame's face areas already at hand.
+  std::vector<double> stretch_ratio(const PolygonSoup& frame, const std::vector<double>& area) const;
   /// Per output vertex of `frame`: the signed distance to the nearest obstacle at t
   /// (infinity without obstacles).
   static std::vector<double> contact_distance(const PolygonSoup& frame, const std::vector<Obstacle>& obstacles, double t);
@@ -39,7 +41,8 @@ class ParaViewOutput {
  public:
   /// `resumed_frames` >= 0: a resumed run, whose frames.pvd lists that many frames to keep.
   ParaViewOutput(const Problem& problem, RunDirectory& dir, long resumed_frames);
-  void write(long index, const State& s, const Collisions& collisions);
+  /// Writes frame `index`, `frame` being the state's output frame.
+  void write(long index, const State& s, const PolygonSoup& frame, const Collisions& collisions);
 
  private:
   FrameFields fields_;

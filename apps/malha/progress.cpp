@@ -21,7 +21,6 @@ void Progress::line(char* buf, std::size_t size, long k, double t, long substeps
 }
 
 void Progress::step(long k, double t, long substeps) {
-  last_step_ = k;
   substeps_ = substeps;
   if (!terminal_ || !due()) return;
   const auto now = std::chrono::steady_clock::now();

@@ -26,7 +26,7 @@ class Progress {
   bool enabled_, terminal_;
   double after_;
   long first_, total_;
-  long last_step_ = 0, substeps_ = 0;
+  long substeps_ = 0;
   std::chrono::steady_clock::time_point start_, last_draw_;
   bool drawn_ = false;
 };

@@ -43,7 +43,7 @@ void write_frame(const Problem& p, const io::Scene& scene, RunDirectory& dir, lo
   std::snprintf(name, sizeof name, "frame_%05ld", index);
   const PolygonSoup frame = p.output_frame(s.R);
   for (const io::MeshFormat fmt : scene.formats) io::write_mesh(dir.file(std::string(name) + "." + name_of(fmt)), frame);
-  if (paraview) paraview->write(index, s, collisions);
+  if (paraview) paraview->write(index, s, frame, collisions);
 }
 
 double kinetic_energy(const Eigen::VectorXd& mass, const Points& V) {

@@ -70,9 +70,7 @@ void ImplicitNewton::factor_at(const Points& frozen_at, const Points& x, double 
 void ImplicitNewton::step(State& s, const Points& F) {
   const double dt = options_.dt, t_next = s.t + dt;
   const IncrementalPotential phi(*problem_, options_.time_scheme, &history_, s, F, dt);
-  Points x = phi.predictor();
-  const Points Xc = problem_->fixed.positions_at(t_next);
-  for (std::size_t i = 0; i < dofs_.fixed_dofs().size(); ++i) x.row(dofs_.fixed_dofs()[i]) = Xc.row(static_cast<Eigen::Index>(i));
+  Points x = phi.first_guess(dofs_, t_next);
   const std::vector<int>& free = dofs_.free_dofs();
   const int nf = dofs_.num_free();
   const double tol = options_.step_tolerance * size_;
@@ -80,7 +78,7 @@ void ImplicitNewton::step(State& s, const Points& F) {
   // the iteration to a crawl: refactor at once.
   bool refactor = factored_at_.rows() == 0 || factored_h_ != phi.h();
   bool converged = false;
-  double last_move = 0;
+  double last_move = 0, value = phi.value(x);
   Eigen::MatrixXd b(3 * nf, 1), delta;
   for (int iter = 0; iter < most_iterations && !converged; ++iter) {
     ++stats_.iterations;
@@ -101,13 +99,15 @@ void ImplicitNewton::step(State& s, const Points& F) {
     Points dx = Points::Zero(x.rows(), 3);
     for (int f = 0; f < nf; ++f)
       for (int i = 0; i < 3; ++i) dx(free[static_cast<std::size_t>(f)], i) = delta(3 * f + i, 0);
-    const double phi0 = phi.value(x), slope = -(b.array() * delta.array()).sum();
+    const double slope = -(b.array() * delta.array()).sum();
     double step = 1.0;
     Points trial = x + dx;
+    double trial_value = phi.value(trial);
     int halvings = 0;
-    for (; halvings < 20 && phi.value(trial) > phi0 + 1e-4 * step * slope; ++halvings) {
+    for (; halvings < 20 && trial_value > value + 1e-4 * step * slope; ++halvings) {
       step *= 0.5;
       trial = x + step * dx;
+      trial_value = phi.value(trial);
     }
     stats_.assembly += seconds_since(t0);
     const double move = step * dx.cwiseAbs().maxCoeff();
@@ -116,6 +116,7 @@ void ImplicitNewton::step(State& s, const Points& F) {
     // line search had to shorten is not trusted for convergence either).
     refactor = halvings > 0 || (iter > 0 && move > 0.5 * last_move);
     x = std::move(trial);
+    value = trial_value;
     // The full Newton step (not the move the line search allowed) estimates the error; with a
     // reused factorization the first step's estimate is not trusted (its matrix may be stiffer
     // than the true one), so it converges only from the second iteration on.
@@ -123,12 +124,7 @@ void ImplicitNewton::step(State& s, const Points& F) {
     last_move = move;
   }
   if (!converged) ++stats_.unconverged_steps;
-  if (!x.allFinite()) throw SolverError("step " + std::to_string(stats_.steps + 1) + ": the solution is not finite");
-  const State before = s;
-  s.V = phi.velocity(x);
-  s.R = std::move(x);
-  s.t = t_next;
-  history_.record(before, s, dt);
+  phi.finish(s, std::move(x), dt, history_, "step " + std::to_string(stats_.steps + 1));
   ++stats_.steps;
 }
 

@@ -52,6 +52,22 @@ IncrementalPotential::IncrementalPotential(const Problem& problem, TimeScheme sc
   inertia_ = problem_.mass / (h_ * h_) + problem_.damping / h_;
 }
 
+Points IncrementalPotential::first_guess(const DofMap& dofs, double t_next) const {
+  Points x = y_;
+  const Points Xc = problem_.fixed.positions_at(t_next);
+  for (std::size_t i = 0; i < dofs.fixed_dofs().size(); ++i) x.row(dofs.fixed_dofs()[i]) = Xc.row(static_cast<Eigen::Index>(i));
+  return x;
+}
+
+void IncrementalPotential::finish(State& s, Points x, double dt, StepHistory& history, const std::string& where) const {
+  if (!x.allFinite()) throw SolverError(where + ": the solution is not finite");
+  const State before = s;
+  s.V = velocity(x);
+  s.R = std::move(x);
+  s.t += dt;
+  history.record(before, s, dt);
+}
+
 double IncrementalPotential::value(const Points& x) const {
   return 0.5 / (h_ * h_) * problem_.mass.dot((x - y_).rowwise().squaredNorm()) +
          0.5 / h_ * problem_.damping.dot((x - z_).rowwise().squaredNorm()) + problem_.elastic->step_energy(x, frozen_) -

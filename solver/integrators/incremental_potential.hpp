@@ -11,6 +11,7 @@
 // integrators differ only in how they minimize Phi.
 #include <vector>
 
+#include "solver/integrators/dof_map.hpp"
 #include "solver/integrators/integrator.hpp"
 
 namespace malha {
@@ -59,6 +60,11 @@ class IncrementalPotential {
   double value_and_gradient(const Points& x, Points& gradient) const;
   /// The velocity at the end of a step to x.
   Points velocity(const Points& x) const { return (x - z_) / h_; }
+  /// The first iterate: the predictor, with the fixed DOFs on their paths at the step's end.
+  Points first_guess(const DofMap& dofs, double t_next) const;
+  /// Ends the step from `s` at x (a minimizer of this potential): positions, velocity and
+  /// time into `s`, the step into `history`. Throws SolverError when x is not finite.
+  void finish(State& s, Points x, double dt, StepHistory& history, const std::string& where) const;
 
  private:
   const Problem& problem_;

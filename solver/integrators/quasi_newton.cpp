@@ -79,9 +79,7 @@ void QuasiNewton::step(State& s, const Points& F) {
   LinearSolver& H0 = initial_hessian(phi.h());  // times its own factorization
   t0 = Clock::now();
   // Start where the step would go without forces, the fixed DOFs on their paths.
-  Points x = phi.predictor();
-  const Points Xc = problem_->fixed.positions_at(t_next);
-  for (std::size_t i = 0; i < dofs_.fixed_dofs().size(); ++i) x.row(dofs_.fixed_dofs()[i]) = Xc.row(static_cast<Eigen::Index>(i));
+  Points x = phi.first_guess(dofs_, t_next);
   const double tol = options_.step_tolerance * size_;
   s_.clear();
   y_.clear();
@@ -142,12 +140,7 @@ void QuasiNewton::step(State& s, const Points& F) {
   stats_.solve += solve_seconds;
   stats_.assembly += seconds_since(t0) - solve_seconds;
   if (!converged) ++stats_.unconverged_steps;
-  if (!x.allFinite()) throw SolverError(where + ": the solution is not finite");
-  const State before = s;
-  s.V = phi.velocity(x);
-  s.R = std::move(x);
-  s.t = t_next;
-  history_.record(before, s, dt);
+  phi.finish(s, std::move(x), dt, history_, where);
   ++stats_.steps;
 }
 
