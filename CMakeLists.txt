@@ -85,6 +85,7 @@ add_library(malha_solver
   solver/integrators/incremental_potential.cpp
   solver/integrators/implicit_newton.cpp
   solver/integrators/quasi_newton.cpp
+  solver/integrators/symplectic_euler.cpp
   solver/contact/rigid_motion.cpp
   solver/contact/obstacle.cpp
   solver/contact/collision.cpp
@@ -113,6 +114,7 @@ add_executable(malha
   apps/malha/run_directory.cpp
   apps/malha/paraview_output.cpp
   apps/malha/progress.cpp
+  apps/malha/csv_log.cpp
   apps/malha/view_command.cpp
   apps/malha/checkpoint.cpp)
 target_link_libraries(malha PRIVATE malha::io malha::solver nlohmann_json::nlohmann_json CLI11::CLI11 malha_warnings)

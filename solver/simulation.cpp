@@ -1,5 +1,6 @@
 #include "solver/simulation.hpp"
 
+#include <algorithm>
 #include <limits>
 
 #include "solver/discretization/geometry.hpp"
@@ -43,14 +44,19 @@ void Simulation::restore(const Snapshot& s) {
 void Simulation::advance(State& s) {
   const Problem& p = *problem_;
   if (!started_) begin(s);
+  const long iterations_before = integrator_->statistics().iterations;
+  last_step_ = StepReport{};
   if (collisions_.empty()) {
     const Points F = p.loads.force(s.R);
     const State before = s;
     integrator_->step(s, F);
     balance_.substep(before, s, F, Points());
+    last_step_.substeps = 1;
+    last_step_.residual = integrator_->statistics().last_residual;
   } else {
     advance_with_contact(s);
   }
+  last_step_.iterations = integrator_->statistics().iterations - iterations_before;
   ++steps_;
   if (const std::optional<std::string> why = balance_.divergence())
     throw SolverError("step " + std::to_string(steps_) + " (t = " + std::to_string(s.t) + "): " + *why);
@@ -82,6 +88,7 @@ void Simulation::advance_with_contact(State& s) {
     const State before = s;
     integrator_->step(s, F + C);
     balance_.substep(before, s, F, C);
+    last_step_.residual = std::max(last_step_.residual, integrator_->statistics().last_residual);
     t0 = Clock::now();
     search_.update(collisions_.obstacles(), s.R, s.t);
     const long moved = collisions_.project(s.R, s.V, before.R, s.t, h, held_, min_distance_, search_);
@@ -91,6 +98,7 @@ void Simulation::advance_with_contact(State& s) {
   }
   if (k > 1) integrator_->set_dt(dt_);
   extra_substeps_ += k - 1;
+  last_step_.substeps = k;
 }
 
 }  // namespace malha

@@ -43,6 +43,13 @@ class Simulation {
   const Collisions& collisions() const { return collisions_; }
   /// The energy balance since the first advance().
   const EnergyBalance& energy() const { return balance_; }
+  /// What the last scene step took: its substeps, inner iterations (all substeps together)
+  /// and the largest residual the integrator left in any of them (RunStatistics::last_residual).
+  struct StepReport {
+    long substeps = 0, iterations = 0;
+    double residual = 0;
+  };
+  const StepReport& last_step() const { return last_step_; }
   /// Substeps beyond one per scene step, summed over the run.
   long extra_substeps() const { return extra_substeps_; }
   /// The most substeps any one step took.
@@ -66,6 +73,7 @@ class Simulation {
   std::vector<char> held_;  // fixed DOFs: the collision safety net leaves them where they are
   double dt_;
   long steps_ = 0;  // scene steps advanced
+  StepReport last_step_;
   long extra_substeps_ = 0, most_substeps_ = 1;
   double collision_seconds_ = 0;
   long projections_ = 0;

@@ -55,6 +55,7 @@ add_executable(solver_tests
   solver/integrators/paper_scheme_test.cpp
   solver/integrators/implicit_newton_test.cpp
   solver/integrators/factor_reuse_test.cpp
+  solver/integrators/symplectic_euler_test.cpp
   solver/contact/collision_test.cpp
   solver/energy_balance_test.cpp
   io/scene_test.cpp)

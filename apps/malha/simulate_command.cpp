@@ -12,6 +12,7 @@
 
 #include "apps/malha/checkpoint.hpp"
 #include "apps/malha/commands.hpp"
+#include "apps/malha/csv_log.hpp"
 #include "apps/malha/paraview_output.hpp"
 #include "apps/malha/progress.hpp"
 #include "apps/malha/run_directory.hpp"
@@ -50,38 +51,25 @@ double kinetic_energy(const Eigen::VectorXd& mass, const Points& V) {
   return 0.5 * (mass.array() * V.rowwise().squaredNorm().array()).sum();
 }
 
-// DIR/energy.csv, one row per frame: the energy balance so far (EnergyBalance), appended a
-// whole row at a time.
-class EnergyLog {
- public:
-  /// A fresh log, or, resuming after `resumed_step`, the earlier log's regular rows up to that
-  /// step (rows written after it, by a run killed past its last checkpoint, come again; the row
-  /// of an interrupted run's last frame is not an uninterrupted run's).
-  EnergyLog(std::string path, long resumed_step, long every) : path_(std::move(path)) {
-    std::string text = "step,t,kinetic,stretch,bending,gravity,loads_work,contact_work,net_work,handle_work,"
-                       "damping_dissipated,residual\n";
-    if (resumed_step >= 0) {
-      std::istringstream earlier(io::read_file(path_));
-      std::string line;
-      std::getline(earlier, line);  // the header
-      while (std::getline(earlier, line)) {
-        const long step = std::strtol(line.c_str(), nullptr, 10);
-        if (!line.empty() && step <= resumed_step && step % every == 0) text += line + "\n";
-      }
-    }
-    io::write_file_atomically(path_, text);
-  }
-  void add(long step, double t, const EnergyLedger& e) {
-    char row[512];
-    std::snprintf(row, sizeof row, "%ld,%.9g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", step, t, e.kinetic,
-                  e.stretch, e.bending, e.gravity, e.loads_work, e.contact_work, e.net_work, e.handle_work,
-                  e.damping_dissipated, e.residual);
-    io::append_to_file(path_, row);
-  }
+// DIR/energy.csv, one row per frame: the energy balance so far (EnergyBalance).
+std::string energy_row(long step, double t, const EnergyLedger& e) {
+  char row[512];
+  std::snprintf(row, sizeof row, "%ld,%.9g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", step, t, e.kinetic,
+                e.stretch, e.bending, e.gravity, e.loads_work, e.contact_work, e.net_work, e.handle_work,
+                e.damping_dissipated, e.residual);
+  return row;
+}
+const char* const kEnergyHeader =
+    "step,t,kinetic,stretch,bending,gravity,loads_work,contact_work,net_work,handle_work,damping_dissipated,residual\n";
 
- private:
-  std::string path_;
-};
+// DIR/steps.csv, one row per step: what the integrator did (Simulation::StepReport) and the
+// energy it created so far.
+std::string step_row(long step, double t, const Simulation::StepReport& r, double energy_residual) {
+  char row[160];
+  std::snprintf(row, sizeof row, "%ld,%.9g,%ld,%ld,%.6g,%.9g\n", step, t, r.substeps, r.iterations, r.residual, energy_residual);
+  return row;
+}
+const char* const kStepsHeader = "step,t,substeps,iterations,residual,energy_residual\n";
 
 nlohmann::json ledger_json(const EnergyBalance& b) {
   const EnergyLedger& e = b.ledger();
@@ -157,7 +145,11 @@ int run(const SimulateOptions& o) {
   long frames = 0, first = 1;
   bool extra_frame = false;
   double max_drift = 0, max_gap = 0, frame_distance = 0, earlier_wall = 0;
-  EnergyLog energy_log(dir.file("energy.csv"), resumed ? resumed->step : -1, scene.output_every);
+  const long resumed_step = resumed ? resumed->step : -1;
+  // A resumed log keeps the regular frames' rows (an interrupted run's last frame is not an
+  // uninterrupted run's) and every step's.
+  CsvLog energy_log(dir.file("energy.csv"), kEnergyHeader, resumed_step, [&](long k) { return k % scene.output_every == 0; });
+  CsvLog steps_log(dir.file("steps.csv"), kStepsHeader, resumed_step, [](long) { return true; });
   std::optional<ParaViewOutput> paraview_output;
   if (scene.vtu) paraview_output.emplace(s, dir, resumed ? resumed->frames : -1);
   ParaViewOutput* paraview = paraview_output ? &*paraview_output : nullptr;
@@ -172,13 +164,15 @@ int run(const SimulateOptions& o) {
   } else {
     sim.begin(st);
     write_frame(s, scene, dir, frames++, st, paraview, collisions);
-    energy_log.add(0, st.t, sim.energy().ledger());
+    energy_log.add(energy_row(0, st.t, sim.energy().ledger()));
+    energy_log.flush();
     max_gap = s.max_seam_gap(st.R);
     // Exact node-obstacle distance at every frame; between frames the simulation tracks the
     // nodes in contact.
     frame_distance = collisions.empty() ? 0.0 : collisions.min_distance(st.R, st.t);
   }
   auto checkpoint = [&](long step) {
+    steps_log.flush();  // every row up to the checkpoint is on disk before it is
     Checkpoint c;
     c.scene_file = resumed ? resumed->scene_file : o.scene;
     c.scene_text = scene_text;
@@ -227,7 +221,8 @@ int run(const SimulateOptions& o) {
     j["iterations"] = tm.iterations;
     j["unconverged_steps"] = tm.unconverged_steps;
     j["integrator"] = to_string(s.integrator.kind);
-    j["time_scheme"] = s.integrator.kind == IntegratorKind::paper ? nlohmann::json(nullptr) : nlohmann::json(to_string(s.integrator.time_scheme));
+    const bool implicit = s.integrator.kind == IntegratorKind::implicit || s.integrator.kind == IntegratorKind::quasi_newton;
+    j["time_scheme"] = !implicit ? nlohmann::json(nullptr) : nlohmann::json(to_string(s.integrator.time_scheme));
     j["linear_tolerance"] = s.integrator.linear_tolerance;
     j["step_tolerance"] = s.integrator.step_tolerance;
     j["constraints"] = to_string(s.integrator.constraints);
@@ -279,6 +274,7 @@ int run(const SimulateOptions& o) {
       break;
     }
     done = k;
+    steps_log.add(step_row(k, st.t, sim.last_step(), sim.energy().ledger().residual));
     progress.step(k, st.t, k + sim.extra_substeps());
     max_drift = std::max(max_drift, s.fixed.max_drift(st.R, st.t));
     max_gap = std::max(max_gap, s.max_seam_gap(st.R));
@@ -288,7 +284,9 @@ int run(const SimulateOptions& o) {
     const bool regular = k % scene.output_every == 0;
     if (regular || k == scene.steps || g_signal) {
       write_frame(s, scene, dir, frames, st, paraview, collisions);
-      energy_log.add(k, st.t, sim.energy().ledger());
+      energy_log.add(energy_row(k, st.t, sim.energy().ledger()));
+      energy_log.flush();
+      steps_log.flush();
       if (!collisions.empty()) frame_distance = std::min(frame_distance, collisions.min_distance(st.R, st.t));
       progress.frame(frames, k, st.t);
       if (regular) ++frames;
@@ -298,6 +296,7 @@ int run(const SimulateOptions& o) {
     if (checkpoint_every > 0 && (k % checkpoint_every == 0 || k == scene.steps || g_signal)) checkpoint(k);
     if (g_signal) break;
   }
+  steps_log.flush();
   progress.finish();
   if (extra_frame && done % scene.output_every != 0) ++frames;
   interrupted = g_signal;

@@ -121,6 +121,7 @@ void ImplicitNewton::step(State& s, const Points& F) {
     // reused factorization the first step's estimate is not trusted (its matrix may be stiffer
     // than the true one), so it converges only from the second iteration on.
     converged = dx.cwiseAbs().maxCoeff() < tol && (fresh || iter > 0);
+    stats_.last_residual = dx.cwiseAbs().maxCoeff() / size_;
     last_move = move;
   }
   if (!converged) ++stats_.unconverged_steps;

@@ -3,6 +3,7 @@
 #include "solver/integrators/implicit_newton.hpp"
 #include "solver/integrators/paper_scheme.hpp"
 #include "solver/integrators/quasi_newton.hpp"
+#include "solver/integrators/symplectic_euler.hpp"
 
 namespace malha {
 
@@ -10,7 +11,10 @@ std::optional<OptionRefusal> integrator_refusal(const Problem& p, const Integrat
   if (o.constraints == ConstraintMethod::paper_rows && requires_symmetric(o.solver))
     return OptionRefusal{"solver", "'" + to_string(o.solver) +
                                        "' needs a symmetric matrix, but paper_rows makes it unsymmetric: use umfpack or eigen-lu"};
-  if (o.kind != IntegratorKind::paper) {
+  if (o.kind == IntegratorKind::explicit_euler) {
+    if (o.constraints != ConstraintMethod::elimination)
+      return OptionRefusal{"constraints", "the explicit integrator puts fixed points on their paths; paper_rows are rows of a system it never solves"};
+  } else if (o.kind != IntegratorKind::paper) {
     const std::string name = to_string(o.kind);
     const BendingTerm* b = p.elastic->bending();
     if (b && !b->has_hessian())
@@ -37,6 +41,7 @@ void check_integrator_inputs(const Problem& p, const IntegratorOptions& o) {
 std::unique_ptr<Integrator> make_integrator(std::shared_ptr<const Problem> problem, const IntegratorOptions& options) {
   if (options.kind == IntegratorKind::implicit) return std::make_unique<ImplicitNewton>(std::move(problem), options);
   if (options.kind == IntegratorKind::quasi_newton) return std::make_unique<QuasiNewton>(std::move(problem), options);
+  if (options.kind == IntegratorKind::explicit_euler) return std::make_unique<SymplecticEuler>(std::move(problem), options);
   return std::make_unique<PaperScheme>(std::move(problem), options);
 }
 

@@ -24,6 +24,11 @@ struct RunStatistics {
   /// Inner iterations: conjugate-gradient iterations of the paper's scheme with a reused
   /// factor, Newton iterations, or L-BFGS iterations.
   long iterations = 0;
+  /// What the last step left unsolved, relative to the rest surface's size: the implicit
+  /// integrators' last full (Newton or quasi-Newton) step, the conjugate gradients' error
+  /// estimate of the paper's scheme with a reused factor; 0 for a direct solve (rounding) and
+  /// the explicit scheme (nothing is solved).
+  double last_residual = 0;
   /// Steps whose nonlinear iteration stopped at its cap before converging.
   long unconverged_steps = 0;
   int symbolic_analyses = 0;

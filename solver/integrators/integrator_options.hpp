@@ -12,12 +12,14 @@ enum class IntegratorKind {
   paper,     ///< the paper's semi-implicit scheme with lagged weights (PaperScheme)
   implicit,  ///< an implicit step solved by Newton's method (ImplicitNewton)
   quasi_newton,  ///< an implicit step solved by L-BFGS on a constant pre-factored matrix (QuasiNewton)
+  explicit_euler,  ///< symplectic Euler, no system solved, conditionally stable (SymplecticEuler)
 };
 template <>
 struct EnumNames<IntegratorKind> {
   static constexpr std::pair<IntegratorKind, const char*> table[] = {{IntegratorKind::paper, "paper"},
                                                                      {IntegratorKind::implicit, "implicit"},
-                                                                     {IntegratorKind::quasi_newton, "quasi_newton"}};
+                                                                     {IntegratorKind::quasi_newton, "quasi_newton"},
+                                                                     {IntegratorKind::explicit_euler, "explicit"}};
 };
 inline std::string to_string(IntegratorKind i) { return name_of(i); }
 

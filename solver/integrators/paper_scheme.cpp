@@ -140,9 +140,11 @@ void PaperScheme::step(State& s, const Points& F) {
       stats_.solve += seconds_since(t0);
       stats_.iterations += cg.iterations;
       solved = cg.converged && x.allFinite();
+      stats_.last_residual = cg.error / size_;
       refactor_due_ = cg.iterations > refactor_after;
     }
     if (!solved) {
+      stats_.last_residual = 0;
       status = factor_and_solve(eliminated_.matrix(), b, x, solved);
       ++stats_.factorizations;
       if (status == FactorStatus::ok) {
@@ -168,6 +170,7 @@ void PaperScheme::step(State& s, const Points& F) {
     stats_.assembly += seconds_since(t0);
     status = factor_and_solve(A_, g, x, solved);
     ++stats_.factorizations;
+    stats_.last_residual = 0;
     if (solved) R_next = x;
   }
   if (status != FactorStatus::ok)

@@ -136,6 +136,7 @@ void QuasiNewton::step(State& s, const Points& F) {
     // The full quasi-Newton step estimates how far the iterate still is from the minimum; the
     // move the line search allowed may be small for another reason (no decrease found).
     converged = full_step < tol;
+    stats_.last_residual = full_step / size_;
   }
   stats_.solve += solve_seconds;
   stats_.assembly += seconds_since(t0) - solve_seconds;

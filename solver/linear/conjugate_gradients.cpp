@@ -9,10 +9,16 @@ CgOutcome preconditioned_cg(const SparseMatrix& A, const Eigen::MatrixXd& B, Lin
   Eigen::MatrixXd R = B - A * X, Z, P, Q;
   Eigen::VectorXd rz(cols);
   Eigen::Array<bool, Eigen::Dynamic, 1> done(cols);
+  Eigen::ArrayXd estimate = Eigen::ArrayXd::Zero(cols);
   // Z = M^-1 R is both the next search direction's source and the error estimate.
   auto precondition = [&]() {
     if (!preconditioner.solve(R, Z)) return false;
-    for (Eigen::Index j = 0; j < cols; ++j) done[j] = done[j] || Z.col(j).cwiseAbs().maxCoeff() <= limit;
+    for (Eigen::Index j = 0; j < cols; ++j) {
+      if (done[j]) continue;
+      estimate[j] = Z.col(j).cwiseAbs().maxCoeff();
+      done[j] = estimate[j] <= limit;
+    }
+    out.error = estimate.maxCoeff();
     return true;
   };
   done.setConstant(false);

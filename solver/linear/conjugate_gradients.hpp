@@ -12,6 +12,8 @@ struct CgOutcome {
   int iterations = 0;
   /// Every column's error estimate reached the limit.
   bool converged = false;
+  /// The largest entry of the last error estimate M^-1 (B - A X) over every column.
+  double error = 0;
 };
 
 /// Improves X (the initial guess on entry) until the preconditioned residual
