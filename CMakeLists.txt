@@ -116,12 +116,18 @@ add_executable(malha
   apps/malha/progress.cpp
   apps/malha/csv_log.cpp
   apps/malha/view_command.cpp
+  apps/malha/sweep.cpp
+  apps/malha/sweep_command.cpp
   apps/malha/checkpoint.cpp)
 target_link_libraries(malha PRIVATE malha::io malha::solver nlohmann_json::nlohmann_json CLI11::CLI11 malha_warnings)
 # The viewer page's template, compiled in (apps/malha/viewer.html).
 file(READ ${PROJECT_SOURCE_DIR}/apps/malha/viewer.html MALHA_VIEWER_HTML)
 configure_file(${PROJECT_SOURCE_DIR}/apps/malha/viewer_html.hpp.in ${PROJECT_BINARY_DIR}/generated/viewer_html.hpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/malha/viewer.html)
+# The sweep's chart script, compiled in the same way (apps/malha/sweep_charts.py).
+file(READ ${PROJECT_SOURCE_DIR}/apps/malha/sweep_charts.py MALHA_SWEEP_CHARTS_PY)
+configure_file(${PROJECT_SOURCE_DIR}/apps/malha/sweep_charts_py.hpp.in ${PROJECT_BINARY_DIR}/generated/sweep_charts_py.hpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/malha/sweep_charts.py)
 target_include_directories(malha PRIVATE ${PROJECT_BINARY_DIR}/generated)
 
 if(MALHA_BUILD_BENCHMARKS)

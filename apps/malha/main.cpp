@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
       malha::app::add_simulate_command(app),
       malha::app::add_view_command(app),
       malha::app::add_render_command(app),
+      malha::app::add_sweep_command(app),
+      malha::app::add_collect_command(app),
   };
   try {
     app.parse(argc, argv);

@@ -309,7 +309,8 @@ int run(const SimulateOptions& o) {
               << (done ? 1e3 * wall / static_cast<double>(done) : 0.0) << " ms/step), " << frames << " frames in " << out
               << "\n  max fixed-point drift " << max_drift << ", max seam gap " << max_gap << "\n";
   if (!error.empty()) {
-    std::cerr << "malha: " << j["scene"].get<std::string>() << ": " << error << " (summary.json says how far it got)\n";
+    std::cerr << "malha: " << j["scene"].get<std::string>() << ": " << to_string(s.integrator.kind) << " integrator: " << error
+              << " (summary.json says how far it got)\n";
     return 3;
   }
   if (interrupted) {

@@ -1,0 +1,98 @@
+#pragma once
+// Sweeps: the product of integrators, time steps, grids, stiffnesses and linear solvers on one
+// scene, each run independent of the others (so a job array can spread them over machines),
+// then measured against a converged reference run of the same sweep.
+//  - plan: DIR/manifest.json lists every entry (and the scene's text, so the runs are the same
+//    wherever they run);
+//  - run: one entry by index writes DIR/runs/NNNN/result.json (costs, counters, energy, how it
+//    ended) and trajectory.f64 (node positions at the sample times), atomically;
+//  - collect: DIR/results.csv, one row per entry with its error against the reference.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "solver/integrators/integrator_options.hpp"
+#include "solver/linear/linear_solver.hpp"
+
+namespace malha::app {
+
+/// An integrator with its time scheme, named as on the command line: explicit, paper,
+/// implicit, implicit:bdf2, quasi_newton, quasi_newton:bdf2.
+struct SweepMethod {
+  IntegratorKind kind = IntegratorKind::paper;
+  TimeScheme scheme = TimeScheme::backward_euler;
+  std::string name() const;
+};
+/// Throws Error naming the token when it is none of the names above.
+SweepMethod parse_sweep_method(const std::string& token);
+
+struct SweepEntry {
+  int index = 0;
+  /// "run", or the two reference runs: "reference" (the finest) and "reference_check" (twice
+  /// its dt, whose difference from it bounds the reference's own error).
+  std::string role = "run";
+  SweepMethod method;
+  double dt = 0;
+  int grid = 0;     ///< nodes per side for a generator's grid; 0: the scene's
+  double eta = 0;   ///< eta_11 the material is scaled to; 0: the scene's
+  std::optional<LinearSolverKind> solver;  ///< nullopt: the scene's
+  double step_tolerance = 0;               ///< 0: the scene's
+};
+
+struct SweepPlan {
+  std::string scene_file, scene_text;
+  double duration = 0;  ///< simulated seconds of every run
+  int samples = 4;      ///< positions compared at k duration / samples, k = 1..samples
+  std::vector<SweepEntry> entries;
+};
+
+/// What the command line chose.
+struct SweepChoices {
+  std::vector<SweepMethod> methods;
+  std::vector<double> dts, etas;
+  std::vector<int> grids;
+  std::vector<LinearSolverKind> solvers;
+  std::optional<double> duration;
+  int samples = 4;
+  bool reference = true;
+  /// The reference's dt; 0: a quarter of the smallest dt in the sweep.
+  double reference_dt = 0;
+  SweepMethod reference_method{IntegratorKind::implicit, TimeScheme::bdf2};
+};
+
+/// The entries for a scene: every run of the product, and, with choices.reference, the two
+/// reference runs per stiffness on the finest grid. Throws Error when a dt does not divide the
+/// duration into the samples, or a grid cannot take the scene's node references.
+SweepPlan plan_sweep(const std::string& scene_file, const SweepChoices& choices);
+
+nlohmann::json plan_to_json(const SweepPlan& plan);
+/// Reads DIR/manifest.json. Throws Error naming the file and key when it is not a sweep's.
+SweepPlan read_plan(const std::string& dir);
+
+/// Runs entry `index` of the plan into DIR/runs/NNNN/ (an entry whose result exists is run
+/// again). A run that diverges or is refused is a result, not an error.
+void run_sweep_entry(const SweepPlan& plan, const std::string& dir, int index);
+/// Whether entry `index` has its result in DIR.
+bool sweep_entry_done(const std::string& dir, int index);
+
+/// Reads every entry's result and writes DIR/results.csv; returns the number of entries
+/// without a result (they get a row that says so).
+int collect_sweep(const std::string& dir);
+
+/// One row of a results.csv, as far as choosing from it needs.
+struct SweepRow {
+  int index = 0;
+  std::string role, method;
+  double dt = 0, eta = 0, wall_seconds = 0, error_rms = 0;
+  int grid = 0;
+  bool measured = false;  ///< finite, bounded and with an error against the reference
+};
+/// Reads a results.csv. Throws InputError naming the file and line.
+std::vector<SweepRow> read_sweep_results(const std::string& csv_file);
+/// The cheapest run (least wall time) whose RMS error is at most `tolerance`, which is on the
+/// Pareto front by construction; nullopt when none meets it.
+std::optional<SweepRow> cheapest_within(const std::vector<SweepRow>& rows, double tolerance);
+
+}  // namespace malha::app
