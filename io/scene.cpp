@@ -323,7 +323,17 @@ Scene parse_scene(const std::string& text, const std::string& name) {
   }
   p.gravity = top.vec3("gravity", p.gravity);
   p.pressure = top.number("pressure", 0);
-  p.integrator = top.choice("integrator", p.integrator);
+  if (top.has("integrator") && top.get("integrator") == json("auto")) {
+    // Chosen by the run from a sweep's front (Scene::AutoIntegrator).
+    if (!top.has("tolerance")) top.fail("\"integrator\": \"auto\" needs \"tolerance\" (metres of RMS error)", "integrator");
+    if (!top.has("front") || !top.get("front").is_string())
+      top.fail("\"integrator\": \"auto\" needs \"front\": the results.csv of a sweep of this kind of scene", "integrator");
+    s.auto_integrator = Scene::AutoIntegrator{top.number("tolerance", 0, 0, HUGE_VAL, true),
+                                              beside(name, top.get("front").get<std::string>())};
+  } else {
+    if (top.has("tolerance") || top.has("front")) top.fail("'tolerance' and 'front' belong to \"integrator\": \"auto\"");
+    p.integrator = top.choice("integrator", p.integrator);
+  }
   p.time_scheme = top.choice("time_scheme", p.time_scheme);
   p.linear_tolerance = top.number("linear_tolerance", p.linear_tolerance, 0, 1);
   p.step_tolerance = top.number("step_tolerance", p.step_tolerance, 0, 1, true);

@@ -23,6 +23,14 @@ struct Scene {
   std::vector<MeshFormat> formats{MeshFormat::obj};
   /// ParaView frames too ("vtu" in formats): frame_NNNNN.vtu with fields and frames.pvd.
   bool vtu = false;
+  /// "integrator": "auto": the method and dt are the cheapest run of a sweep's results.csv
+  /// ("front", beside the scene) whose error is within "tolerance" metres; the run resolves
+  /// them (problem.integrator and dt stay the scene's until it does).
+  struct AutoIntegrator {
+    double tolerance = 0;
+    std::string front;
+  };
+  std::optional<AutoIntegrator> auto_integrator;
 };
 
 /// Reads and checks a scene. Throws InputError: `FILE:LINE: ...` for JSON syntax,

@@ -16,6 +16,7 @@
 #include "apps/malha/paraview_output.hpp"
 #include "apps/malha/progress.hpp"
 #include "apps/malha/run_directory.hpp"
+#include "apps/malha/sweep.hpp"
 #include "io/mesh_io.hpp"
 #include "io/scene.hpp"
 #include "solver/simulation.hpp"
@@ -106,6 +107,31 @@ int run(const SimulateOptions& o) {
     dt = resumed->dt;
     scene.steps = resumed->steps_requested;
     scene.output_every = resumed->output_every;
+  }
+  // "integrator": "auto": the cheapest configuration of a sweep's front within the tolerance.
+  nlohmann::json auto_report = nullptr;
+  if (scene.auto_integrator) {
+    const std::string scene_file = resumed ? resumed->scene_file : o.scene;
+    if (o.dt != -1) throw Error("--dt: the scene's integrator is \"auto\", which chooses dt from its front");
+    const std::vector<SweepRow> rows = read_sweep_results(scene.auto_integrator->front);
+    const std::optional<SweepRow> best = cheapest_within(rows, scene.auto_integrator->tolerance);
+    if (!best)
+      throw InputError(scene_file, 0, "integrator: auto: no run of " + scene.auto_integrator->front + " is within the tolerance " +
+                                          (std::ostringstream() << scene.auto_integrator->tolerance).str() + " m");
+    const SweepMethod m = parse_sweep_method(best->method);
+    const double scene_dt = scene.problem.dt;
+    scene.problem.integrator = m.kind;
+    scene.problem.time_scheme = m.scheme;
+    if (!resumed) {
+      dt = best->dt;
+      // The same simulated time at the chosen dt.
+      const double seconds = scene.duration ? *scene.duration : static_cast<double>(scene.steps) * scene_dt;
+      if (!(seconds / dt <= 1e8)) throw Error("integrator: auto: the chosen dt gives more than 1e8 steps");
+      scene.steps = std::lround(seconds / dt);
+    }
+    auto_report = {{"front", scene.auto_integrator->front}, {"tolerance", scene.auto_integrator->tolerance},
+                   {"method", best->method}, {"dt", best->dt}, {"front_error_rms", best->error_rms},
+                   {"front_wall_seconds", best->wall_seconds}, {"front_entry", best->index}, {"scene_dt", scene_dt}};
   }
   if (o.dt != -1) {  // given: every number is checked before it is used or converted
     if (!(std::isfinite(o.dt) && o.dt > 0)) throw Error("--dt: " + std::to_string(o.dt) + " is not a finite number > 0");
@@ -221,6 +247,17 @@ int run(const SimulateOptions& o) {
     j["iterations"] = tm.iterations;
     j["unconverged_steps"] = tm.unconverged_steps;
     j["integrator"] = to_string(s.integrator.kind);
+    j["auto_integrator"] = auto_report;
+    // What the scene does not need and so does not pay for.
+    nlohmann::json left_out = nlohmann::json::array();
+    if (!s.elastic->has_bending()) left_out.push_back("bending: xi = 0, no bending term is built or evaluated");
+    if (s.obstacles.empty()) left_out.push_back("collisions: no obstacles, no contact search or substeps");
+    if (s.seam_pairs.empty()) left_out.push_back("seam tracking: no unwelded seam pairs");
+    if (s.fixed.empty()) left_out.push_back("fixed points: none, no elimination");
+    if (!auto_report.is_null() && auto_report["dt"].get<double>() > auto_report["scene_dt"].get<double>())
+      left_out.push_back("time resolution: dt " + std::to_string(auto_report["dt"].get<double>()) + " meets the tolerance, not the scene's " +
+                         std::to_string(auto_report["scene_dt"].get<double>()));
+    j["left_out"] = left_out;
     const bool implicit = s.integrator.kind == IntegratorKind::implicit || s.integrator.kind == IntegratorKind::quasi_newton;
     j["time_scheme"] = !implicit ? nlohmann::json(nullptr) : nlohmann::json(to_string(s.integrator.time_scheme));
     j["linear_tolerance"] = s.integrator.linear_tolerance;

@@ -163,8 +163,11 @@ if stab and len({r["dimensionless_dt"] for r in stab}) >= 2:
             ax.set_ylabel("eta (N/m)")
         if i // cols == nrows - 1:
             ax.set_xlabel("dt / (h sqrt(mu/eta))")
-        report.append("  %-18s stable up to %s, failed from %s" % (
-            m, "%.3g" % max(p[0] for p in s) if s else "-", "%.3g" % min(p[0] for p in f) if f else "-"))
+        for eta in sorted({p[1] for p in s + f}):
+            se = [p[0] for p in s if p[1] == eta]
+            fe = [p[0] for p in f if p[1] == eta]
+            report.append("  %-18s eta %-8.3g stable up to %s, failed from %s" % (
+                m, eta, "%.3g" % max(se) if se else "-", "%.3g" % min(fe) if fe else "-"))
     for j in range(len(methods), nrows * cols):
         axes[j // cols][j % cols].set_visible(False)
     axes[0][0].legend(fontsize=7)

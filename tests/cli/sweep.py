@@ -133,6 +133,16 @@ if line:
     x = next(x for x in rows_of(two) if x["role"] == "run")
     check(x["error_rms"] != "" and float(x["error_rms"]) <= tol,
           f"the chosen {method} dt {dt} has error {x['error_rms']} on the other scene, above {tol}")
+    # The same choice made by the run itself: "integrator": "auto".
+    other.update({"integrator": "auto", "tolerance": tol, "front": os.path.join(one, "results.csv"), "steps": 64})
+    json.dump(other, open(scene2, "w"))
+    run(["simulate", scene2, "--out", os.path.join(work, "auto"), "--quiet"])
+    summary = json.load(open(os.path.join(work, "auto", "summary.json")))
+    a = summary["auto_integrator"]
+    check(a is not None and a["method"] == method and float(a["dt"]) == float(dt) and summary["dt"] == float(dt),
+          f"auto chose {a}, not {method} dt {dt}")
+    check(abs(summary["simulated_seconds"] - 64 * 0.005) < 1e-9, f"auto changed the simulated time: {summary['simulated_seconds']}")
+    check(any(x.startswith("bending") for x in summary["left_out"]), f"left_out: {summary['left_out']}")
 run(["collect", one, "--no-charts", "--tolerance", "1e-9"], code=2)
 
 # Divergence in `simulate`: exit 3, method and step named, frames whole.
