@@ -118,6 +118,9 @@ int run(const SimulateOptions& o) {
     if (!best)
       throw InputError(scene_file, 0, "integrator: auto: no run of " + scene.auto_integrator->front + " is within the tolerance " +
                                           (std::ostringstream() << scene.auto_integrator->tolerance).str() + " m");
+    if (resumed && best->dt != resumed->dt)
+      throw Error(scene.auto_integrator->front + ": its cheapest run within the tolerance has changed since the run started "
+                  "(dt " + std::to_string(best->dt) + ", the run's " + std::to_string(resumed->dt) + "): resuming would change method");
     const SweepMethod m = parse_sweep_method(best->method);
     const double scene_dt = scene.problem.dt;
     scene.problem.integrator = m.kind;

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <map>
 #include <set>
+#include <tuple>
 #include <sstream>
 
 #include "io/mesh_io.hpp"
@@ -125,7 +126,12 @@ SweepPlan plan_sweep(const std::string& scene_file, const SweepChoices& c) {
       methods.push_back(parse_sweep_method(m));
   std::vector<double> dts = c.dts.empty() ? std::vector<double>{scene.problem.dt} : c.dts;
   for (const double dt : dts) check_dt(dt, "--dt");
-  const std::vector<int> grids = c.grids.empty() ? std::vector<int>{0} : c.grids;
+  std::vector<int> grids = c.grids.empty() ? std::vector<int>{0} : c.grids;
+  // 0 is the scene's own grid: named by its size among others, so the finest is the finest.
+  if (grids.size() > 1)
+    if (const GridSpec* g = std::get_if<GridSpec>(&scene.problem.surface))
+      for (int& n : grids)
+        if (n == 0) n = g->rows;
   for (const int g : grids)
     if (g != 0 && (g < 3 || g > 4096)) throw Error("--grid: " + std::to_string(g) + " is not 3 to 4096 nodes per side");
   const std::vector<double> etas = c.etas.empty() ? std::vector<double>{0.0} : c.etas;
@@ -168,9 +174,9 @@ SweepPlan plan_sweep(const std::string& scene_file, const SweepChoices& c) {
   }
   // Every entry must build (a grid that cannot take the scene's nodes, a method the scene's
   // terms refuse is an error of the sweep, found before anything runs).
-  std::set<std::tuple<int, double, IntegratorKind, TimeScheme>> checked;
+  std::set<std::tuple<int, double, IntegratorKind, TimeScheme, std::optional<LinearSolverKind>>> checked;
   for (const SweepEntry& e : plan.entries)
-    if (checked.insert({e.grid, e.eta, e.method.kind, e.method.scheme}).second) {
+    if (checked.insert({e.grid, e.eta, e.method.kind, e.method.scheme, e.solver}).second) {
       try {
         const Built b = build_entry(plan, e);
         check_integrator_inputs(*b.problem, b.problem->integrator);
@@ -228,8 +234,18 @@ SweepPlan read_plan(const std::string& dir) {
         if (!found) throw Error("entry " + std::to_string(x.index) + ": unknown solver '" + s.substr(0, 40) + "'");
       }
       x.step_tolerance = e.at("step_tolerance").get<double>();
+      const std::string at = "entry " + std::to_string(x.index) + ": ";
+      if (x.role != "run" && x.role != "reference" && x.role != "reference_check") throw Error(at + "unknown role '" + x.role.substr(0, 40) + "'");
+      if (x.grid != 0 && (x.grid < 3 || x.grid > 4096)) throw Error(at + "grid must be 0 or 3 to 4096");
+      if (!(x.eta >= 0 && std::isfinite(x.eta)) || !(x.step_tolerance >= 0 && x.step_tolerance < 1))
+        throw Error(at + "eta and step_tolerance must be finite and >= 0");
+      const double n = p.duration / x.dt;
+      if (!(n <= 1e8) || std::lround(n) < p.samples || std::lround(n) % p.samples != 0)
+        throw Error(at + "dt does not divide the duration into the samples (or gives more than 1e8 steps)");
       p.entries.push_back(x);
     }
+    if (p.entries.empty()) throw Error("no entries");
+    if (p.samples > 1000) throw Error("samples must be 1 to 1000");
     return p;
   } catch (const json::exception& e) {
     throw Error(file + ": " + e.what());
@@ -248,6 +264,7 @@ void run_sweep_entry(const SweepPlan& plan, const std::string& dir, int index) {
   const SweepEntry& e = plan.entries[static_cast<std::size_t>(index)];
   const std::string out = entry_dir(dir, index);
   fs::create_directories(out);
+  fs::remove(fs::path(out) / "result.json");  // written last: until then the entry has no result
   json r = plan_to_json(SweepPlan{"", "", plan.duration, plan.samples, {e}})["entries"][0];
   const Built b = build_entry(plan, e);
   const Problem& p = *b.problem;
@@ -343,8 +360,25 @@ std::optional<Loaded> load_entry(const std::string& dir, int index) {
   } catch (const json::exception& e) {
     throw Error(file + ": " + e.what());
   }
+  std::size_t expect = 0;
+  try {
+    const std::size_t nodes = l.result.at("nodes").get<std::size_t>();
+    if (l.result.at("node_rows").get<long>() * l.result.at("node_cols").get<long>() != static_cast<long>(nodes))
+      throw Error(file + ": node_rows x node_cols is not nodes");
+    for (const char* key : {"finite", "bounded", "energy_checked"}) (void)l.result.at(key).get<bool>();
+    for (const char* key : {"wall_seconds", "energy_residual", "energy_throughput", "eta"}) (void)l.result.at(key).get<double>();
+    for (const char* key : {"steps", "substeps", "linear_solves", "factorizations", "iterations", "unconverged_steps"})
+      (void)l.result.at(key).get<long>();
+    (void)l.result.at("grid").get<int>();
+    (void)l.result.at("solver").get<std::string>();
+    (void)l.result.at("message").get<std::string>();
+    (void)l.result.at("failed_step");
+    (void)l.result.at("dimensionless_dt");
+    expect = l.result.at("sample_times").size() * nodes * 3;
+  } catch (const json::exception& e) {
+    throw Error(file + ": " + e.what());
+  }
   const std::string bytes = io::read_file((d / "trajectory.f64").string());
-  const std::size_t expect = l.result.at("sample_times").size() * l.result.at("nodes").get<std::size_t>() * 3;
   if (bytes.size() != expect * sizeof(double)) throw Error((d / "trajectory.f64").string() + ": size does not match result.json");
   l.xyz.resize(expect);
   if (expect) std::memcpy(l.xyz.data(), bytes.data(), bytes.size());
@@ -391,6 +425,12 @@ std::string csv_text(const std::string& s) {
   return q + "\"";
 }
 
+std::string exact(double v) {  // what a run was given, read back to the same double
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
 std::string number(double v) {
   if (!std::isfinite(v)) return "";
   char b[32];
@@ -415,11 +455,11 @@ int collect_sweep(const std::string& dir) {
       "factorizations,iterations,unconverged_steps,error_rms,error_max,reference_uncertainty,energy_residual,energy_drift,"
       "finite,bounded,failed_step,message\n";
   int missing = 0;
-  for (const SweepEntry& e : plan.entries) {
+  for (const SweepEntry& e : plan.entries) try {
     const std::optional<Loaded>& l = all[static_cast<std::size_t>(e.index)];
     const bool implicit = e.method.kind == IntegratorKind::implicit || e.method.kind == IntegratorKind::quasi_newton;
     std::string row = std::to_string(e.index) + "," + e.role + "," + e.method.name() + "," + to_string(e.method.kind) + "," +
-                      (implicit ? to_string(e.method.scheme) : std::string("")) + "," + number(e.dt) + ",";
+                      (implicit ? to_string(e.method.scheme) : std::string("")) + "," + exact(e.dt) + ",";
     if (!l) {
       ++missing;
       csv += row + std::to_string(e.grid) + "," + number(e.eta) + ",,,,,,,,,,,,,,,,,,\"no result: not run yet\"\n";
@@ -430,9 +470,12 @@ int collect_sweep(const std::string& dir) {
     const auto it = refs.find(e.eta);
     if (it != refs.end() && it->second.first && all[static_cast<std::size_t>(it->second.first - 1)]) {
       const Loaded& ref = *all[static_cast<std::size_t>(it->second.first - 1)];
-      if (r["finite"].get<bool>() && r["bounded"].get<bool>())
+      // A reference that did not run to the end measures nothing.
+      const bool complete = ref.result.at("finite").get<bool>() && ref.result.at("bounded").get<bool>() &&
+                            ref.result.at("sample_times").size() == static_cast<std::size_t>(plan.samples);
+      if (complete && r["finite"].get<bool>() && r["bounded"].get<bool>())
         if (const std::optional<Difference> d = difference(*l, ref)) rms = d->rms, max = d->max;
-      if (it->second.second && all[static_cast<std::size_t>(it->second.second - 1)])
+      if (complete && it->second.second && all[static_cast<std::size_t>(it->second.second - 1)])
         if (const std::optional<Difference> d = difference(*all[static_cast<std::size_t>(it->second.second - 1)], ref))
           uncertainty = d->rms;
     }
@@ -449,6 +492,8 @@ int collect_sweep(const std::string& dir) {
            (r["failed_step"].is_null() ? std::string("") : std::to_string(r["failed_step"].get<long>())) + "," +
            csv_text(r["message"].get<std::string>()) + "\n";
     csv += row;
+  } catch (const json::exception& x) {
+    throw Error(entry_dir(dir, e.index) + "/result.json: " + x.what());
   }
   io::write_file_atomically((fs::path(dir) / "results.csv").string(), csv);
   return missing;

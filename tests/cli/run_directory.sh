@@ -95,7 +95,7 @@ case $case_ in
     for stop in 1 13 24 37; do
       run "$scene" --out "$work/part$stop" --steps $stop --every 6 --checkpoint-every 5 || fail "run to $stop"
       run --resume "$work/part$stop" --steps 60 || fail "resume after $stop"
-      for f in "$work"/whole/frame_*.obj "$work"/whole/frame_*.vtu "$work/whole/frames.pvd" "$work/whole/energy.csv"; do
+      for f in "$work"/whole/frame_*.obj "$work"/whole/frame_*.vtu "$work/whole/frames.pvd" "$work/whole/energy.csv" "$work/whole/steps.csv"; do
         cmp -s "$f" "$work/part$stop/$(basename "$f")" || fail "stopped at $stop: $(basename "$f") differs"
       done
       [ "$(ls "$work/part$stop" | grep -c '^frame_.*\.obj$')" = "$(ls "$work/whole" | grep -c '^frame_.*\.obj$')" ] ||
