@@ -86,6 +86,7 @@ void Simulation::advance_with_contact(State& s) {
     const Points C = collisions_.forces(s.R, s.V, p.mass, F, normals, s.t, h, search_);
     collision_seconds_ += seconds_since(t0);
     const State before = s;
+    integrator_->set_contact(C.size() > 0 && C.cwiseAbs().maxCoeff() > 0);
     integrator_->step(s, F + C);
     balance_.substep(before, s, F, C);
     last_step_.residual = std::max(last_step_.residual, integrator_->statistics().last_residual);

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -425,9 +426,12 @@ std::string csv_text(const std::string& s) {
   return q + "\"";
 }
 
-std::string exact(double v) {  // what a run was given, read back to the same double
+std::string exact(double v) {  // the shortest text that reads back to the same double
   char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
+  for (int digits = 6; digits <= 17; ++digits) {
+    std::snprintf(b, sizeof b, "%.*g", digits, v);
+    if (std::strtod(b, nullptr) == v) break;
+  }
   return b;
 }
 

@@ -69,7 +69,7 @@ void ImplicitNewton::factor_at(const Points& frozen_at, const Points& x, double 
 
 void ImplicitNewton::step(State& s, const Points& F) {
   const double dt = options_.dt, t_next = s.t + dt;
-  const IncrementalPotential phi(*problem_, options_.time_scheme, &history_, s, F, dt);
+  const IncrementalPotential phi(*problem_, options_.time_scheme, in_contact_ ? nullptr : &history_, s, F, dt);
   Points x = phi.first_guess(dofs_, t_next);
   const std::vector<int>& free = dofs_.free_dofs();
   const int nf = dofs_.num_free();

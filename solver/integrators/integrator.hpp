@@ -53,6 +53,11 @@ class Integrator {
   virtual void step(State& s, const Points& F) = 0;
   /// Changes the step length (substeps near contact); the pattern and its analysis stay.
   virtual void set_dt(double dt) = 0;
+  /// Whether the next steps' forces include contact: stiff penalty springs evaluated at the
+  /// step's start. BDF2 then takes backward-Euler steps: with a stiff force held explicit it
+  /// creates energy (the energy balance stops Figure 5's drop at first contact), while backward
+  /// Euler's damping keeps the explicit contact stable, as in the paper's scheme.
+  void set_contact(bool in_contact) { in_contact_ = in_contact; }
   const RunStatistics& statistics() const { return stats_; }
   virtual IntegratorHistory history() const { return {}; }
   /// Takes up a history that history() gave (on the same problem and options). Throws Error
@@ -71,6 +76,7 @@ class Integrator {
 
  protected:
   RunStatistics stats_;
+  bool in_contact_ = false;
 };
 
 /// Why an integrator cannot take a problem: the option's key and the reason.

@@ -74,7 +74,7 @@ void QuasiNewton::step(State& s, const Points& F) {
   const double dt = options_.dt, t_next = s.t + dt;
   const std::string where = "step " + std::to_string(stats_.steps + 1);
   auto t0 = Clock::now();
-  const IncrementalPotential phi(*problem_, options_.time_scheme, &history_, s, F, dt);
+  const IncrementalPotential phi(*problem_, options_.time_scheme, in_contact_ ? nullptr : &history_, s, F, dt);
   stats_.assembly += seconds_since(t0);
   LinearSolver& H0 = initial_hessian(phi.h());  // times its own factorization
   t0 = Clock::now();

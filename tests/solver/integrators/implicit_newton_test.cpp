@@ -134,6 +134,25 @@ TEST_P(ImplicitIntegrators, DampedFreeMotionLosesEnergyMonotonically) {
   EXPECT_LT(e, 0.5 * e0);
 }
 
+TEST_P(ImplicitIntegrators, DropOntoASphereKeepsTheEnergyBalance) {
+  // Figure 5's sheet dropped onto a sphere with friction: contact forces are penalty springs
+  // held at each substep's start. BDF2 used to create energy there until the balance stopped the
+  // run at the first contact (step 73 at dt = 0.005); steps under contact are now backward
+  // Euler, which removes energy, and the run goes on.
+  const std::string json = R"({"surface": {"kind": "plane", "rows": 17, "cols": 17},
+    "material": {"eta": 0.3, "density": 0.02, "damping": 0.04}, "dt": 0.005, "integrator": ")" + keys() +
+                           R"(", "fixed": [{"node": [0, 0]}],
+    "obstacles": [{"kind": "sphere", "center": [0.0, -0.35, 0.0], "radius": 0.3, "epsilon": 0.02, "friction": 0.5}]})";
+  const auto p = testing::problem_from_json(json, "t.json");
+  Simulation sim(p);
+  State s = p->initial_state();
+  for (int k = 0; k < 300; ++k) ASSERT_NO_THROW(sim.advance(s)) << "step " << k + 1;
+  EXPECT_GT(sim.extra_substeps(), 0) << "the sheet never reached the sphere";
+  const EnergyLedger& e = sim.energy().ledger();
+  // The integrator removed energy (numerical damping), never created any beyond rounding.
+  EXPECT_LT(e.residual, 1e-6) << "created " << e.residual << " J";
+}
+
 TEST_P(ImplicitIntegrators, RefusesWhatItCannotIntegrate) {
   auto msg = [](const std::string& json) {
     try {
