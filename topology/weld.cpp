@@ -1,5 +1,6 @@
 #include "topology/weld.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -35,6 +36,54 @@ struct UnionFind {
   }
 };
 
+// Whether some point of [a0, a1) is within sqrt(tol2) of some point of [b0, b1): the larger
+// set is split at its median along its box's longest axis until a pair of boxes is out of reach
+// (no), wholly within reach (yes: any pair), or small enough to compare pair by pair. Two dense
+// cells whose points are all just out of reach cost O(n log n) this way, not |a| x |b|.
+// `comparisons` counts the point distances evaluated.
+bool any_within(const Eigen::MatrixX3d& P, std::uint32_t* a0, std::uint32_t* a1, std::uint32_t* b0, std::uint32_t* b1,
+                double tol2, std::size_t& comparisons) {
+  const auto box = [&](const std::uint32_t* f, const std::uint32_t* l, Eigen::RowVector3d& lo, Eigen::RowVector3d& hi) {
+    lo = hi = P.row(*f);
+    for (const std::uint32_t* v = f + 1; v != l; ++v) {
+      lo = lo.cwiseMin(P.row(*v));
+      hi = hi.cwiseMax(P.row(*v));
+    }
+  };
+  Eigen::RowVector3d alo, ahi, blo, bhi;
+  box(a0, a1, alo, ahi);
+  box(b0, b1, blo, bhi);
+  double near2 = 0, far2 = 0;
+  for (int k = 0; k < 3; ++k) {
+    const double gap = std::max({0.0, alo[k] - bhi[k], blo[k] - ahi[k]});
+    const double span = std::max(ahi[k] - blo[k], bhi[k] - alo[k]);
+    near2 += gap * gap;
+    far2 += span * span;
+  }
+  if (near2 > tol2) return false;
+  if (far2 <= tol2) return true;
+  const auto na = static_cast<std::size_t>(a1 - a0), nb = static_cast<std::size_t>(b1 - b0);
+  if (na * nb <= 256) {
+    for (const std::uint32_t* v = a0; v != a1; ++v)
+      for (const std::uint32_t* w = b0; w != b1; ++w) {
+        ++comparisons;
+        if ((P.row(*v) - P.row(*w)).squaredNorm() <= tol2) return true;
+      }
+    return false;
+  }
+  if (nb > na) {  // split the larger set
+    std::swap(a0, b0);
+    std::swap(a1, b1);
+    std::swap(alo, blo);
+    std::swap(ahi, bhi);
+  }
+  int axis = 0;
+  (ahi - alo).maxCoeff(&axis);
+  std::uint32_t* mid = a0 + (a1 - a0) / 2;
+  std::nth_element(a0, mid, a1, [&](std::uint32_t x, std::uint32_t y) { return P(x, axis) < P(y, axis); });
+  return any_within(P, a0, mid, b0, b1, tol2, comparisons) || any_within(P, mid, a1, b0, b1, tol2, comparisons);
+}
+
 struct CellHash {
   std::size_t operator()(const std::array<std::int64_t, 3>& c) const noexcept {
     // Unsigned: wraps instead of overflowing (the keys may be raw bit patterns).
@@ -48,6 +97,7 @@ WeldResult weld_vertices(const PolygonSoup& soup, double tolerance) {
   if (!(tolerance >= 0.0) || !std::isfinite(tolerance))
     throw Error("weld tolerance must be a finite number >= 0, got " + std::to_string(tolerance));
   const std::size_t nv = soup.num_vertices();
+  WeldResult r;
   UnionFind uf(nv);
   // Vertices at exactly the same position first, in one pass: they have the same neighbours,
   // so only the first of them enters the spatial grid. A file with 300,000 vertices on one
@@ -70,8 +120,9 @@ WeldResult weld_vertices(const PolygonSoup& soup, double tolerance) {
   // The rest on a grid of cells of side tolerance / sqrt(3): the points of one cell are all
   // within the tolerance of each other (a cell's diagonal is the tolerance), so each cell is
   // one cluster at once, and only cells up to two apart can hold a close pair. A pair of cells
-  // is looked at only while their clusters are apart and their boxes within reach, and its scan
-  // stops at the first close pair: a cloud of 300,000 jittered points is linear, not quadratic.
+  // is looked at only while their clusters are apart and their boxes within reach, and then only
+  // whether one close pair exists (any_within): a cloud of 300,000 jittered points is linear, and
+  // two dense cells all just out of reach are n log n, not quadratic.
   const double tol2 = tolerance * tolerance;
   if (tolerance > 0.0) {
     const double side = tolerance / std::sqrt(3.0);
@@ -102,16 +153,23 @@ WeldResult weld_vertices(const PolygonSoup& soup, double tolerance) {
     auto close = [&](std::uint32_t a, std::uint32_t b) {
       return (soup.positions.row(a) - soup.positions.row(b)).squaredNorm() <= tol2;
     };
-    // Scans the pairs of `a` x `b`: two exact cells are each one cluster, so the first close
-    // pair joins them and ends the scan; a clamped cell's members are compared one by one.
+    // Two exact cells are each one cluster: one close pair joins them (any_within); a clamped
+    // cell's members are compared one by one.
+    std::vector<std::uint32_t> scratch_a, scratch_b;
     auto join_if_close = [&](const Members& a, const Members& b) {
-      const bool once = a.exact && b.exact;
+      if (a.exact && b.exact) {
+        scratch_a = a.points;
+        scratch_b = b.points;
+        if (any_within(soup.positions, scratch_a.data(), scratch_a.data() + scratch_a.size(), scratch_b.data(),
+                       scratch_b.data() + scratch_b.size(), tol2, r.comparisons))
+          uf.unite(a.points.front(), b.points.front());
+        return;
+      }
       for (std::uint32_t v : a.points)
-        for (std::uint32_t w : b.points)
-          if (close(v, w)) {
-            uf.unite(v, w);
-            if (once) return;
-          }
+        for (std::uint32_t w : b.points) {
+          ++r.comparisons;
+          if (close(v, w)) uf.unite(v, w);
+        }
     };
     for (auto& [c, m] : grid) {
       if (m.exact) {
@@ -119,7 +177,7 @@ WeldResult weld_vertices(const PolygonSoup& soup, double tolerance) {
       } else {
         for (std::size_t i = 0; i < m.points.size(); ++i)
           for (std::size_t j = i + 1; j < m.points.size(); ++j)
-            if (close(m.points[i], m.points[j])) uf.unite(m.points[i], m.points[j]);
+            if (++r.comparisons, close(m.points[i], m.points[j])) uf.unite(m.points[i], m.points[j]);
       }
     }
     for (const auto& [c, m] : grid)
@@ -142,7 +200,6 @@ WeldResult weld_vertices(const PolygonSoup& soup, double tolerance) {
             join_if_close(m, it->second);
           }
   }
-  WeldResult r;
   r.file_to_vertex.assign(nv, 0);
   std::vector<std::uint32_t> root_index(nv, kUnset);
   std::uint32_t count = 0;

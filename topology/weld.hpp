@@ -14,6 +14,7 @@ struct WeldResult {
   PolygonSoup soup;                         ///< same faces, indices into the welded vertices
   std::vector<std::uint32_t> file_to_vertex;  ///< file vertex -> welded vertex
   std::size_t merged = 0;                   ///< file vertices that were merged into another one
+  std::size_t comparisons = 0;              ///< point distances evaluated (the cost welding took)
 };
 
 /// Merges vertices closer than `tolerance` (absolute; 0 merges only identical positions).

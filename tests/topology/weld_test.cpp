@@ -1,6 +1,9 @@
 // Welding coincident vertices: UV seams close, the file-to-vertex map is kept.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <functional>
+
 #include "io/mesh_io.hpp"
 #include "tests/topology/mesh_invariants.hpp"
 #include "topology/error.hpp"
@@ -114,6 +117,68 @@ TEST(Weld, AJitteredCloudWeldsToOneVertexAndMatchesPairwiseClusters) {
     for (int i = 0; i < m; ++i)
       for (int j = 0; j < m; ++j)
         ASSERT_EQ(label[i] == label[j], w.file_to_vertex[static_cast<std::size_t>(i)] == w.file_to_vertex[static_cast<std::size_t>(j)])
+            << "trial " << trial << ", vertices " << i << " and " << j;
+  }
+}
+
+TEST(Weld, TwoDenseCellsJustOutOfReachCostNLogN) {
+  // The contrived worst case: 100,000 points in a small ball (radius 0.01) in one grid cell and
+  // 100,000 on a sphere of radius 1.03 around it, in a cell two over: their boxes are within
+  // the tolerance (1) while every pair is more than 1.02 apart. Pair by pair that is 1e10
+  // distances; split until the boxes are out of reach it is none at all (measured: 0, in 0.3 s).
+  const int n = 100000;
+  PolygonSoup soup;
+  soup.positions.resize(2 * n, 3);
+  std::uint64_t state = 7;
+  auto uniform = [&] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  const double c = 0.5 / std::sqrt(3.0);  // the centre of cell (0, 0, 0), side 1 / sqrt(3)
+  for (int i = 0; i < n; ++i) {
+    Eigen::RowVector3d d(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5);
+    soup.positions.row(i) = Eigen::RowVector3d(c, c, c) + 0.01 * uniform() * d.normalized();
+    const double dy = (uniform() - 0.5) * 2 * c * 0.999, dz = (uniform() - 0.5) * 2 * c * 0.999;
+    soup.positions.row(n + i) << c + std::sqrt(1.03 * 1.03 - dy * dy - dz * dz), c + dy, c + dz;
+  }
+  const WeldResult w = weld_vertices(soup, 1.0);
+  RecordProperty("comparisons", std::to_string(w.comparisons));
+  EXPECT_EQ(w.merged, static_cast<std::size_t>(2 * n - 2)) << "each cell is one cluster, the two stay apart";
+  EXPECT_NE(w.file_to_vertex[0], w.file_to_vertex[static_cast<std::size_t>(n)]);
+  EXPECT_LT(w.comparisons, static_cast<std::size_t>(20 * n)) << w.comparisons << " distances for " << 2 * n << " points";
+}
+
+TEST(Weld, LargeRandomSetsMatchPairwiseClusters) {
+  // Thousands of points over a few cells (so cell pairs split before comparing): the clusters
+  // are exactly the components of the "within tolerance" graph.
+  std::uint64_t state = 11;
+  auto uniform = [&] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  for (int trial = 0; trial < 4; ++trial) {
+    const int m = 3000;
+    const double tol = 0.2 + 0.05 * trial;
+    PolygonSoup s;
+    s.positions.resize(m, 3);
+    for (int i = 0; i < m; ++i) s.positions.row(i) << 2 * uniform(), 2 * uniform(), 0.05 * uniform();
+    // Thin it so that clusters stay apart: keep points only in a checkerboard of slabs.
+    for (int i = 0; i < m; ++i)
+      if (static_cast<int>(std::floor(s.positions(i, 0) / (1.5 * tol))) % 2) s.positions(i, 0) += 3 * tol;
+    std::vector<std::uint32_t> parent(m);
+    for (int i = 0; i < m; ++i) parent[i] = static_cast<std::uint32_t>(i);
+    std::function<std::uint32_t(std::uint32_t)> find = [&](std::uint32_t x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
+    for (int i = 0; i < m; ++i)
+      for (int j = i + 1; j < m; ++j)
+        if ((s.positions.row(i) - s.positions.row(j)).squaredNorm() <= tol * tol) parent[find(static_cast<std::uint32_t>(i))] = find(static_cast<std::uint32_t>(j));
+    const WeldResult w = weld_vertices(s, tol);
+    std::size_t clusters = 0;
+    for (int i = 0; i < m; ++i) clusters += find(static_cast<std::uint32_t>(i)) == static_cast<std::uint32_t>(i);
+    EXPECT_EQ(w.soup.num_vertices(), clusters) << "trial " << trial;
+    for (int i = 0; i < m; i += 7)
+      for (int j = 0; j < m; j += 5)
+        ASSERT_EQ(find(static_cast<std::uint32_t>(i)) == find(static_cast<std::uint32_t>(j)),
+                  w.file_to_vertex[static_cast<std::size_t>(i)] == w.file_to_vertex[static_cast<std::size_t>(j)])
             << "trial " << trial << ", vertices " << i << " and " << j;
   }
 }
