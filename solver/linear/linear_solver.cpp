@@ -52,6 +52,23 @@ class CheckedCholmodLDLT : public Eigen::CholmodSimplicialLDLT<SparseMatrix> {
   double factor_entries() const { return cholmod_factor_entries(this->m_cholmodFactor); }
 };
 
+// UMFPACK's symbolic analysis estimates the numeric factorization's peak memory.
+class SizedUmfPackLU : public Eigen::UmfPackLU<SparseMatrix> {
+ public:
+  double factor_bytes() const {
+    const double units = m_umfpackInfo[UMFPACK_PEAK_MEMORY_ESTIMATE], unit = m_umfpackInfo[UMFPACK_SIZE_OF_UNIT];
+    return units > 0 && unit > 0 ? units * unit : 0;
+  }
+};
+
+// Eigen's LDL^T counts each column's entries of L in its symbolic analysis.
+class SizedSimplicialLDLT : public Eigen::SimplicialLDLT<SparseMatrix> {
+ public:
+  double factor_entries() const {
+    return static_cast<double>(m_nonZerosPerCol.size() ? m_nonZerosPerCol.sum() : 0) + static_cast<double>(m_nonZerosPerCol.size());
+  }
+};
+
 template <class Impl>
 bool positive_pivots(const Impl&) {
   return true;
@@ -60,10 +77,17 @@ template <class Impl>
 double factor_entries(const Impl&) {
   return 0;
 }
+template <class Impl>
+double factor_bytes(const Impl& f) {
+  return 12 * factor_entries(f);  // a value and a row index per entry
+}
+double factor_bytes(const SizedUmfPackLU& f) { return f.factor_bytes(); }
+double factor_entries(const SizedUmfPackLU& f) { return f.factor_bytes() / 12; }
+double factor_entries(const SizedSimplicialLDLT& f) { return f.factor_entries(); }
 double factor_entries(const CheckedCholmodLDLT& f) { return f.factor_entries(); }
 double factor_entries(const SupernodalLLT& f) { return f.factor_entries(); }
 bool positive_pivots(const CheckedCholmodLDLT& f) { return f.positive_pivots(); }
-bool positive_pivots(const Eigen::SimplicialLDLT<SparseMatrix>& f) { return (f.vectorD().array() > 0).all(); }
+bool positive_pivots(const SizedSimplicialLDLT& f) { return (f.vectorD().array() > 0).all(); }
 
 // One adapter for every Eigen-style solver: they share analyzePattern/factorize/solve.
 template <class Impl, LinearSolverKind Kind, bool Cholesky>
@@ -89,6 +113,7 @@ class EigenStyleSolver final : public LinearSolver {
     return impl_.info() == Eigen::Success && X.allFinite();
   }
   double factor_entries() const override { return malha::factor_entries(impl_); }
+  double factor_bytes() const override { return malha::factor_bytes(impl_); }
 
  private:
   Impl impl_;
@@ -98,19 +123,19 @@ class EigenStyleSolver final : public LinearSolver {
 using CholSuper = EigenStyleSolver<SupernodalLLT,
                                    LinearSolverKind::cholmod_supernodal, true>;
 using CholSimp = EigenStyleSolver<CheckedCholmodLDLT, LinearSolverKind::cholmod_simplicial, true>;
-using Umf = EigenStyleSolver<Eigen::UmfPackLU<SparseMatrix>, LinearSolverKind::umfpack, false>;
-using EigLdlt = EigenStyleSolver<Eigen::SimplicialLDLT<SparseMatrix>, LinearSolverKind::eigen_ldlt, true>;
+using Umf = EigenStyleSolver<SizedUmfPackLU, LinearSolverKind::umfpack, false>;
+using EigLdlt = EigenStyleSolver<SizedSimplicialLDLT, LinearSolverKind::eigen_ldlt, true>;
 using EigLu = EigenStyleSolver<Eigen::SparseLU<SparseMatrix>, LinearSolverKind::eigen_lu, false>;
 
 }  // namespace
 
 void check_factor_memory(const LinearSolver& solver) {
-  const double bytes = 12 * solver.factor_entries();  // a value and a row index per entry
+  const double bytes = solver.factor_bytes();
   const double limit = memory_limit();
   if (bytes > limit) {
     char msg[200];
-    std::snprintf(msg, sizeof msg, "the factorization needs about %.1f GB (%.3g entries, from its symbolic analysis), more than the %.1f GB available",
-                  bytes / 1e9, solver.factor_entries(), limit / 1e9);
+    std::snprintf(msg, sizeof msg, "the %s factorization needs about %.3g GB (from its symbolic analysis), more than the %.3g GB available",
+                  to_string(solver.kind()).c_str(), bytes / 1e9, limit / 1e9);
     throw Error(std::string(msg) + " (set MALHA_MAX_MEMORY_BYTES to change the limit)");
   }
 }

@@ -49,6 +49,10 @@ class LinearSolver {
   /// Entries of the factor the last analyze() found (CHOLMOD's symbolic analysis); 0 where the
   /// method does not say before it factors.
   virtual double factor_entries() const { return 0; }
+  /// The memory the numeric factorization will take, from the symbolic analysis: CHOLMOD's and
+  /// Eigen's LDL^T from their entries, UMFPACK's own peak estimate; 0 where the analysis does
+  /// not tell (Eigen's SparseLU finds its fill only while factoring).
+  virtual double factor_bytes() const { return 12 * factor_entries(); }
 
  protected:
   int analyses_ = 0;

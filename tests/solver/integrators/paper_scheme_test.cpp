@@ -367,21 +367,31 @@ TEST(PaperScheme, FactorizationMemoryIsCheckedFromTheSymbolicAnalysis) {
   // integrator is refused before the numeric factorization allocates it.
   const auto p = testing::problem_from_json(R"({"surface": {"kind": "plane", "rows": 33, "cols": 33},
     "fixed": [{"node": [32, 0]}]})");
-  for (LinearSolverKind kind : {LinearSolverKind::cholmod_simplicial, LinearSolverKind::cholmod_supernodal}) {
+  for (LinearSolverKind kind : {LinearSolverKind::cholmod_simplicial, LinearSolverKind::cholmod_supernodal,
+                                LinearSolverKind::umfpack, LinearSolverKind::eigen_ldlt}) {
     auto solver = make_linear_solver(kind);
     SparseMatrix A = p->elastic->pattern();
     A.coeffs().setOnes();
     solver->analyze(A);
-    // At least the matrix's own lower triangle, and far less than dense.
-    EXPECT_GE(solver->factor_entries(), 0.5 * static_cast<double>(A.nonZeros())) << to_string(kind);
-    EXPECT_LT(solver->factor_entries(), 0.1 * static_cast<double>(A.rows()) * static_cast<double>(A.rows())) << to_string(kind);
+    // At least the matrix's own lower triangle, and less than dense. UMFPACK's is its peak
+    // memory estimate with workspace (measured 2.6 MB here, 0.27 of a dense 8 N^2 bytes); the
+    // Cholesky factors are their entries (below 0.1 N^2).
+    const double n = static_cast<double>(A.rows());
+    EXPECT_GE(solver->factor_bytes(), 6.0 * static_cast<double>(A.nonZeros())) << to_string(kind);
+    if (kind == LinearSolverKind::umfpack) EXPECT_LT(solver->factor_bytes(), 0.4 * 8 * n * n);
+    else EXPECT_LT(solver->factor_entries(), 0.1 * n * n) << to_string(kind);
   }
   ::setenv("MALHA_MAX_MEMORY_BYTES", "1000", 1);
-  try {
-    PaperScheme st(p, p->integrator);
-    FAIL() << "a factor beyond the limit must be refused";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("from its symbolic analysis"), std::string::npos) << e.what();
+  for (LinearSolverKind kind : {LinearSolverKind::cholmod_supernodal, LinearSolverKind::umfpack, LinearSolverKind::eigen_ldlt}) {
+    IntegratorOptions o = p->integrator;
+    o.solver = kind;
+    try {
+      PaperScheme st(p, o);
+      FAIL() << to_string(kind) << ": a factor beyond the limit must be refused";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("from its symbolic analysis"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(to_string(kind)), std::string::npos) << e.what();
+    }
   }
   ::unsetenv("MALHA_MAX_MEMORY_BYTES");
   EXPECT_NO_THROW(PaperScheme(p, p->integrator));
