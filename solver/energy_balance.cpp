@@ -77,13 +77,17 @@ void EnergyBalance::correction(const State& after) {
 }
 
 std::optional<std::string> EnergyBalance::divergence() const {
-  if (!checked_) return std::nullopt;
   const double created = ledger_.residual - least_residual_;
-  const double allowance = std::max(mechanical_at_least_, 1e-3 * throughput_);
+  // Without a potential (the paper's xi-bending, tension-field stretch) the force is not the
+  // energy's gradient and some residual is the model's, not the integrator's: only a gross
+  // excess stops the run, energy created beyond all the energy that ever flowed through it (a
+  // sheet that blew up to several times its size and settled there, which no other test sees).
+  const double allowance = checked_ ? std::max(mechanical_at_least_, 1e-3 * throughput_) : std::max(mechanical_at_least_, throughput_);
   if (!(created > allowance) && std::isfinite(created)) return std::nullopt;
   std::ostringstream why;
   why << "the energy balance shows " << created << " J created by the integrator that no work explains, more than the "
-      << allowance << " J of motion and deformation the surface had: the run diverged (try a smaller dt or the implicit integrator)";
+      << allowance << (checked_ ? " J of motion and deformation the surface had" : " J that flowed through the run (the model has no potential, so only a gross excess counts)")
+      << ": the run diverged (try a smaller dt or the implicit integrator)";
   return why.str();
 }
 

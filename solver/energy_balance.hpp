@@ -57,7 +57,8 @@ class EnergyBalance {
   /// Why the run must be stopped, if the integrator created more energy since its least
   /// created moment than both the surface's whole kinetic and elastic energy then and 1e-3 of
   /// the energy that has flowed through the run (the larger of the two): it is no longer the
-  /// scene's physics. nullopt while the balance holds or is not checked.
+  /// scene's physics. Where the balance is not checked (no potential), only energy created beyond
+  /// all that flowed through the run counts. nullopt while the balance holds.
   std::optional<std::string> divergence() const;
 
  private:

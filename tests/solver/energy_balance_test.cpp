@@ -94,5 +94,32 @@ TEST(EnergyBalance, HighSpeedBounceIsStoppedWhenItGainsEnergyAfterLeaving) {
   EXPECT_NE(error.find("energy balance"), std::string::npos) << error;
 }
 
+TEST(EnergyBalance, AGrossBlowUpWithoutAPotentialIsStopped) {
+  // Figure 1's sheet with tension-field stretch (no potential, so the balance is not checked
+  // closely) under the paper's scheme at dt = 0.05: it stretched to 3.4 times its size (bounding
+  // diagonal 5.0 against 1.5 at dt = 0.005), held 4660 J of stretch energy for 0.74 J of gravity's
+  // work, and exited 0. Energy created beyond all that flowed through the run now stops it; at
+  // dt = 0.005 the same scene runs its 6 s.
+  auto run = [](double dt, long steps) {
+    const auto p = testing::problem_from_json(R"({"surface": {"kind": "plane", "rows": 13, "cols": 13},
+      "material": {"eta": 0.3, "density": 0.02, "damping": 0.04, "compression": "tension_field"}, "dt": )" +
+                                              std::to_string(dt) + R"(, "fixed": [{"node": [12, 0]}, {"node": [12, 12]}]})");
+    Simulation sim(p);
+    State s = p->initial_state();
+    for (long k = 0; k < steps; ++k) sim.advance(s);
+    EXPECT_FALSE(sim.energy().checked());
+    return s;
+  };
+  try {
+    run(0.05, 400);
+    FAIL() << "the blow-up ran to the end";
+  } catch (const SolverError& e) {
+    EXPECT_NE(std::string(e.what()).find("flowed through the run"), std::string::npos) << e.what();
+  }
+  const State fine = run(0.005, 1200);
+  const Eigen::RowVector3d extent = fine.R.colwise().maxCoeff() - fine.R.colwise().minCoeff();
+  EXPECT_LT(extent.norm(), 2.0);
+}
+
 }  // namespace
 }  // namespace malha

@@ -152,8 +152,10 @@ namespace {
 
 TEST(Bending, ThePapersFormDivergesWhereTheEnergyRuns) {
   // Figure 1's sheet with xi = 0.01: the paper's beta = xi (B - B0) pushes one sign of
-  // curvature outward and the run diverges within a few dozen steps (measured: at step 19); the
-  // bending energy's force restores both signs and runs on.
+  // curvature outward and the run diverges within a few dozen steps: the energy balance's gross
+  // check (energy created beyond all that flowed through the run) stops it at step 10, where
+  // before it ran until a node jumped ten sizes at step 19. The bending energy's force restores
+  // both signs and runs on.
   auto steps_run = [](const char* form) {
     std::string json = io::read_file(std::string(MALHA_DATA_DIR) + "/scenes/figure1_two_fixed_points.json");
     json.replace(json.find("\"material\": {"), 13, std::string("\"material\": {\"xi\": 0.01, \"bending\": \"") + form + "\", ");
@@ -167,7 +169,7 @@ TEST(Bending, ThePapersFormDivergesWhereTheEnergyRuns) {
     }
     return k;
   };
-  EXPECT_EQ(steps_run("paper"), 18) << "18 steps done, diverged at the 19th";
+  EXPECT_EQ(steps_run("paper"), 9) << "9 steps done, diverged at the 10th";
   EXPECT_EQ(steps_run("energy"), 300);
 }
 
