@@ -104,6 +104,14 @@ add_test(NAME cli.simulate_grid_beyond_memory_exits_2 COMMAND ${EXPECT} 2 "surfa
   $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/grid_too_big.json --out ${SIMOUT}/big)
 add_test(NAME cli.simulate_memory_limit_is_settable COMMAND ${EXPECT} 2 "more than the 0.0 GB available"
   env MALHA_MAX_MEMORY_BYTES=1e6 $<TARGET_FILE:malha> simulate ${SCENES}/figure1_two_fixed_points.json --out ${SIMOUT}/limit)
+# Set-up errors raised past the scene reader (an integrator's refusal, the DOF map) name the
+# scene file and the key, and exit 2.
+add_test(NAME cli.simulate_integrator_refusal_names_scene_and_key COMMAND ${EXPECT} 2
+  "explicit_paper_rows.json: constraints: the explicit integrator"
+  $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/explicit_paper_rows.json --out ${SIMOUT}/refusal)
+add_test(NAME cli.simulate_every_node_fixed_names_scene_and_key COMMAND ${EXPECT} 2
+  "every_node_fixed.json: fixed: every vertex is fixed"
+  $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/every_node_fixed.json --out ${SIMOUT}/allfixed)
 add_test(NAME cli.simulate_tiny_dt_with_duration_exits_2 COMMAND ${EXPECT} 2 "--dt: duration / dt is more than 1e8 steps"
   $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/duration_scene.json --out ${SIMOUT}/tinydt --dt 1e-19)
 add_test(NAME cli.simulate_node_index_does_not_wrap COMMAND ${EXPECT} 2 "fixed\\[0\\].node: \\[4294967299, 4294967299\\] is outside"
