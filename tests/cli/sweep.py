@@ -145,6 +145,25 @@ if line:
     check(any(x.startswith("bending") for x in summary["left_out"]), f"left_out: {summary['left_out']}")
 run(["collect", one, "--no-charts", "--tolerance", "1e-9"], code=2)
 
+# Grid refinement: errors at the nodes each grid shares with the finest (the reference's),
+# fixed nodes moved to the same parameter point; refined grids get closer (measured 45.5,
+# 18.8 and 1.2 mm for 7, 13 and 25 nodes per side).
+grids = os.path.join(work, "grids")
+run(["sweep", fig1, "--out", grids, "--integrators", "quasi_newton:bdf2", "--dt", "0.004", "--grid", "7,13,25",
+     "--duration", "0.64", "--samples", "2", "--no-charts", "--quiet"])
+g = {int(x["grid"]): x for x in rows_of(grids) if x["role"] == "run"}
+ref = next(x for x in rows_of(grids) if x["role"] == "reference")
+check(ref["grid"] == "25", f"the reference is not on the finest grid: {ref['grid']}")
+e = [float(g[n]["error_rms"]) for n in (7, 13, 25)]
+check(e[0] > 2 * e[1] > 0 and e[1] > 5 * e[2] > 0, f"errors do not fall with refinement: {e}")
+check(abs(e[0] - 0.0455) < 0.005 and abs(e[1] - 0.0188) < 0.002, f"grid errors moved from 45.5 and 18.8 mm: {e}")
+middle = json.load(open(fig1))
+middle["fixed"] = [{"node": [12, 0]}, {"node": [6, 6]}]
+scene3 = os.path.join(work, "middle.json")
+json.dump(middle, open(scene3, "w"))
+r = run(["sweep", scene3, "--out", os.path.join(work, "badgrid"), "--grid", "8", "--duration", "0.64"], code=2)
+check("fixed[1] row index 6" in r.stderr and "no node of the new one" in r.stderr, f"grid 8 for node [6, 6]: {r.stderr}")
+
 # Divergence in `simulate`: exit 3, method and step named, frames whole.
 for method, dt in (("explicit", "0.016"), ("paper", "0.03")):
     out = os.path.join(work, "diverge_" + method)
