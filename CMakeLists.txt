@@ -102,6 +102,7 @@ target_link_libraries(malha_solver PUBLIC malha::topology PRIVATE malha_suitespa
 add_library(malha_io
   io/mesh_io.cpp
   io/vtk_io.cpp
+  io/mesh_layout.cpp
   io/scene.cpp)
 add_library(malha::io ALIAS malha_io)
 target_link_libraries(malha_io PUBLIC malha::topology malha::solver PRIVATE nlohmann_json::nlohmann_json malha_warnings)

@@ -395,7 +395,12 @@ Scene parse_scene(const std::string& text, const std::string& name) {
   }
   top.finish();
   // The files the scene names, read last so that a bad key is reported before a bad mesh.
-  if (auto* mesh = std::get_if<MeshSurfaceOptions>(&p.surface)) mesh->soup = read_mesh(mesh->file);
+  if (auto* mesh = std::get_if<MeshSurfaceOptions>(&p.surface)) {
+    const std::string mesh_text = read_file(mesh->file);  // read once: the soup and its layout
+    const MeshFormat format = format_from_path(mesh->file);
+    mesh->soup = format == MeshFormat::off ? parse_off(mesh_text, mesh->file) : parse_obj(mesh_text, mesh->file);
+    s.surface_layout = std::make_shared<const MeshLayout>(MeshLayout::from_text(mesh_text, format));
+  }
   for (ObstacleOptions& o : p.obstacles)
     if (o.shape == ObstacleShape::mesh) o.mesh = read_mesh(o.mesh_file);
   return s;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "io/mesh_io.hpp"
+#include "io/mesh_layout.hpp"
 #include "solver/problem.hpp"
 
 namespace malha::io {
@@ -23,6 +24,8 @@ struct Scene {
   std::vector<MeshFormat> formats{MeshFormat::obj};
   /// ParaView frames too ("vtu" in formats): frame_NNNNN.vtu with fields and frames.pvd.
   bool vtu = false;
+  /// A mesh surface's file layout: frames in the file's own format keep it (MeshLayout).
+  std::shared_ptr<const MeshLayout> surface_layout;
   /// "integrator": "auto": the method and dt are the cheapest run of a sweep's results.csv
   /// ("front", beside the scene) whose error is within "tolerance" metres; the run resolves
   /// them (problem.integrator and dt stay the scene's until it does).

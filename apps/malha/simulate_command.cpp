@@ -44,7 +44,14 @@ void write_frame(const Problem& p, const io::Scene& scene, RunDirectory& dir, lo
   char name[32];
   std::snprintf(name, sizeof name, "frame_%05ld", index);
   const PolygonSoup frame = p.output_frame(s.R);
-  for (const io::MeshFormat fmt : scene.formats) io::write_mesh(dir.file(std::string(name) + "." + name_of(fmt)), frame);
+  for (const io::MeshFormat fmt : scene.formats) {
+    const std::string path = dir.file(std::string(name) + "." + name_of(fmt));
+    // An imported mesh's frames in its own format are its file with the positions changed.
+    if (scene.surface_layout && scene.surface_layout->format() == fmt)
+      io::write_file_atomically(path, scene.surface_layout->format_with(frame.positions));
+    else
+      io::write_mesh(path, frame);
+  }
   if (paraview) paraview->write(index, s, frame, collisions);
 }
 
