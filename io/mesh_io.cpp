@@ -239,6 +239,8 @@ PolygonSoup parse_obj(const std::string& text, const std::string& name) {
     int kind;  // 0 vertex, 1 texture coordinate, 2 normal
   };
   std::vector<PendingIndex> pending;  // positive indices checked once the whole file is read
+  std::vector<double> uv;             // vt's u and v
+  std::vector<std::int32_t> corner_uv;
   static const char* kKind[3] = {"vertex", "texture coordinate", "normal"};
   static const char* kIndex[3] = {"vertex index", "texture coordinate index", "normal index"};
   long defined[3] = {0, 0, 0};  // v, vt, vn statements so far
@@ -276,7 +278,12 @@ PolygonSoup parse_obj(const std::string& text, const std::string& name) {
       const bool normal = kw == "vn";
       if (tk.size() < (normal ? 4u : 2u) || tk.size() > 4)
         r.fail(normal ? "a normal needs 3 coordinates" : "a texture coordinate needs 1 to 3 numbers");
-      for (std::size_t k = 1; k < tk.size(); ++k) (void)r.coordinate(tk[k]);
+      double t[2] = {0, 0};
+      for (std::size_t k = 1; k < tk.size(); ++k) {
+        const double x = r.coordinate(tk[k]);
+        if (!normal && k <= 2) t[k - 1] = x;
+      }
+      if (!normal) uv.insert(uv.end(), {t[0], t[1]});
       ++defined[normal ? 2 : 1];
     } else if (kw == "f") {
       if (tk.size() < 4)
@@ -303,7 +310,7 @@ PolygonSoup parse_obj(const std::string& text, const std::string& name) {
           r.fail("face corner " + quote_token(corner) + " is written differently from the face's first corner " + quote_token(tk[1]));
         face_form = form;
         const long resolved = index(parts[0], 0);
-        if (has_vt) (void)index(parts[1], 1);
+        corner_uv.push_back(has_vt ? static_cast<std::int32_t>(std::min(index(parts[1], 1), 0x7ffffffeL)) : -1);
         if (has_vn) (void)index(parts[2], 2);
         soup.face_vertices.push_back(static_cast<std::uint32_t>(std::min(resolved, 0xfffffffeL)));
       }
@@ -319,6 +326,10 @@ PolygonSoup parse_obj(const std::string& text, const std::string& name) {
                                          std::to_string(defined[p.kind]) + " " + kKind[p.kind] + (p.kind == 1 ? "s)" : "s)"));
   if (soup.num_faces() == 0) throw InputError(name, 0, "the mesh has no faces");
   finish_positions(soup, xyz);
+  if (!uv.empty()) {
+    soup.uv = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>>(uv.data(), static_cast<Eigen::Index>(uv.size() / 2), 2);
+    soup.corner_uv = std::move(corner_uv);
+  }
   return soup;
 }
 

@@ -251,6 +251,7 @@ void read_surface(ObjectReader r, Scene& s) {
     MeshSurfaceOptions mesh;
     mesh.file = beside(s.file, m.get<std::string>());
     mesh.weld = read_weld(r, "weld");
+    mesh.parameters = r.choice("parameters", mesh.parameters);
     r.finish();
     s.problem.surface = std::move(mesh);
     return;

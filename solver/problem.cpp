@@ -129,6 +129,47 @@ PolygonSoup Problem::output_frame(const Points& R) const {
   return out;
 }
 
+namespace {
+
+// Each mesh face's texture coordinates, corner by corner in mesh.vertices(f) order, from the
+// file's vt: the builder keeps the file's faces in order, possibly turned around or starting
+// elsewhere, and the corners are matched through file_to_vertex.
+std::vector<std::vector<Eigen::Vector2d>> mesh_texture_coordinates(const MeshSurfaceOptions& m, const Surface& surf) {
+  const PolygonSoup& soup = m.soup;
+  if (soup.corner_uv.size() != soup.face_vertices.size())
+    throw OptionError("surface.parameters", "\"uv\" needs texture coordinates (vt) at the face corners, and " + m.file +
+                                                " has none (\"intrinsic\" needs none)");
+  if (surf.mesh.num_faces() != soup.num_faces())
+    throw OptionError("surface.parameters", "\"uv\": building the mesh changed its faces, so they no longer match the file's vt");
+  std::vector<std::vector<Eigen::Vector2d>> out(soup.num_faces());
+  for (std::size_t f = 0; f < soup.num_faces(); ++f) {
+    const std::vector<Vertex> vs = surf.mesh.vertices(Face(static_cast<std::uint32_t>(f)));
+    const std::size_t k = soup.face_size(f), start = soup.face_start[f];
+    const std::string face = "face " + std::to_string(f + 1);
+    if (vs.size() != k) throw OptionError("surface.parameters", "\"uv\": " + face + " changed while the mesh was built");
+    for (std::size_t c = start; c < start + k; ++c)
+      if (soup.corner_uv[c] < 0)
+        throw OptionError("surface.parameters", "\"uv\": " + face + " has a corner without texture coordinates (vt)");
+    bool matched = false;
+    for (int dir : {1, -1})
+      for (std::size_t r = 0; r < k && !matched; ++r) {
+        auto corner = [&](std::size_t i) {
+          const std::size_t j = dir > 0 ? (r + i) % k : (r + k - i) % k;
+          return start + j;
+        };
+        bool all = true;
+        for (std::size_t i = 0; i < k && all; ++i) all = surf.file_to_vertex[soup.face_vertices[corner(i)]] == vs[i].idx();
+        if (!all) continue;
+        matched = true;
+        for (std::size_t i = 0; i < k; ++i) out[f].push_back(soup.uv.row(soup.corner_uv[corner(i)]).transpose());
+      }
+    if (!matched) throw OptionError("surface.parameters", "\"uv\": " + face + " does not match the built mesh's");
+  }
+  return out;
+}
+
+}  // namespace
+
 std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   auto p = std::make_shared<Problem>();
   Problem& s = *p;
@@ -173,7 +214,12 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
     try {
       // Topology the solver cannot take (not orientable, degenerate triangles) is the mesh's fault.
       surf = build_surface(m.soup, bo);
-      ops = mesh_operators(surf.mesh, surf.positions);
+      if (m.parameters == MeshParameters::uv) {
+        const std::vector<std::vector<Eigen::Vector2d>> face_uv = mesh_texture_coordinates(m, surf);
+        ops = mesh_operators(surf.mesh, surf.positions, &face_uv);
+      } else {
+        ops = mesh_operators(surf.mesh, surf.positions);
+      }
     } catch (const InputError&) {
       throw;
     } catch (const Error& e) {
@@ -210,8 +256,10 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   mat.constant_beta = mo.constant_beta;
   mat.tension_field = mo.compression == Compression::tension_field;
   mat.bending = mo.bending;
-  if (!grid && (mo.eta[0] != mo.eta[1] || mo.eta[1] != mo.eta[2]))
-    throw OptionError("material.eta", "imported meshes have no parameter directions: give one eta for all components");
+  const bool uv = !grid && std::get<MeshSurfaceOptions>(o.surface).parameters == MeshParameters::uv;
+  if (!grid && !uv && (mo.eta[0] != mo.eta[1] || mo.eta[1] != mo.eta[2]))
+    throw OptionError("material.eta", "an imported mesh with \"parameters\": \"intrinsic\" has no parameter directions: give one eta "
+                                      "for all components, or use \"uv\" (its texture coordinates)");
   s.mass_lumping = mo.mass_lumping;
   const Eigen::VectorXd density = mo.density_per_node.empty()
                                       ? Eigen::VectorXd::Constant(static_cast<Eigen::Index>(n), mo.density)

@@ -17,11 +17,23 @@
 
 namespace malha {
 
+/// What a mesh's strain is measured against.
+enum class MeshParameters {
+  intrinsic,  ///< each face's own orthonormal frame (an edge's direction first): isotropic only
+  uv,         ///< the file's texture coordinates (vt) as (a1, a2): the frame's first axis along a1
+};
+template <>
+struct EnumNames<MeshParameters> {
+  static constexpr std::pair<MeshParameters, const char*> table[] = {{MeshParameters::intrinsic, "intrinsic"},
+                                                                     {MeshParameters::uv, "uv"}};
+};
+
 /// A surface imported from a file.
 struct MeshSurfaceOptions {
   PolygonSoup soup;
   std::string file;                   ///< for messages
   std::optional<double> weld = -1.0;  ///< nullopt: no welding; < 0: the default relative tolerance
+  MeshParameters parameters = MeshParameters::intrinsic;
 };
 using SurfaceOptions = std::variant<GridSpec, MeshSurfaceOptions>;
 

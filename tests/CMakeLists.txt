@@ -51,6 +51,7 @@ add_executable(solver_tests
   solver/terms/term_test.cpp
   solver/terms/membrane_test.cpp
   solver/terms/bending_test.cpp
+  solver/terms/uv_parameters_test.cpp
   solver/integrators/dof_map_test.cpp
   solver/integrators/paper_scheme_test.cpp
   solver/integrators/implicit_newton_test.cpp

@@ -32,6 +32,10 @@ struct FaceList {
 /// Positions (one row per vertex) and their faces.
 struct PolygonSoup : FaceList {
   Eigen::MatrixX3d positions;
+  /// Texture coordinates (an OBJ's vt: u, v) and each face corner's vt index, -1 for a corner
+  /// without one; both empty when the file has no vt (OFF, or an OBJ without them).
+  Eigen::MatrixX2d uv;
+  std::vector<std::int32_t> corner_uv;
 
   std::size_t num_vertices() const { return static_cast<std::size_t>(positions.rows()); }
 };

@@ -112,15 +112,23 @@ void to_rest_frame(DifferenceOperators& ops, const Points& rest) {
   }
 }
 
-DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest) {
+DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest,
+                                   const std::vector<std::vector<Eigen::Vector2d>>* face_uv) {
   DifferenceOperators ops;
   ops.num_dofs = mesh.num_vertices();
   Triplets d[2];
   std::vector<double> weights;
   int row = 0;
+  // UV orientation: +1 where the texture runs counter-clockwise seen along the face's own
+  // normal; the mesh must agree with itself (mirrored charts would flip a1 against a2).
+  int first_sign = 0;
   for (Face f : mesh.faces()) {
     const std::vector<Vertex> vs = mesh.vertices(f);
     const std::size_t k = vs.size();
+    const std::vector<Eigen::Vector2d>* uv = face_uv ? &(*face_uv)[f.idx()] : nullptr;
+    Eigen::Vector3d face_normal = Eigen::Vector3d::Zero();  // Newell: the face's own winding
+    for (std::size_t i = 0; i < k; ++i)
+      face_normal += Eigen::Vector3d(rest.row(vs[i].idx())).cross(Eigen::Vector3d(rest.row(vs[(i + 1) % k].idx())));
     // A k-gon is the mean of its k fan triangulations (a quad: both diagonals at half weight),
     // so no diagonal is preferred. Each distinct triangle is one row, its vertices in index
     // order: the rows do not depend on where the face starts or which way it runs.
@@ -147,13 +155,35 @@ DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest)
       const Eigen::Vector3d e1 = (b - a).normalized(), e2 = n.normalized().cross(e1);
       // Rest coordinates in the triangle's frame; gradients of the three hat functions.
       const Eigen::Vector2d p[3] = {{0, 0}, {(b - a).dot(e1), (b - a).dot(e2)}, {(c - a).dot(e1), (c - a).dot(e2)}};
+      // The frame's axes: the edge's direction, or with texture coordinates dx/du.
+      Eigen::Vector2d axis1(1, 0);
+      if (uv) {
+        Eigen::Vector2d w[3];
+        for (int i = 0; i < 3; ++i)
+          for (std::size_t corner = 0; corner < k; ++corner)
+            if (vs[corner].idx() == tri[static_cast<std::size_t>(i)]) w[i] = (*uv)[corner];
+        Eigen::Matrix2d J, P;
+        J << w[1] - w[0], w[2] - w[0];
+        P << p[1] - p[0], p[2] - p[0];
+        const double det = J.determinant(), scale = (w[1] - w[0]).squaredNorm() + (w[2] - w[0]).squaredNorm();
+        if (!(std::abs(det) > 1e-12 * scale))
+          throw Error("face " + std::to_string(f.idx() + 1) + ": its texture coordinates (vt) have no area, so they give no parameter directions");
+        // det P > 0 along n; turned to the face's own normal, det J's sign is the texture's turn.
+        const int sign = (det > 0) == (n.dot(face_normal) > 0) ? 1 : -1;
+        if (first_sign == 0) first_sign = sign;
+        if (sign != first_sign)
+          throw Error("face " + std::to_string(f.idx() + 1) + ": its texture coordinates (vt) are flipped against the faces before it "
+                      "(a mirrored chart): parameters \"uv\" needs one orientation");
+        axis1 = (P * J.inverse()).col(0).normalized();
+      }
+      const Eigen::Vector2d axis2(-axis1.y(), axis1.x());
       for (int i = 0; i < 3; ++i) {
         const Eigen::Vector2d& pj = p[(i + 1) % 3];
         const Eigen::Vector2d& pk = p[(i + 2) % 3];
         // grad phi_i is perpendicular to the opposite edge, |grad| = 1 / height.
         const Eigen::Vector2d grad = Eigen::Vector2d(pj.y() - pk.y(), pk.x() - pj.x()) / (2 * area);
-        d[0].emplace_back(row, static_cast<int>(tri[static_cast<std::size_t>(i)]), grad.x());
-        d[1].emplace_back(row, static_cast<int>(tri[static_cast<std::size_t>(i)]), grad.y());
+        d[0].emplace_back(row, static_cast<int>(tri[static_cast<std::size_t>(i)]), grad.dot(axis1));
+        d[1].emplace_back(row, static_cast<int>(tri[static_cast<std::size_t>(i)]), grad.dot(axis2));
       }
       weights.push_back(share * area);
       ops.row_dof.push_back(tri[0]);

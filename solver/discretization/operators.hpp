@@ -56,6 +56,12 @@ void to_rest_frame(DifferenceOperators& ops, const Points& rest);
 /// depend on a face's first corner or direction. Triangles of no rest area get no row (an
 /// unwelded pole's). The rest metric is the identity, so the stretch energy is isotropic when
 /// eta11 = eta12 = eta22. No bending rows. Throws Error for a face of zero rest area.
-DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest);
+/// With `face_uv` (one texture coordinate per corner of each face, in mesh.vertices(f) order),
+/// each triangle's frame has its first axis along the rest dx/du, the direction in which the
+/// first parameter a1 = u grows at constant v, as a grid's a1 row runs: eta_11 and eta_22 then
+/// mean what they mean on a grid, in the physical metric. Throws Error naming the face for
+/// texture coordinates of zero area, or turned the other way than the rest of the mesh's.
+DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest,
+                                   const std::vector<std::vector<Eigen::Vector2d>>* face_uv = nullptr);
 
 }  // namespace malha
