@@ -2,12 +2,14 @@
 // Problems for the solver tests, written as scene JSON (the format users write) and built
 // through the library's public API.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <string>
 
 #include "io/scene.hpp"
 #include "solver/problem.hpp"
+#include "solver/simulation.hpp"
 
 namespace malha::testing {
 
@@ -29,6 +31,20 @@ inline std::string flipped_copy(const std::string& name) {
   const auto path = std::filesystem::temp_directory_path() / ("malha_flipped_" + name);
   io::write_mesh(path.string(), s);
   return path.string();
+}
+
+/// A scene run for a simulated time T (rounded to whole steps of its dt), and its problem.
+struct Result {
+  State state;
+  std::shared_ptr<const Problem> setup;
+};
+inline Result run(const std::string& json, double T) {
+  Result r{State{}, problem_from_json(json, "t.json")};
+  Simulation sim(r.setup);
+  r.state = r.setup->initial_state();
+  const long steps = std::lround(T / r.setup->integrator.dt);
+  for (long k = 0; k < steps; ++k) sim.advance(r.state);
+  return r;
 }
 
 /// Kinetic energy 1/2 sum m |v|^2.

@@ -18,19 +18,8 @@ std::string sheet(const char* integrator, double dt, const char* extra = "") {
          R"(, "integrator": ")" + integrator + R"(", "fixed": [{"node": [12, 0]}, {"node": [12, 12]}]})";
 }
 
-struct Result {
-  State state;
-  std::shared_ptr<const Problem> setup;
-};
-
-Result run(const std::string& json, double T) {
-  Result r{State{}, testing::problem_from_json(json, "t.json")};
-  Simulation sim(r.setup);
-  r.state = r.setup->initial_state();
-  const long steps = std::lround(T / r.setup->integrator.dt);
-  for (long k = 0; k < steps; ++k) sim.advance(r.state);
-  return r;
-}
+using testing::Result;
+using testing::run;
 
 // Every implicit integrator with each time scheme.
 struct Implicit {

@@ -11,19 +11,8 @@
 namespace malha {
 namespace {
 
-struct Result {
-  State state;
-  std::shared_ptr<const Problem> setup;
-};
-
-Result run(const std::string& json, double T) {
-  Result r{State{}, testing::problem_from_json(json, "t.json")};
-  Simulation sim(r.setup);
-  r.state = r.setup->initial_state();
-  const long steps = std::lround(T / r.setup->integrator.dt);
-  for (long k = 0; k < steps; ++k) sim.advance(r.state);
-  return r;
-}
+using testing::Result;
+using testing::run;
 
 // Figure 1's light sheet (eta 0.3, density 0.02) held at two corners.
 std::string figure1(const std::string& keys, double dt) {
