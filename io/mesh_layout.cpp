@@ -48,7 +48,8 @@ std::vector<Line> split_lines(std::string_view text) {
   return lines;
 }
 
-long to_long(std::string_view s) {
+long to_long(std::string_view s) {  // as the readers take it: an optional '+'
+  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
   long v = 0;
   std::from_chars(s.data(), s.data() + s.size(), v);
   return v;
@@ -154,12 +155,15 @@ std::string MeshLayout::format_with(const Eigen::MatrixX3d& positions) const {
   for (const auto& face : faces_) {
     // The face's vector area (Newell): exact for a planar polygon, the mean plane's otherwise.
     Eigen::RowVector3d area = Eigen::RowVector3d::Zero();
+    bool inside = true;
+    for (const auto& corner : face) inside = inside && corner.first >= 0 && corner.first < positions.rows();
+    if (!inside) throw Error("a face of the mesh file's layout has a vertex index out of range");
     for (std::size_t c = 0; c < face.size(); ++c) {
       const Eigen::RowVector3d p = positions.row(face[c].first), q = positions.row(face[(c + 1) % face.size()].first);
       area += 0.5 * p.cross(q);
     }
     for (const auto& [v, n] : face)
-      if (n >= 0) normals.row(n) += area;
+      if (n >= 0 && n < normals.rows()) normals.row(n) += area;
   }
   std::string out;
   out.reserve(static_cast<std::size_t>(positions.rows()) * 60 + normals_ * 60);

@@ -144,24 +144,41 @@ std::vector<std::vector<Eigen::Vector2d>> mesh_texture_coordinates(const MeshSur
   std::vector<std::vector<Eigen::Vector2d>> out(soup.num_faces());
   for (std::size_t f = 0; f < soup.num_faces(); ++f) {
     const std::vector<Vertex> vs = surf.mesh.vertices(Face(static_cast<std::uint32_t>(f)));
-    const std::size_t k = soup.face_size(f), start = soup.face_start[f];
+    const std::size_t start = soup.face_start[f];
     const std::string face = "face " + std::to_string(f + 1);
-    if (vs.size() != k) throw OptionError("surface.parameters", "\"uv\": " + face + " changed while the mesh was built");
-    for (std::size_t c = start; c < start + k; ++c)
+    for (std::size_t c = start; c < soup.face_start[f + 1]; ++c)
       if (soup.corner_uv[c] < 0)
         throw OptionError("surface.parameters", "\"uv\": " + face + " has a corner without texture coordinates (vt)");
+    // The file's corners on the welded vertices; neighbours welded into one (a pole quad's two
+    // pole corners) become one corner at the mean of their texture coordinates, as the mesh
+    // builder makes one of them.
+    std::vector<std::pair<std::uint32_t, std::vector<Eigen::Vector2d>>> corners;
+    for (std::size_t c = start; c < soup.face_start[f + 1]; ++c) {
+      const std::uint32_t v = surf.file_to_vertex[soup.face_vertices[c]];
+      const Eigen::Vector2d t = soup.uv.row(soup.corner_uv[c]).transpose();
+      if (!corners.empty() && corners.back().first == v) corners.back().second.push_back(t);
+      else corners.push_back({v, {t}});
+    }
+    if (corners.size() > 1 && corners.front().first == corners.back().first) {
+      corners.front().second.insert(corners.front().second.end(), corners.back().second.begin(), corners.back().second.end());
+      corners.pop_back();
+    }
+    const std::size_t k = corners.size();
+    if (vs.size() != k) throw OptionError("surface.parameters", "\"uv\": " + face + " changed while the mesh was built");
+    auto mean = [](const std::vector<Eigen::Vector2d>& ts) {
+      Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+      for (const Eigen::Vector2d& t : ts) sum += t;
+      return Eigen::Vector2d(sum / static_cast<double>(ts.size()));
+    };
     bool matched = false;
     for (int dir : {1, -1})
       for (std::size_t r = 0; r < k && !matched; ++r) {
-        auto corner = [&](std::size_t i) {
-          const std::size_t j = dir > 0 ? (r + i) % k : (r + k - i) % k;
-          return start + j;
-        };
+        auto corner = [&](std::size_t i) { return dir > 0 ? (r + i) % k : (r + k - i) % k; };
         bool all = true;
-        for (std::size_t i = 0; i < k && all; ++i) all = surf.file_to_vertex[soup.face_vertices[corner(i)]] == vs[i].idx();
+        for (std::size_t i = 0; i < k && all; ++i) all = corners[corner(i)].first == vs[i].idx();
         if (!all) continue;
         matched = true;
-        for (std::size_t i = 0; i < k; ++i) out[f].push_back(soup.uv.row(soup.corner_uv[corner(i)]).transpose());
+        for (std::size_t i = 0; i < k; ++i) out[f].push_back(mean(corners[corner(i)].second));
       }
     if (!matched) throw OptionError("surface.parameters", "\"uv\": " + face + " does not match the built mesh's");
   }

@@ -65,7 +65,7 @@ class SizedUmfPackLU : public Eigen::UmfPackLU<SparseMatrix> {
 class SizedSimplicialLDLT : public Eigen::SimplicialLDLT<SparseMatrix> {
  public:
   double factor_entries() const {
-    return static_cast<double>(m_nonZerosPerCol.size() ? m_nonZerosPerCol.sum() : 0) + static_cast<double>(m_nonZerosPerCol.size());
+    return m_nonZerosPerCol.cast<double>().sum() + static_cast<double>(m_nonZerosPerCol.size());
   }
 };
 

@@ -106,8 +106,8 @@ double StretchTerm::add_gradient(const Points& R, double sign, Points& G) const 
     const double g22 = d[1][0] * d[1][0] + d[1][1] * d[1][1] + d[1][2] * d[1][2];
     const double e11 = g11 - G0_(q, 0), e12 = g12 - G0_(q, 1), e22 = g22 - G0_(q, 2);
     double a11 = eta_(q, 0) * e11, a12 = eta_(q, 1) * e12, a22 = eta_(q, 2) * e22;
-    energy += 0.25 * ops_->weight[q] * (a11 * e11 + 2 * a12 * e12 + a22 * e22);
     if (tension_field_) project_onto_tension(a11, a12, a22);
+    energy += 0.25 * ops_->weight[q] * (a11 * e11 + 2 * a12 * e12 + a22 * e22);
     const double w = sign * ops_->weight[q];
     double f[2][3];
     for (int j = 0; j < 3; ++j) {
@@ -126,6 +126,18 @@ double StretchTerm::add_gradient(const Points& R, double sign, Points& G) const 
 
 double StretchTerm::energy(const Points& R) const {
   const Eigen::MatrixX3d d = metric(R) - G0_;
+  if (tension_field_) {
+    // The tension field's energy: the projected stress against the strain, so a compressed
+    // (wrinkled) direction stores nothing, as its force does no work there. Not an exact
+    // potential of the projected force on mixed rows; the energy balance is not checked closely.
+    double energy = 0;
+    for (Eigen::Index q = 0; q < d.rows(); ++q) {
+      double a11 = eta_(q, 0) * d(q, 0), a12 = eta_(q, 1) * d(q, 1), a22 = eta_(q, 2) * d(q, 2);
+      project_onto_tension(a11, a12, a22);
+      energy += 0.25 * ops_->weight[q] * (a11 * d(q, 0) + 2 * a12 * d(q, 1) + a22 * d(q, 2));
+    }
+    return energy;
+  }
   const Eigen::MatrixX3d e = eta_.cwiseProduct(d.cwiseProduct(d));
   return 0.25 * (ops_->weight.array() * (e.col(0) + 2 * e.col(1) + e.col(2)).array()).sum();
 }

@@ -121,5 +121,26 @@ TEST(EnergyBalance, AGrossBlowUpWithoutAPotentialIsStopped) {
   EXPECT_LT(extent.norm(), 2.0);
 }
 
+TEST(EnergyBalance, ATensionFieldSheetCompressedByItsHandlesRunsOn) {
+  // The other side of the gross check: handles pushing a tension-field sheet's edges 0.6 of its
+  // length together. Compressed, the tension field stores nothing (its energy is the projected
+  // stress against the strain), so no energy appears that the handles' work does not explain:
+  // measured 0 J stored, 4.3e-4 J of handle work, -1.9e-5 J residual after 2 s.
+  std::string fixed;
+  for (int j = 0; j < 13; ++j)
+    fixed += std::string(j ? ", " : "") + "{\"node\": [0, " + std::to_string(j) + "], \"path\": [[0, 0, 0, 0], [2, 0, 0, 0.3]]}, " +
+             "{\"node\": [12, " + std::to_string(j) + "], \"path\": [[0, 0, 0, 0], [2, 0, 0, -0.3]]}";
+  const auto p = testing::problem_from_json(R"({"surface": {"kind": "plane", "rows": 13, "cols": 13},
+    "material": {"eta": 0.3, "density": 0.02, "damping": 0.04, "compression": "tension_field"}, "gravity": [0, 0, 0],
+    "dt": 0.002, "fixed": [)" + fixed + "]}");
+  Simulation sim(p);
+  State s = p->initial_state();
+  for (int k = 0; k < 1000; ++k) ASSERT_NO_THROW(sim.advance(s)) << "step " << k + 1;
+  const EnergyLedger& e = sim.energy().ledger();
+  EXPECT_LT(e.stretch, 1e-6);
+  EXPECT_GT(e.handle_work, 1e-4);
+  EXPECT_LT(std::abs(e.residual), 0.1 * e.handle_work);
+}
+
 }  // namespace
 }  // namespace malha

@@ -20,7 +20,8 @@ constexpr int kRings = 16, kColumns = 24;
 // An exporter-style UV sphere of radius 0.5 (seam and pole vertices duplicated), written to
 // the temporary directory: vt = (ring / R, column / C), so u runs pole to pole as a grid
 // sphere's rows do. `corner_vt` may change a face's vt indices.
-std::string uv_sphere(const std::string& name, const std::function<void(int face, int* vt, int n)>& corner_vt = nullptr) {
+std::string uv_sphere(const std::string& name, const std::function<void(int face, int* vt, int n)>& corner_vt = nullptr,
+                      bool pole_quads = false) {
   const auto path = std::filesystem::temp_directory_path() / name;
   std::ofstream out(path);
   auto id = [](int i, int j) { return i * (kColumns + 1) + j + 1; };
@@ -39,8 +40,10 @@ std::string uv_sphere(const std::string& name, const std::function<void(int face
     for (int j = 0; j < kColumns; ++j, ++face) {
       int v[4] = {id(i, j), id(i, j + 1), id(i + 1, j + 1), id(i + 1, j)};  // counter-clockwise from outside
       int n = 4;
-      if (i == 0) v[1] = v[2], v[2] = v[3], n = 3;      // the north pole's triangle
-      if (i == kRings - 1) n = 3, v[2] = v[3];          // the south pole's
+      // The poles' triangles, or (as some exporters write them) quads with two corners on the
+      // pole's copies, which welding collapses.
+      if (i == 0 && !pole_quads) v[1] = v[2], v[2] = v[3], n = 3;
+      if (i == kRings - 1 && !pole_quads) n = 3, v[2] = v[3];
       int vt[4] = {v[0], v[1], v[2], v[3]};
       if (corner_vt) corner_vt(face, vt, n);
       out << "f";
@@ -109,6 +112,17 @@ std::string error_of(const std::string& surface) {
     return e.what();
   }
   return "";
+}
+
+TEST(UvParameters, PoleQuadsCollapsedByWeldingTakeTheirCornersMeanTextureCoordinate) {
+  // A pole quad's two pole corners weld into one vertex; its triangle takes the mean of their
+  // vt. The inflated shape is the pole-triangle file's to 1e-3 (polar radius measured 0.45794
+  // against 0.45797).
+  const Shape tri = inflate(mesh(uv_sphere("malha_uv_sphere.obj"), "uv"), "[10, 1, 1]");
+  const Shape quads = inflate(mesh(uv_sphere("malha_uv_pole_quads.obj", nullptr, true), "uv"), "[10, 1, 1]");
+  std::printf("polar radius: pole triangles %.5f, pole quads %.5f\n", tri.polar, quads.polar);
+  EXPECT_NEAR(quads.polar, tri.polar, 1e-3);
+  EXPECT_NEAR(quads.equatorial, tri.equatorial, 1e-3);
 }
 
 TEST(UvParameters, BadTextureCoordinatesAreRefusedNamingTheFace) {
