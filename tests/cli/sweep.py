@@ -8,8 +8,8 @@
   a row of the CSV, and every measured row of the CSV is plotted;
 - stability where methods fail: the explicit and the paper's scheme diverge past their limits
   and the sweep records the step; the implicit methods stay finite and bounded everywhere;
-- the manifest run entry by entry by GNU parallel, then collected, gives the same results as
-  the sweep run in one process (every column but the wall time);
+- the manifest run entry by entry by GNU parallel, then collected, and by --jobs 2 give the
+  same results as the sweep run in one process (every column but the wall time);
 - --tolerance picks a configuration from that front whose error, measured on another scene
   (heavier, stiffer, held elsewhere) against that scene's own reference, is within it;
 - `simulate` of a divergent explicit or paper run exits 3 naming the method and the step, with
@@ -111,6 +111,16 @@ for a, b in zip(rows, prows):
     b2 = {k: v for k, v in b.items() if k != "wall_seconds"}
     check(a2 == b2, f"entry {a['index']} differs between one process and GNU parallel: {a2} / {b2}")
 check(len(prows) == len(rows), "GNU parallel's results have another number of rows")
+
+# The same manifest run by the program's own --jobs 2 (each entry its own process).
+jobs = os.path.join(work, "jobs")
+run(["sweep", fig1, "--out", jobs, "--plan-only"] + choices)
+r = run(["sweep", "--run", jobs, "--jobs", "2", "--no-charts"])
+check(f"sweep [{n}/{n}]" in r.stderr, f"--jobs 2: no progress line for the last entry: {r.stderr[-500:]}")
+for a, b in zip(rows, rows_of(jobs)):
+    a2 = {k: v for k, v in a.items() if k != "wall_seconds"}
+    b2 = {k: v for k, v in b.items() if k != "wall_seconds"}
+    check(a2 == b2, f"entry {a['index']} differs between one process and --jobs 2: {a2} / {b2}")
 
 # --tolerance on the front, then the choice measured on a scene not used to build it.
 tol = 0.005
