@@ -61,6 +61,7 @@ add_library(malha_topology
   topology/weld.cpp
   topology/grid.cpp
   topology/grid_walk.cpp
+  topology/mesh_generators.cpp
   topology/validity.cpp)
 add_library(malha::topology ALIAS malha_topology)
 target_include_directories(malha_topology PUBLIC ${PROJECT_SOURCE_DIR})
@@ -119,6 +120,7 @@ add_executable(malha
   apps/malha/view_command.cpp
   apps/malha/sweep.cpp
   apps/malha/sweep_command.cpp
+  apps/malha/generate_command.cpp
   apps/malha/checkpoint.cpp)
 target_link_libraries(malha PRIVATE malha::io malha::solver nlohmann_json::nlohmann_json CLI11::CLI11 malha_warnings)
 # The viewer page's template, compiled in (apps/malha/viewer.html).

@@ -360,9 +360,20 @@ std::string format_obj(const PolygonSoup& soup) {
                                 soup.positions(i, 1), soup.positions(i, 2));
     out.append(buf, static_cast<std::size_t>(n));
   }
+  // Texture coordinates when every corner has one (an OBJ face cannot mix v and v/vt corners).
+  const bool uv = soup.uv.rows() > 0 && soup.corner_uv.size() == soup.face_vertices.size() &&
+                  std::all_of(soup.corner_uv.begin(), soup.corner_uv.end(), [](std::int32_t t) { return t >= 0; });
+  if (uv)
+    for (Eigen::Index i = 0; i < soup.uv.rows(); ++i) {
+      const int n = std::snprintf(buf, sizeof buf, "vt %.17g %.17g\n", soup.uv(i, 0), soup.uv(i, 1));
+      out.append(buf, static_cast<std::size_t>(n));
+    }
   for (std::size_t f = 0; f < soup.num_faces(); ++f) {
     out += 'f';
-    for (auto it = soup.face_begin(f); it != soup.face_end(f); ++it) out += " " + std::to_string(*it + 1);
+    for (std::size_t c = soup.face_start[f]; c < soup.face_start[f + 1]; ++c) {
+      out += " " + std::to_string(soup.face_vertices[c] + 1);
+      if (uv) out += "/" + std::to_string(soup.corner_uv[c] + 1);
+    }
     out += '\n';
   }
   return out;

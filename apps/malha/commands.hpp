@@ -17,6 +17,7 @@ Command add_view_command(CLI::App& app);
 Command add_render_command(CLI::App& app);
 Command add_sweep_command(CLI::App& app);
 Command add_collect_command(CLI::App& app);
+Command add_generate_command(CLI::App& app);
 
 /// Exit code for bad input (malformed file, bad option value).
 constexpr int kExitBadInput = 2;

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
       malha::app::add_render_command(app),
       malha::app::add_sweep_command(app),
       malha::app::add_collect_command(app),
+      malha::app::add_generate_command(app),
   };
   try {
     app.parse(argc, argv);

@@ -1,11 +1,14 @@
 #pragma once
 // Bending of an imported mesh (a general polygon mesh has no second differences): the
 // discrete-shell hinge energy (Grinspun et al. 2003),
-//   E = sum_edges k_e (theta_e - theta0_e)^2,   k_e = xi * 3 |e0|^2 / (A0 + A0'),
-// theta_e the signed angle between the unit normals of the edge's two faces (each face's
-// normal is its vector area normalised, so quads and n-gons need no diagonal) and theta0_e its
-// rest value. It is a true potential: the force is its exact gradient. The Hessian given to
-// implicit integrators is its Gauss-Newton part 2 k grad(theta) grad(theta)^T (positive
+//   E = sum_edges k_e Phi_e (theta_e - theta0_e)^2,   k_e = xi * 3 |e0|^2 / (A0 + A0'),
+// theta_e the signed angle between the unit normals of the edge's two triangles and theta0_e
+// its rest value; Phi_e is 1 unless a triangle has lost most of its area, and then fades the
+// hinge out (hinge_bending.cpp says why). A polygon mesh takes the mean of the energies of its triangulations (a
+// quad's two diagonals at half weight each, an n-gon's n fans at 1/n): no diagonal is
+// preferred, and a quad folded along a diagonal bends like any other fold. It is a true
+// potential: the force is its exact gradient. The Hessian given to
+// implicit integrators is its Gauss-Newton part 2 k Phi grad(theta) grad(theta)^T (positive
 // semi-definite, exact at every state where theta = theta0); the paper's scheme takes the
 // scalar stiffness of the rest hinges, 2 k w w^T with w the normal component of grad(theta)
 // at rest, implicitly and the rest of the force as a lagged load.
@@ -20,7 +23,7 @@ namespace malha {
 class HingeBendingTerm final : public ElasticTerm {
  public:
   /// `faces` oriented consistently (outward on closed components); `xi` per DOF (isotropic).
-  /// Every edge shared by exactly two faces is a hinge.
+  /// Every edge shared by exactly two faces is a hinge, and every diagonal of a triangulation.
   HingeBendingTerm(FaceList faces, const Points& rest, const Eigen::VectorXd& xi);
 
   std::string name() const override { return "bending"; }
@@ -41,16 +44,19 @@ class HingeBendingTerm final : public ElasticTerm {
 
  private:
   struct Hinge {
-    std::uint32_t face[2];  // face 0 runs tail -> tip along the edge, face 1 tip -> tail
+    std::uint32_t face[2];  // triangles: 0 runs tail -> tip along the edge, 1 tip -> tail
     std::uint32_t tail, tip;
     double stiffness, rest_angle;
+    double rest_area2[2];  // |vector area|^2 of each triangle at rest
     std::vector<std::uint32_t> dofs;  // every vertex of both faces
   };
   // theta and d theta / d x for the hinge's dofs (3 per dof).
   double angle(const Hinge& h, const Points& R, std::vector<Eigen::Vector3d>* gradient) const;
   static double turn(const Hinge& h, double theta);
+  // The factor that fades a hinge out as one of its triangles loses its area (see the .cpp).
+  double fade(const Hinge& h, const Points& R, std::vector<Eigen::Vector3d>* gradient) const;
 
-  FaceList faces_;
+  FaceList faces_;  // the triangles of every triangulation
   Points rest_;
   std::vector<Hinge> hinges_;
   SparseMatrix pattern_;

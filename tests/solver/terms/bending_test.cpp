@@ -101,13 +101,14 @@ double hung_sphere_height(double xi, const char* integrator, double dt) {
 
 TEST(Bending, ImportedMeshBendsAtItsHingesWithBothIntegrators) {
   // Hung from one vertex the membrane sphere stretches into a 3.26 m bag; bending holds it
-  // rounder (measured 2.84 m at xi = 0.01, 2.48 m at xi = 0.1), and the implicit integrator
-  // comes to the same equilibrium as the paper's scheme.
+  // rounder (measured 2.83 m at xi = 0.01, 2.40 m at xi = 0.1, its quads bending as the mean
+  // of their two triangulations), and the implicit integrator comes to the same equilibrium
+  // as the paper's scheme.
   const double membrane = hung_sphere_height(0.0, "paper", 0.005);
   const double soft = hung_sphere_height(0.01, "paper", 0.005), stiff = hung_sphere_height(0.1, "paper", 0.005);
   EXPECT_NEAR(membrane, 3.26, 0.02);
-  EXPECT_NEAR(soft, 2.837, 0.005);
-  EXPECT_NEAR(stiff, 2.483, 0.005);
+  EXPECT_NEAR(soft, 2.828, 0.005);
+  EXPECT_NEAR(stiff, 2.399, 0.005);
   EXPECT_NEAR(hung_sphere_height(0.1, "implicit", 0.02), stiff, 1e-5);
 }
 

@@ -354,5 +354,38 @@ TEST(Terms, HingeTurningThroughPiIsAShortTurnNotAFullOne) {
   expect_potential(h, folded);
 }
 
+TEST(Terms, HingeForceStaysBoundedAsATriangleLosesItsArea) {
+  // The second triangle's apex pulled onto the edge (area 1e-2 down to 1e-8 of its rest area)
+  // while the hinge is turned 0.5 rad: a plain hinge's force grows as 1 / area; the faded one
+  // peaks near 3% of the rest area and falls with the area after that, its energy to zero.
+  FaceList faces;
+  faces.add_face({0, 1, 2});
+  faces.add_face({1, 0, 3});
+  const Points rest = hinge_pair(0.0);
+  const HingeBendingTerm h(faces, rest, Eigen::VectorXd::Constant(4, 1.0));
+  ASSERT_EQ(h.num_hinges(), 1u);
+  const double k = h.energy(hinge_pair(0.1)) / (0.1 * 0.1);
+  double previous = 0;
+  for (double fraction : {1e-2, 1e-4, 1e-6, 1e-8}) {
+    SCOPED_TRACE(fraction);
+    Points R = hinge_pair(0.5);
+    R.row(3) = Eigen::RowVector3d(0.5, 0, 0) + fraction * (R.row(3) - Eigen::RowVector3d(0.5, 0, 0));
+    const Points F = force_of(h, R);
+    const double largest = F.cwiseAbs().maxCoeff();
+    EXPECT_TRUE(F.allFinite());
+    EXPECT_LT(largest, 50 * k);
+    if (previous > 0) {
+      EXPECT_LT(largest, 0.05 * previous) << "falls with the area";
+    }
+    previous = largest;
+    EXPECT_LT(h.energy(R), 2 * fraction * fraction / (0.03 * 0.03) * k * 0.25);
+    expect_potential(h, R, 1e-3 * fraction, 1e-4);
+  }
+  // Near rest the fade is 1 to 0.3%: half the area costs the plain hinge's energy to 0.3%.
+  Points half = hinge_pair(0.3);
+  half.row(3) = Eigen::RowVector3d(0.5, 0, 0) + 0.5 * (half.row(3) - Eigen::RowVector3d(0.5, 0, 0));
+  EXPECT_NEAR(h.energy(half), k * 0.3 * 0.3, 3e-3 * k * 0.09);
+}
+
 }  // namespace
 }  // namespace malha
