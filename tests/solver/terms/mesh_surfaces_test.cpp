@@ -1,0 +1,259 @@
+// Imported meshes as full surfaces: every mesh in data/meshes is force-free at rest and under
+// rigid motions; a small mesh's rest stiffness has exactly the six rigid modes as its null
+// space; a generator's grid written as a UV-mapped OBJ converges to the grid-stencil result
+// of the same scene as both are refined; an irregular mesh refined converges to the tension
+// law's radius.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <array>
+#include <cstdio>
+#include <filesystem>
+
+#include "io/mesh_io.hpp"
+#include "solver/integrators/dof_map.hpp"
+#include "tests/solver/problems.hpp"
+#include "topology/mesh_generators.hpp"
+
+namespace malha {
+namespace {
+
+namespace fs = std::filesystem;
+using ProblemPtr = std::shared_ptr<const Problem>;
+
+std::string write_temp(const std::string& name, const PolygonSoup& soup) {
+  const std::string path = (fs::temp_directory_path() / ("malha_mesh_surfaces_" + name)).string();
+  io::write_mesh(path, soup);
+  return path;
+}
+
+std::string surface_json(const std::string& file, bool uv) {
+  return R"({"mesh": ")" + file + R"(", "parameters": ")" + (uv ? "uv" : "intrinsic") + R"("})";
+}
+
+bool has_uv(const std::string& file) { return io::read_mesh(file).uv.rows() > 0; }
+
+Eigen::VectorXd flat(const Points& P) {
+  Eigen::VectorXd v(P.size());
+  for (Eigen::Index i = 0; i < P.rows(); ++i) v.segment<3>(3 * i) = P.row(i).transpose();
+  return v;
+}
+
+TEST(MeshSurfaces, EveryDataMeshIsForceFreeAtRestAndUnderRigidMotions) {
+  // Stretch and hinge bending, in uv mode (an anisotropic material) where the file has vt.
+  // The reference scale is the force of a 1% uniform stretch of the same mesh: at rest the
+  // force is below that of a 1e-12 strain, rigidly moved below that of a 1e-10 strain (the
+  // rounding of coordinates near 1 on triangles 0.03 across; measured up to 7e-12).
+  int tested = 0;
+  for (const auto& entry : fs::directory_iterator(std::string(MALHA_DATA_DIR) + "/meshes")) {
+    const std::string file = entry.path().string();
+    if (entry.path().extension() != ".obj" && entry.path().extension() != ".off") continue;
+    SCOPED_TRACE(file);
+    const bool uv = has_uv(file);
+    const ProblemPtr p = testing::problem_from_json(R"({"surface": )" + surface_json(file, uv) + R"(, "material": {"eta": )" +
+                                                    (uv ? "[0.6, 0.2, 1.4]" : "0.8") + R"(, "xi": 0.01}})");
+    ASSERT_NE(p->elastic->hinges(), nullptr);
+    const ElasticModel& e = *p->elastic;
+    const double scale = e.elastic_force(1.01 * p->rest).cwiseAbs().maxCoeff();
+    ASSERT_GT(scale, 0);
+    EXPECT_LT(e.elastic_force(p->rest).cwiseAbs().maxCoeff(), 1e-10 * scale) << "rest";
+    for (const auto& [angle, axis] : {std::pair<double, Eigen::Vector3d>{0.7, {1, 2, -1}}, {2.9, {0, 0, 1}}, {-1.3, {3, -1, 2}}}) {
+      const Eigen::Matrix3d Q = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
+      const Points moved = (p->rest * Q.transpose()).rowwise() + Eigen::RowVector3d(0.3, -1.2, 0.4);
+      EXPECT_LT(e.elastic_force(moved).cwiseAbs().maxCoeff(), 1e-8 * scale) << "rotation " << angle;
+      EXPECT_LT(std::abs(e.energy(moved)), 1e-20 + 1e-14 * e.energy(1.01 * p->rest));
+    }
+    ++tested;
+  }
+  EXPECT_EQ(tested, 7);
+}
+
+// The eigenvalues of the Hessian of the elastic energy at rest, every DOF free, ascending,
+// over the largest.
+Eigen::VectorXd rest_spectrum(const ProblemPtr& p) {
+  const ElasticModel& e = *p->elastic;
+  const int n = static_cast<int>(p->rest.rows());
+  std::vector<int> all(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) all[static_cast<std::size_t>(i)] = i;
+  BlockHessian H(e.pattern(), all, n);
+  H.set_zero();
+  e.add_hessian(p->rest, e.freeze(p->rest), H);
+  const Eigen::MatrixXd dense = Eigen::MatrixXd(H.matrix());
+  EXPECT_LT((dense - dense.transpose()).cwiseAbs().maxCoeff(), 1e-12 * dense.cwiseAbs().maxCoeff());
+  // Rigid motions are in the null space by invariance; the count says there is nothing else.
+  for (int k = 0; k < 6; ++k) {
+    Points mode = Points::Zero(n, 3);
+    if (k < 3) mode.col(k).setOnes();
+    else
+      for (int i = 0; i < n; ++i)
+        mode.row(i) = Eigen::Vector3d::Unit(k - 3).cross(Eigen::Vector3d(p->rest.row(i).transpose())).transpose();
+    const Eigen::VectorXd v = flat(mode);
+    EXPECT_LT((dense * v).norm(), 1e-10 * dense.norm() * v.norm()) << "rigid mode " << k;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(dense, Eigen::EigenvaluesOnly);
+  return eig.eigenvalues() / eig.eigenvalues().maxCoeff();
+}
+
+TEST(MeshSurfaces, RestStiffnessHasOnlyTheSixRigidModesAsItsNullSpace) {
+  // Small closed meshes of every kind in data/meshes, stretch only and with bending. The
+  // softest deformation's eigenvalue is reported and must stand clear of the six rigid ones,
+  // which are zero to rounding (measured below 4e-16 of the largest; the softest 4.9e-4 to
+  // 6.2e-2).
+  struct Case {
+    const char* name;
+    PolygonSoup soup;
+    bool uv;
+  };
+  GridSpec torus;
+  torus.kind = GridKind::torus;
+  torus.rows = 6, torus.cols = 9, torus.radius = 0.5, torus.tube = 0.2;
+  GridSpec sphere;
+  sphere.kind = GridKind::sphere;
+  sphere.rows = 6, sphere.cols = 8;
+  const std::vector<Case> cases{{"irregular_sphere", irregular_sphere(4, 0.5, 7), false},
+                                {"genus2", genus2(1), false},
+                                {"quad_sphere", quad_sphere(2, 0.5, 0.15, 3), false},
+                                {"uv_torus", exported_grid(torus).soup, true},
+                                {"uv_sphere", exported_grid(sphere).soup, true}};
+  for (const Case& c : cases) {
+    const std::string file = write_temp(std::string(c.name) + (c.uv ? ".obj" : ".off"), c.soup);
+    for (const char* xi : {"0", "0.01"}) {
+      SCOPED_TRACE(std::string(c.name) + " xi " + xi);
+      const Eigen::VectorXd s = rest_spectrum(testing::problem_from_json(
+          R"({"surface": )" + surface_json(file, c.uv) + R"(, "material": {"eta": )" + (c.uv ? "[0.6, 0.2, 1.4]" : "0.8") +
+          R"(, "xi": )" + xi + "}}"));
+      const long zero = (s.array() < 1e-10).count();
+      std::printf("%-17s xi %-5s %4ld DOFs: %ld zero, |lambda_1..6| <= %.1e, lambda_7 = %.2e, next %.2e (of the largest)\n", c.name, xi,
+                  static_cast<long>(s.size()), zero, s.head(6).cwiseAbs().maxCoeff(), s[6], s[zero]);
+      EXPECT_GT(s.minCoeff(), -1e-12) << "positive semi-definite";
+      EXPECT_LT(s.head(6).cwiseAbs().maxCoeff(), 1e-12);
+      // A torus of revolution's grid is made of planar trapezoids, and as a membrane it has one
+      // infinitesimal flex beyond the rigid motions (lambda_7 = 1e-16, lambda_8 = 1.1e-4):
+      // the stretch energy's Hessian cannot see it, the hinges can.
+      const bool flexible = std::string(c.name) == "uv_torus" && std::string(xi) == "0";
+      EXPECT_EQ(zero, flexible ? 7 : 6);
+      EXPECT_GT(s[zero], 1e-4);
+    }
+  }
+}
+
+
+// One scene on a generator's grid and on the same grid exported as a UV-mapped OBJ (parameters
+// "uv"): the RMS distance between them at the grid's nodes after T, over the surface's size.
+// `fixed_row`: a row of nodes held (-1: none).
+// `turned`: the file's vt turned a quarter turn, (u, v) -> (v, -u), so that a1 runs along the
+// grid's a2 (the control: the gap must then be large).
+double grid_mesh_gap(GridSpec spec, const std::string& material, const std::string& loads, int fixed_row, double T,
+                     bool turned = false) {
+  ExportedGrid exported = exported_grid(spec);
+  if (turned) exported.soup.uv = (Eigen::MatrixX2d(exported.soup.uv.rows(), 2) << exported.soup.uv.col(1), -exported.soup.uv.col(0)).finished();
+  const std::string file = write_temp("gap_" + name_of(spec.kind) + std::to_string(spec.rows) + ".obj", exported.soup);
+  std::string grid_fixed, mesh_fixed;
+  if (fixed_row >= 0)
+    for (int n = 0; n < exported.node_cols - (spec.kind == GridKind::plane ? 0 : 1); ++n) {  // the closing column is column 0
+      const std::string sep = n ? ", " : "";
+      grid_fixed += sep + "{\"node\": [" + std::to_string(fixed_row) + ", " + std::to_string(n) + "]}";
+      const long v = exported.node_vertex[static_cast<std::size_t>(fixed_row * exported.node_cols + n)];
+      if (v >= 0) mesh_fixed += std::string(mesh_fixed.empty() ? "" : ", ") + "{\"vertex\": " + std::to_string(v) + "}";
+    }
+  // The same integrator and step on both: their time errors are alike and leave the spatial gap.
+  const std::string common = R"(, "material": )" + material + ", " + loads +
+                             R"(, "integrator": "quasi_newton", "time_scheme": "bdf2", "dt": 0.005, "step_tolerance": 1e-10)";
+  char grid[256];
+  std::snprintf(grid, sizeof grid, R"({"kind": "%s", "rows": %d, "cols": %d, "radius": %.17g, "tube": %.17g, "height": %.17g})",
+                name_of(spec.kind).c_str(), spec.rows, spec.cols, spec.radius, spec.tube, spec.height);
+  const testing::Result g = testing::run(std::string(R"({"surface": )") + grid + common + R"(, "fixed": [)" + grid_fixed + "]}", T);
+  const testing::Result m =
+      testing::run(R"({"surface": )" + surface_json(file, true) + common + R"(, "fixed": [)" + mesh_fixed + "]}", T);
+  const GridSurface& gs = *g.setup->grid;
+  double sum = 0;
+  long count = 0;
+  for (std::size_t k = 0; k < exported.node_vertex.size(); ++k) {
+    if (exported.node_vertex[k] < 0) continue;
+    const Eigen::RowVector3d a = g.state.R.row(gs.node_vertex[k]);
+    const Eigen::RowVector3d b = m.state.R.row(m.setup->output_dof[static_cast<std::size_t>(exported.node_vertex[k])]);
+    sum += (a - b).squaredNorm();
+    ++count;
+  }
+  const double size = (g.setup->rest.colwise().maxCoeff() - g.setup->rest.colwise().minCoeff()).norm();
+  return std::sqrt(sum / static_cast<double>(count)) / size;
+}
+
+TEST(MeshSurfaces, UvMappedGridGivesTheGridStencilResultAtEveryResolution) {
+  // Stretch only (a mesh bends at hinges, a grid by second differences: two different
+  // energies) and anisotropic, so the vt directions matter. Sheet and cylinder hang from a row
+  // of nodes under gravity for 0.3 s; sphere and torus inflate for 0.3 s. The quads' two
+  // diagonals at half weight in frames along dx/du are the grid's stencil: the two agree at
+  // every resolution to the step tolerance (gaps measured 0 for the sheet and 6e-11 to 1.4e-9
+  // of the size otherwise), so there is no discretization gap between them to converge.
+  const std::string material = R"({"eta": [1.0, 0.2, 0.4], "density": 0.05, "damping": 0.5})";
+  const std::string gravity = R"("gravity": [0, -9.8, 0])", pressure = R"("gravity": [0, 0, 0], "pressure": 0.6)";
+  std::array<double, 3> plane{}, cylinder{}, sphere{}, torus{};
+  for (int level = 0; level < 3; ++level) {
+    const int k = 1 << level;
+    GridSpec s;
+    s.kind = GridKind::plane;
+    s.rows = s.cols = 8 * k + 1;
+    plane[static_cast<std::size_t>(level)] = grid_mesh_gap(s, material, gravity, s.rows - 1, 0.3);
+    s = GridSpec{};
+    s.kind = GridKind::cylinder;
+    s.rows = 4 * k + 1, s.cols = 12 * k, s.radius = 0.3, s.height = 1.0;
+    cylinder[static_cast<std::size_t>(level)] = grid_mesh_gap(s, material, gravity, s.rows - 1, 0.3);
+    s = GridSpec{};
+    s.kind = GridKind::sphere;
+    s.rows = 6 * k + 1, s.cols = 12 * k, s.radius = 0.5;
+    sphere[static_cast<std::size_t>(level)] = grid_mesh_gap(s, material, pressure, -1, 0.3);
+    s = GridSpec{};
+    s.kind = GridKind::torus;
+    s.rows = 6 * k, s.cols = 16 * k, s.radius = 0.5, s.tube = 0.2;
+    torus[static_cast<std::size_t>(level)] = grid_mesh_gap(s, material, pressure, -1, 0.3);
+  }
+  for (const auto& [name, gap] : {std::pair<const char*, std::array<double, 3>>{"plane", plane}, {"cylinder", cylinder},
+                                  {"sphere", sphere}, {"torus", torus}}) {
+    std::printf("%-8s gap at h, h/2, h/4: %.2e %.2e %.2e of the size\n", name, gap[0], gap[1], gap[2]);
+    for (double g : gap) EXPECT_LT(g, 5e-9) << name;
+  }
+  GridSpec s;
+  s.kind = GridKind::sphere;
+  s.rows = 7, s.cols = 12;
+  const double turned = grid_mesh_gap(s, material, pressure, -1, 0.3, true);
+  std::printf("sphere with its vt turned a quarter: gap %.2e\n", turned);
+  EXPECT_GT(turned, 1e-3) << "the frames' directions are seen";
+}
+
+
+TEST(MeshSurfaces, IrregularSphereRefinedConvergesToTheTensionLawRadius) {
+  // The irregular sphere (valences 3 to 11+) at 6, 12 and 24 rings, inflated to rest: the mean
+  // vertex radius against the tension law's (Membrane.PressurisedSphereStaysASphereOfThePredictedRadius),
+  //   lambda = (p r0 + sqrt(p^2 r0^2 + 16 eta^2)) / (4 eta),
+  // and the spread of the radii, both shrinking with h.
+  const double p = 1.0, r0 = 0.5, eta = 1.0;
+  const double predicted = r0 * (p * r0 + std::sqrt(p * p * r0 * r0 + 16 * eta * eta)) / (4 * eta);
+  std::array<double, 3> error{}, spread{};
+  for (int level = 0; level < 3; ++level) {
+    const int rings = 6 << level;
+    const std::string file = write_temp("irregular_" + std::to_string(rings) + ".obj", irregular_sphere(rings, r0, 7));
+    const testing::Result r = testing::run(R"({"surface": )" + surface_json(file, false) + R"(,
+      "material": {"eta": 1.0, "density": 1.0, "damping": 4.0}, "gravity": [0, 0, 0], "pressure": 1.0,
+      "integrator": "quasi_newton", "dt": 0.02, "step_tolerance": 1e-10})", 8.0);
+    const Eigen::RowVector3d centre = r.state.R.colwise().mean();
+    const Eigen::VectorXd radius = (r.state.R.rowwise() - centre).rowwise().norm();
+    error[static_cast<std::size_t>(level)] = std::abs(radius.mean() - predicted) / predicted;
+    spread[static_cast<std::size_t>(level)] = (radius.maxCoeff() - radius.minCoeff()) / radius.mean();
+    std::printf("%2d rings, %4ld vertices: mean radius %.6f (predicted %.6f, error %.2e), spread %.2e\n", rings,
+                static_cast<long>(r.state.R.rows()), radius.mean(), predicted, error[static_cast<std::size_t>(level)],
+                spread[static_cast<std::size_t>(level)]);
+  }
+  std::printf("orders: radius %.2f %.2f, spread %.2f %.2f\n", std::log2(error[0] / error[1]), std::log2(error[1] / error[2]),
+              std::log2(spread[0] / spread[1]), std::log2(spread[1] / spread[2]));
+  // Measured: radius errors 1.3e-2, 2.2e-3, 5.7e-4 (orders 2.59, 1.93); spreads 0.18, 0.038,
+  // 0.010 (orders 2.21, 1.92): second order, as the inscribed polyhedron's own error is.
+  EXPECT_NEAR(std::log2(error[1] / error[2]), 1.93, 0.15);
+  EXPECT_NEAR(std::log2(spread[1] / spread[2]), 1.92, 0.15);
+  EXPECT_NEAR(error[2], 5.7e-4, 0.5e-4);
+}
+
+}  // namespace
+}  // namespace malha
