@@ -7,7 +7,8 @@ add_executable(topology_tests
   topology/validation_test.cpp
   topology/weld_test.cpp
   topology/grid_test.cpp
-  topology/grid_walk_test.cpp)
+  topology/grid_walk_test.cpp
+  topology/mesh_generators_test.cpp)
 target_link_libraries(topology_tests PRIVATE malha::topology malha::io GTest::gtest_main malha_warnings)
 target_compile_definitions(topology_tests PRIVATE MALHA_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 gtest_discover_tests(topology_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
@@ -74,6 +75,27 @@ add_test(NAME cli.simulate_refuses_nonempty_dir COMMAND ${EXPECT} 2 "not empty"
 set_tests_properties(cli.simulate_refuses_nonempty_dir PROPERTIES DEPENDS cli.simulate_figure1)
 add_test(NAME cli.simulate_bad_scene_exits_2 COMMAND ${EXPECT} 2 "surface.rows: value 1 out of range"
   $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/bad_scene.json --out ${SIMOUT}/bad)
+
+# Generated meshes (malha generate) and the data/meshes they made; the mesh scenes run.
+set(GENOUT ${CMAKE_CURRENT_BINARY_DIR}/generate_out)
+file(MAKE_DIRECTORY ${GENOUT})
+add_test(NAME cli.generate_uv_sphere COMMAND ${EXPECT} 0 "uv_sphere.obj: 115 vertices \\(86 welded\\), 96 faces, Euler characteristic 2, closed"
+  $<TARGET_FILE:malha> generate sphere --rows 9 --cols 12 --out ${GENOUT}/uv_sphere.obj --overwrite)
+add_test(NAME cli.generate_refuses_an_existing_file COMMAND ${EXPECT} 2 "uv_sphere.obj: exists \\(pass --overwrite"
+  $<TARGET_FILE:malha> generate sphere --rows 9 --cols 12 --out ${GENOUT}/uv_sphere.obj)
+set_tests_properties(cli.generate_refuses_an_existing_file PROPERTIES DEPENDS cli.generate_uv_sphere)
+add_test(NAME cli.generate_off_with_vt_exits_2 COMMAND ${EXPECT} 2 "OFF has no texture coordinates"
+  $<TARGET_FILE:malha> generate torus --out ${GENOUT}/torus.off)
+add_test(NAME cli.generate_bad_kind_exits_2 COMMAND ${EXPECT} 2 "KIND: cube not in"
+  $<TARGET_FILE:malha> generate cube --out ${GENOUT}/cube.obj)
+add_test(NAME cli.generate_bad_size_exits_2 COMMAND ${EXPECT} 2 "generator: the genus-2 surface's level must be in"
+  $<TARGET_FILE:malha> generate genus2 --level 0 --out ${GENOUT}/g.off)
+add_test(NAME cli.data_meshes_are_current COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/data_meshes.sh
+  $<TARGET_FILE:malha> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/data_meshes)
+foreach(scene mesh_hang_irregular_sphere mesh_drop_genus2 mesh_inflate_uv_sphere mesh_drape_uv_sheet)
+  add_test(NAME cli.simulate_${scene} COMMAND ${EXPECT} 0 "max fixed-point drift 0,"
+    $<TARGET_FILE:malha> simulate ${SCENES}/${scene}.json --out ${SIMOUT}/${scene} --steps 40 --overwrite)
+endforeach()
 
 # The output directory: nothing a user has there is lost, no two runs share one.
 foreach(case setup_failure user_files no_manifest planted_tmp killed_tmp lock signal resume)

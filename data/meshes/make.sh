@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Regenerates data/meshes: closed (and two open) meshes of the kinds users import, written by
 # `malha generate` as modelling tools write them. Run from the repository after building:
-#   bash data/meshes/make.sh [build/malha]
+#   bash data/meshes/make.sh [build/malha] [output directory, data/meshes by default]
+# (the test cli.data_meshes_are_current writes them elsewhere and compares them byte for byte).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 malha=${1:-build/malha}
-out=data/meshes
+out=${2:-data/meshes}
 # Exporter-style UV-mapped grids: seam and pole vertices duplicated, vt on every corner.
 "$malha" generate sphere   --rows 17 --cols 24 --radius 0.5             --out $out/uv_sphere.obj   --overwrite
 "$malha" generate torus    --rows 12 --cols 32 --radius 0.5 --tube 0.2  --out $out/uv_torus.obj    --overwrite
