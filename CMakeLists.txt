@@ -76,6 +76,7 @@ add_library(malha_solver
   solver/terms/operator_products.cpp
   solver/terms/stretch.cpp
   solver/terms/bending.cpp
+  solver/terms/hinge_set.cpp
   solver/terms/hinge_bending.cpp
   solver/terms/elastic_model.cpp
   solver/terms/loads.cpp
@@ -136,8 +137,10 @@ target_include_directories(malha PRIVATE ${PROJECT_BINARY_DIR}/generated)
 if(MALHA_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(bench_mesh_build apps/bench/bench_mesh_build.cpp)
-  target_link_libraries(bench_mesh_build PRIVATE malha::io malha::topology CGAL::CGAL
+  target_link_libraries(bench_mesh_build PRIVATE malha::io malha::solver malha::topology CGAL::CGAL
     benchmark::benchmark)
+  add_executable(bench_mesh_step apps/bench/bench_mesh_step.cpp)
+  target_link_libraries(bench_mesh_step PRIVATE malha::solver benchmark::benchmark)
   add_executable(bench_step apps/bench/bench_step.cpp)
   target_link_libraries(bench_step PRIVATE malha::solver benchmark::benchmark)
   add_executable(bench_collision apps/bench/bench_collision.cpp)

@@ -1,5 +1,7 @@
 // Reading and building the half-edge mesh of a large mesh, beside CGAL reading the same file
 // into a Surface_mesh in the same run. Writes its test mesh to a temporary OFF file first.
+// BM_Malha_Import is what a simulation's import does: read and check every token, validate,
+// weld (the default tolerance), orient outward and build the difference operators.
 #include <CGAL/Simple_cartesian.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/IO/OFF.h>
@@ -10,6 +12,8 @@
 #include <fstream>
 
 #include "io/mesh_io.hpp"
+#include "solver/discretization/geometry.hpp"
+#include "solver/discretization/operators.hpp"
 #include "topology/grid.hpp"
 #include "topology/surface.hpp"
 
@@ -56,6 +60,23 @@ void BM_Malha_ReadAndBuild(benchmark::State& state) {
   state.counters["faces"] = static_cast<double>(f);
 }
 
+void BM_Malha_Import(benchmark::State& state) {
+  const std::string& path = test_file(state.range(0));
+  std::size_t rows = 0;
+  for (auto _ : state) {
+    const malha::PolygonSoup soup = malha::io::read_mesh(path);
+    malha::BuildOptions b;
+    b.weld_tolerance = -1.0;
+    const malha::Surface s = malha::build_surface(soup, b);
+    malha::FaceList faces = malha::face_list(s.mesh);
+    malha::orient_outward(s.mesh, s.positions, faces);
+    const malha::DifferenceOperators ops = malha::mesh_operators(s.mesh, s.positions);
+    rows = ops.num_rows();
+    benchmark::DoNotOptimize(rows);
+  }
+  state.counters["quadrature_rows"] = static_cast<double>(rows);
+}
+
 void BM_Malha_BuildOnly(benchmark::State& state) {
   const malha::PolygonSoup soup = malha::io::read_mesh(test_file(state.range(0)));
   for (auto _ : state) {
@@ -84,5 +105,6 @@ void BM_CGAL_ReadSurfaceMesh(benchmark::State& state) {
 
 BENCHMARK(BM_Malha_ReadAndBuild)->Arg(1000000)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_CGAL_ReadSurfaceMesh)->Arg(1000000)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_Malha_Import)->Arg(1000000)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_Malha_BuildOnly)->Arg(1000000)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK_MAIN();

@@ -15,6 +15,7 @@
 #include <array>
 #include <vector>
 
+#include "solver/terms/hinge_set.hpp"
 #include "solver/terms/term.hpp"
 #include "topology/polygon_soup.hpp"
 
@@ -23,13 +24,14 @@ namespace malha {
 class HingeBendingTerm final : public ElasticTerm {
  public:
   /// `faces` oriented consistently (outward on closed components); `xi` per DOF (isotropic).
-  /// Every edge shared by exactly two faces is a hinge, and every diagonal of a triangulation.
-  HingeBendingTerm(FaceList faces, const Points& rest, const Eigen::VectorXd& xi);
+  /// The hinges are HingeSet's: every edge shared by two faces, every diagonal.
+  HingeBendingTerm(const FaceList& faces, const Points& rest, const Eigen::VectorXd& xi);
 
   std::string name() const override { return "bending"; }
   double energy(const Points& R) const override;
   bool is_potential() const override { return true; }
   void add_force(const Points& R, Points& F) const override;
+  double add_step_energy_and_gradient(const Points& R, const Points& frozen, Points& G) const override;
 
   void pattern_entries(std::vector<std::pair<int, int>>& entries) const override;
   void bind(const SparseMatrix& pattern) override;
@@ -38,27 +40,21 @@ class HingeBendingTerm final : public ElasticTerm {
   bool has_hessian() const override { return true; }
   void add_hessian(const Points& R, const Points& frozen, BlockHessian& H) const override;
 
-  std::size_t num_hinges() const { return hinges_.size(); }
+  std::size_t num_hinges() const { return set_.hinges().size(); }
   /// Every hinge's angle at R.
   Eigen::VectorXd angles(const Points& R) const;
 
  private:
-  struct Hinge {
-    std::uint32_t face[2];  // triangles: 0 runs tail -> tip along the edge, 1 tip -> tail
-    std::uint32_t tail, tip;
-    double stiffness, rest_angle;
-    double rest_area2[2];  // |vector area|^2 of each triangle at rest
-    std::vector<std::uint32_t> dofs;  // every vertex of both faces
-  };
-  // theta and d theta / d x for the hinge's dofs (3 per dof).
-  double angle(const Hinge& h, const Points& R, std::vector<Eigen::Vector3d>* gradient) const;
-  static double turn(const Hinge& h, double theta);
-  // The factor that fades a hinge out as one of its triangles loses its area (see the .cpp).
-  double fade(const Hinge& h, const Points& R, std::vector<Eigen::Vector3d>* gradient) const;
+  // The factor that fades hinge k out as one of its triangles loses its area (see the .cpp);
+  // d Phi / dx per dof into `gradient` when given.
+  double fade(std::size_t k, const Points& R, std::vector<Eigen::Vector3d>* gradient) const;
+  // The energy, and its gradient added to G when given, in one pass over the hinges.
+  double evaluate(const Points& R, Points* G) const;
 
-  FaceList faces_;  // the triangles of every triangulation
+  HingeSet set_;
   Points rest_;
-  std::vector<Hinge> hinges_;
+  std::vector<double> stiffness_;                    // k per hinge
+  std::vector<std::array<double, 2>> rest_area2_;    // |vector area|^2 of its triangles at rest
   SparseMatrix pattern_;
   std::vector<double> constant_values_;  // the rest hinges' scalar stiffness, pattern order
   SparseMatrix constant_matrix_;         // the same values as a matrix on the pattern
