@@ -8,6 +8,7 @@
 #include "solver/discretization/operators.hpp"
 #include "solver/integrators/integrator.hpp"
 #include "solver/memory_limit.hpp"
+#include "solver/terms/hinge_bending.hpp"
 #include "topology/surface.hpp"
 
 namespace malha {
@@ -196,6 +197,9 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   std::vector<std::uint32_t> file_to_dof;
   std::vector<std::uint32_t> layout_dof;  // grid nodes or file vertices -> DOF
   DifferenceOperators ops;
+  // An anisotropic xi on a UV-mapped mesh bends by second differences in its vt frame, as a
+  // grid does; otherwise a mesh bends at its hinges.
+  const bool anisotropic_xi = mo.xi[0] != mo.xi[1] || mo.xi[1] != mo.xi[2];
   if (const GridSpec* spec = std::get_if<GridSpec>(&o.surface)) {
     // Closing rows and columns included: at most (rows + 1) x (cols + 1) nodes.
     check_memory(static_cast<double>(spec->rows + 1) * static_cast<double>(spec->cols + 1), bending, "surface");
@@ -222,8 +226,11 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
       throw OptionError("material.constant_beta", "needs a grid's second differences; imported meshes bend by xi (hinges)");
     if (bending && mo.bending == BendingForm::paper)
       throw OptionError("material.bending", "the paper's bending needs a grid's second differences; use \"energy\" (hinges) on meshes");
-    if (mo.xi[0] != mo.xi[1] || mo.xi[1] != mo.xi[2])
-      throw OptionError("material.xi", "imported meshes have no parameter directions: give one xi for all components");
+    if ((mo.xi[0] != mo.xi[1] || mo.xi[1] != mo.xi[2]) && m.parameters != MeshParameters::uv)
+      throw OptionError("material.xi", "an imported mesh with \"parameters\": \"intrinsic\" has no parameter directions: give one xi "
+                                       "for all components, or use \"uv\" (its texture coordinates)");
+    if ((mo.xi[0] != mo.xi[1] || mo.xi[1] != mo.xi[2]) && !mo.xi_per_node.empty())
+      throw OptionError("material.xi", "per-node xi is isotropic: give one xi for all components with it");
     check_memory(static_cast<double>(m.soup.num_vertices()), bending, "surface");
     BuildOptions bo;
     bo.weld_tolerance = m.weld;
@@ -233,7 +240,7 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
       surf = build_surface(m.soup, bo);
       if (m.parameters == MeshParameters::uv) {
         const std::vector<std::vector<Eigen::Vector2d>> face_uv = mesh_texture_coordinates(m, surf);
-        ops = mesh_operators(surf.mesh, surf.positions, &face_uv);
+        ops = mesh_operators(surf.mesh, surf.positions, &face_uv, anisotropic_xi);
       } else {
         ops = mesh_operators(surf.mesh, surf.positions);
       }
@@ -257,6 +264,7 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   // so that a positive pressure inflates and normals point away from the inside.
   if (!s.grid) s.reoriented_components = orient_outward(s.mesh, s.rest, s.faces);
   const std::size_t rows = ops.num_rows(), n = s.mesh.num_vertices();
+  const bool ops_have_bending = ops.has_bending;
   const bool grid = s.grid.has_value();
 
   Material mat;
@@ -290,15 +298,15 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   s.damping = lump(damping, mo.mass_lumping, ops, s.faces, s.rest);
   // Meshes are differentiated in orthonormal frames of their rest triangles already.
   if (grid && mo.metric == Metric::physical) to_rest_frame(ops, s.rest);
-  // A mesh has no second differences: it bends at its edges' hinges.
-  std::unique_ptr<HingeBendingTerm> hinges;
-  if (!grid && bending) {
+  // A mesh without second differences bends at its edges' hinges.
+  std::unique_ptr<ElasticTerm> mesh_bending;
+  if (!grid && bending && !ops_have_bending) {
     const Eigen::VectorXd xi = mo.xi_per_node.empty() ? Eigen::VectorXd::Constant(static_cast<Eigen::Index>(n), mo.xi[0])
                                                       : dof_field(mo.xi_per_node, layout_dof, n, grid, "material.xi");
-    hinges = std::make_unique<HingeBendingTerm>(s.faces, s.rest, xi);
+    mesh_bending = std::make_unique<HingeBendingTerm>(s.faces, s.rest, xi);
     mat.xi.setZero();
   }
-  auto elastic = std::make_shared<ElasticModel>(std::move(ops), std::move(mat), s.rest, s.faces, std::move(hinges));
+  auto elastic = std::make_shared<ElasticModel>(std::move(ops), std::move(mat), s.rest, s.faces, std::move(mesh_bending));
   s.elastic = elastic;
 
   // The DOF a reference names.

@@ -1,6 +1,9 @@
 #include "solver/discretization/operators.hpp"
 
+#include <map>
+
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -112,9 +115,129 @@ void to_rest_frame(DifferenceOperators& ops, const Points& rest) {
   }
 }
 
+namespace {
+
+// A mesh row's triangle: its vertices, polygon, share of the polygon, and the frame its first
+// differences are taken in (3D unit axes along a1 and across it, and the normal).
+struct RowTriangle {
+  std::array<std::uint32_t, 3> vertices;
+  std::uint32_t face;
+  double share;
+  Eigen::Vector3d axis1, axis2, normal;
+};
+
+// Second differences of a UV-mapped mesh, one set per row (Terzopoulos's B_ij = n . r_ij in the
+// row's frame, as a grid's). The first differences of the piecewise-linear surface jump across
+// each edge of a row's triangle; for a constant r_ij the jump across an edge with outward
+// in-plane normal m is m . (g' - g), g and g' the slopes of the two triangles (the neighbour
+// unfolded into this triangle's plane about the edge). Three edges give three equations for
+// r_11, r_12, r_22, exact for a quadratic surface; their solution is the rows of H11, H12, H22.
+// A polygon's triangles across an edge (its neighbours' or, across a diagonal, its own) are
+// taken at their shares. A boundary edge has a mirror image of the triangle beyond it that
+// does not bend (that edge's jump is zero).
+constexpr double kMostIllConditioned = 50;  // a right isosceles triangle's is 5.8, an equilateral one's 3.0
+void add_second_differences(DifferenceOperators& ops, const std::vector<RowTriangle>& rows, const Points& rest) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> by_edge;
+  for (std::uint32_t r = 0; r < rows.size(); ++r)
+    for (int i = 0; i < 3; ++i) {
+      const std::uint32_t a = rows[r].vertices[static_cast<std::size_t>(i)], b = rows[r].vertices[static_cast<std::size_t>((i + 1) % 3)];
+      by_edge[{std::min(a, b), std::max(a, b)}].push_back(r);
+    }
+  Triplets h[3];
+  for (std::uint32_t r = 0; r < rows.size(); ++r) {
+    const RowTriangle& t = rows[r];
+    const Eigen::Vector3d origin = rest.row(t.vertices[0]).transpose();
+    auto chart = [&](const Eigen::Vector3d& x) { return Eigen::Vector2d((x - origin).dot(t.axis1), (x - origin).dot(t.axis2)); };
+    // Slopes of the linear interpolant over three chart points: the hat functions' gradients.
+    auto hats = [](const Eigen::Vector2d q[3]) {
+      Eigen::Matrix2d A;
+      A << (q[1] - q[0]).transpose(), (q[2] - q[0]).transpose();
+      const Eigen::Matrix2d Ai = A.inverse();  // g = Ai (f1 - f0, f2 - f0)
+      std::array<Eigen::Vector2d, 3> g{-Ai.col(0) - Ai.col(1), Ai.col(0), Ai.col(1)};
+      return g;
+    };
+    auto quadratic_slope = [&](const Eigen::Vector2d q[3], const std::array<Eigen::Vector2d, 3>& g, int c) {
+      Eigen::Matrix2d B = Eigen::Matrix2d::Zero();
+      if (c == 0) B(0, 0) = 1;
+      if (c == 1) B(0, 1) = B(1, 0) = 1;
+      if (c == 2) B(1, 1) = 1;
+      Eigen::Vector2d s = Eigen::Vector2d::Zero();
+      for (int v = 0; v < 3; ++v) s += 0.5 * q[v].dot(B * q[v]) * g[static_cast<std::size_t>(v)];
+      return s;
+    };
+    Eigen::Vector2d own[3];
+    for (int v = 0; v < 3; ++v) own[v] = chart(rest.row(t.vertices[static_cast<std::size_t>(v)]).transpose());
+    const auto own_g = hats(own);
+    Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+    std::array<std::vector<std::pair<std::uint32_t, double>>, 3> jump;  // per edge: (dof, coefficient)
+    for (int i = 0; i < 3; ++i) {
+      const std::uint32_t ia = t.vertices[static_cast<std::size_t>(i)], ib = t.vertices[static_cast<std::size_t>((i + 1) % 3)],
+                          io = t.vertices[static_cast<std::size_t>((i + 2) % 3)];
+      const Eigen::Vector3d a = rest.row(ia).transpose(), b = rest.row(ib).transpose(), o = rest.row(io).transpose();
+      const Eigen::Vector3d along = (b - a).normalized();
+      Eigen::Vector3d m = along.cross(t.normal);
+      if (m.dot(o - a) > 0) m = -m;  // outward from the triangle
+      const Eigen::Vector2d m2(m.dot(t.axis1), m.dot(t.axis2));
+      auto unfolded = [&](const Eigen::Vector3d& x) {
+        const double s = (x - a).dot(along);
+        return chart(a + s * along + ((x - a) - s * along).norm() * m);
+      };
+      // The triangles beyond the edge: every other row with both ends whose third corner lies
+      // past it, at their shares.
+      std::vector<std::pair<std::uint32_t, double>> beyond;
+      double total = 0;
+      for (std::uint32_t other : by_edge[{std::min(ia, ib), std::max(ia, ib)}]) {
+        if (other == r) continue;
+        std::uint32_t corner = 0;
+        for (std::uint32_t v : rows[other].vertices)
+          if (v != ia && v != ib) corner = v;
+        const bool same_polygon = rows[other].face == t.face;
+        if (same_polygon && (rest.row(corner).transpose() - a).dot(m) <= 0) continue;  // this side of a diagonal
+        beyond.emplace_back(corner, rows[other].share);
+        total += rows[other].share;
+      }
+      const Eigen::Vector2d edge_q[2] = {chart(a), chart(b)};
+      if (beyond.empty()) {  // the boundary's unbending mirror image: calibration only
+        const Eigen::Vector2d q[3] = {edge_q[0], edge_q[1], unfolded(o)};
+        const auto g = hats(q);
+        for (int c = 0; c < 3; ++c) P(i, c) = m2.dot(quadratic_slope(q, g, c) - quadratic_slope(own, own_g, c));
+        continue;
+      }
+      for (const auto& [corner, share] : beyond) {
+        const double w = share / total;
+        const Eigen::Vector2d q[3] = {edge_q[0], edge_q[1], unfolded(rest.row(corner).transpose())};
+        const auto g = hats(q);
+        for (int c = 0; c < 3; ++c) P(i, c) += w * m2.dot(quadratic_slope(q, g, c) - quadratic_slope(own, own_g, c));
+        const std::uint32_t dofs[3] = {ia, ib, corner};
+        for (int v = 0; v < 3; ++v) jump[static_cast<std::size_t>(i)].emplace_back(dofs[v], w * m2.dot(g[static_cast<std::size_t>(v)]));
+      }
+      for (int v = 0; v < 3; ++v) jump[static_cast<std::size_t>(i)].emplace_back(t.vertices[static_cast<std::size_t>(v)], -m2.dot(own_g[static_cast<std::size_t>(v)]));
+    }
+    // A sliver (a UV sphere's pole triangles, ever thinner as its columns multiply) measures
+    // curvature ill-conditioned, with an error that grows with refinement: it carries no
+    // bending, as a grid's pole rows do not, and its neighbours stand for it.
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(P);
+    if (!(svd.singularValues()[2] > svd.singularValues()[0] / kMostIllConditioned)) continue;
+    const Eigen::Matrix3d Pi = P.inverse();
+    for (int c = 0; c < 3; ++c)
+      for (int i = 0; i < 3; ++i)
+        for (const auto& [dof, coef] : jump[static_cast<std::size_t>(i)])
+          h[c].emplace_back(static_cast<int>(r), static_cast<int>(dof), Pi(c, i) * coef);
+  }
+  ops.H11 = from_triplets(rows.size(), ops.num_dofs, h[0]);
+  ops.H12 = from_triplets(rows.size(), ops.num_dofs, h[1]);
+  ops.H22 = from_triplets(rows.size(), ops.num_dofs, h[2]);
+  ops.has_bending = true;
+  for (const RowTriangle& t : rows) ops.row_triangle.push_back(t.vertices);
+}
+
+}  // namespace
+
 DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest,
-                                   const std::vector<std::vector<Eigen::Vector2d>>* face_uv) {
+                                   const std::vector<std::vector<Eigen::Vector2d>>* face_uv, bool with_bending) {
+  if (with_bending && !face_uv) throw Error("mesh second differences need texture coordinates");
   DifferenceOperators ops;
+  std::vector<RowTriangle> row_triangles;
   ops.num_dofs = mesh.num_vertices();
   Triplets d[2];
   std::vector<double> weights;
@@ -187,12 +310,15 @@ DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest,
       }
       weights.push_back(share * area);
       ops.row_dof.push_back(tri[0]);
+      const Eigen::Vector3d unit = n.normalized();
+      row_triangles.push_back({tri, f.idx(), share, axis1.x() * e1 + axis1.y() * e2, axis2.x() * e1 + axis2.y() * e2, unit});
       ++row;
     }
     if (!(face_area > 0)) throw Error("face " + std::to_string(f.idx()) + " has zero rest area");
   }
   for (int k = 0; k < 2; ++k) ops.D[k] = from_triplets(ops.row_dof.size(), ops.num_dofs, d[k]);
   ops.weight = Eigen::Map<const Eigen::VectorXd>(weights.data(), static_cast<Eigen::Index>(weights.size()));
+  if (with_bending) add_second_differences(ops, row_triangles, rest);
   return ops;
 }
 

@@ -12,6 +12,7 @@
 // D12 the cell's cross difference. Sampling every corner instead of only the (+,+) one of
 // each node keeps the scheme mirror-symmetric (a symmetric scene stays symmetric) and weighs
 // boundary edges by the half cell they border, which the paper's node-only sampling does not.
+#include <array>
 #include <vector>
 
 #include "solver/types.hpp"
@@ -29,6 +30,10 @@ struct DifferenceOperators {
   Eigen::VectorXd weight;
   /// The DOF each row is centred on (where its normal is taken for curvature).
   std::vector<std::uint32_t> row_dof;
+  /// A mesh row's triangle (meshes with second differences only; empty otherwise): its
+  /// curvature takes the mean of the three corners' normals, centred where its second
+  /// differences are (a corner's normal is h off, a first-order error on a curved surface).
+  std::vector<std::array<std::uint32_t, 3>> row_triangle;
   std::size_t num_dofs = 0;
 
   std::size_t num_rows() const { return row_dof.size(); }
@@ -55,13 +60,17 @@ void to_rest_frame(DifferenceOperators& ops, const Points& rest);
 /// at half weight), so a symmetric mesh under a symmetric load stays symmetric; the rows do not
 /// depend on a face's first corner or direction. Triangles of no rest area get no row (an
 /// unwelded pole's). The rest metric is the identity, so the stretch energy is isotropic when
-/// eta11 = eta12 = eta22. No bending rows. Throws Error for a face of zero rest area.
+/// eta11 = eta12 = eta22. Throws Error for a face of zero rest area.
 /// With `face_uv` (one texture coordinate per corner of each face, in mesh.vertices(f) order),
 /// each triangle's frame has its first axis along the rest dx/du, the direction in which the
 /// first parameter a1 = u grows at constant v, as a grid's a1 row runs: eta_11 and eta_22 then
 /// mean what they mean on a grid, in the physical metric. Throws Error naming the face for
 /// texture coordinates of zero area, or turned the other way than the rest of the mesh's.
+/// With `with_bending` (texture coordinates required), also second differences H11, H12, H22
+/// on every row in its frame, from the jumps of the first differences across the triangle's
+/// edges (operators.cpp says how): a UV-mapped mesh then bends by the grid's energy,
+/// anisotropic xi included. Throws Error for a triangle whose edges give no curvature.
 DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest,
-                                   const std::vector<std::vector<Eigen::Vector2d>>* face_uv = nullptr);
+                                   const std::vector<std::vector<Eigen::Vector2d>>* face_uv = nullptr, bool with_bending = false);
 
 }  // namespace malha

@@ -65,6 +65,13 @@ BendingTerm::BendingTerm(std::shared_ptr<const DifferenceOperators> ops, Eigen::
 Points BendingTerm::row_normals(const Points& R) const {
   const Points vn = vertex_normals(faces_, R);
   Points n(static_cast<Eigen::Index>(ops_->num_rows()), 3);
+  if (!ops_->row_triangle.empty()) {
+    for (Eigen::Index q = 0; q < n.rows(); ++q) {
+      const auto& t = ops_->row_triangle[static_cast<std::size_t>(q)];
+      n.row(q) = (vn.row(t[0]) + vn.row(t[1]) + vn.row(t[2])).normalized();
+    }
+    return n;
+  }
   for (Eigen::Index q = 0; q < n.rows(); ++q) n.row(q) = vn.row(ops_->row_dof[static_cast<std::size_t>(q)]);
   return n;
 }

@@ -16,8 +16,8 @@ Material Material::uniform(std::size_t rows, double eta, double xi) {
 }
 
 ElasticModel::ElasticModel(DifferenceOperators ops, Material material, const Points& rest, FaceList faces,
-                           std::unique_ptr<HingeBendingTerm> hinges)
-    : ops_(std::make_shared<const DifferenceOperators>(std::move(ops))), hinges_(std::move(hinges)), rest_(rest) {
+                           std::unique_ptr<ElasticTerm> mesh_bending)
+    : ops_(std::make_shared<const DifferenceOperators>(std::move(ops))), mesh_bending_(std::move(mesh_bending)), rest_(rest) {
   const auto rows = static_cast<Eigen::Index>(ops_->num_rows());
   if (rest.rows() != static_cast<Eigen::Index>(ops_->num_dofs)) throw Error("rest shape size does not match the DOFs");
   stretch_ = std::make_unique<StretchTerm>(ops_, std::move(material.eta), material.tension_field, rest);
@@ -29,7 +29,7 @@ ElasticModel::ElasticModel(DifferenceOperators ops, Material material, const Poi
                                              std::move(faces));
     terms_.push_back(bending_.get());
   }
-  if (hinges_) terms_.push_back(hinges_.get());
+  if (mesh_bending_) terms_.push_back(mesh_bending_.get());
   // The pattern: the mass and damping diagonal plus every entry a term can fill.
   const int n = static_cast<int>(ops_->num_dofs);
   std::vector<std::pair<int, int>> entries;
@@ -46,7 +46,7 @@ ElasticModel::ElasticModel(DifferenceOperators ops, Material material, const Poi
   for (int i = 0; i < n; ++i) diag_[static_cast<std::size_t>(i)] = slot_of(pattern_, i, i);
   stretch_->bind(pattern_);
   if (bending_) bending_->bind(pattern_);
-  if (hinges_) hinges_->bind(pattern_);
+  if (mesh_bending_) mesh_bending_->bind(pattern_);
 }
 
 void ElasticModel::assemble(const Points& R, SparseMatrix& K) const {

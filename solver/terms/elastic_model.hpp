@@ -35,18 +35,21 @@ class ElasticModel {
  public:
   /// `rest` gives G0 and B0; `faces` supply normals for curvature. Throws Error when the
   /// material's size does not match the operators or bending is asked of operators without it.
-  /// `hinges`: the bending of an imported mesh, which has no second differences (null: none).
+  /// `mesh_bending`: the bending of an imported mesh, which has no second differences (its
+  /// hinges, or its curvature tensor in the vt frame; null: none).
   ElasticModel(DifferenceOperators ops, Material material, const Points& rest, FaceList faces,
-               std::unique_ptr<HingeBendingTerm> hinges = nullptr);
+               std::unique_ptr<ElasticTerm> mesh_bending = nullptr);
 
   std::size_t num_dofs() const { return ops_->num_dofs; }
   const DifferenceOperators& operators() const { return *ops_; }
-  bool has_bending() const { return bending_ != nullptr || hinges_ != nullptr; }
+  bool has_bending() const { return bending_ != nullptr || mesh_bending_ != nullptr; }
   const StretchTerm& stretch() const { return *stretch_; }
   /// The grid's bending term, or null when the scene has none (then it costs nothing).
   const BendingTerm* bending() const { return bending_.get(); }
-  /// An imported mesh's hinge bending, or null.
-  const HingeBendingTerm* hinges() const { return hinges_.get(); }
+  /// An imported mesh's bending term (HingeBendingTerm or MeshCurvatureTerm), or null.
+  const ElasticTerm* mesh_bending() const { return mesh_bending_.get(); }
+  /// An imported mesh's hinge bending, or null (also when it bends by its curvature tensor).
+  const HingeBendingTerm* hinges() const { return dynamic_cast<const HingeBendingTerm*>(mesh_bending_.get()); }
   /// Every term, stretch first.
   const std::vector<const ElasticTerm*>& terms() const { return terms_; }
   const Points& rest_positions() const { return rest_; }
@@ -66,7 +69,7 @@ class ElasticModel {
   void add_lagged_load(const Points& R, Points& b) const;
   /// Whether some term has a lagged load (the paper's scheme then evaluates them).
   bool has_lagged_load() const {
-    return hinges_ || (bending_ && bending_->form() == BendingForm::energy && !bending_->constant_beta());
+    return mesh_bending_ || (bending_ && bending_->form() == BendingForm::energy && !bending_->constant_beta());
   }
   /// The elastic force e = -sum of the terms' forces (the sign of MODEL.md: it enters the
   /// left-hand side; K(R) R where every term's force is K R).
@@ -82,7 +85,7 @@ class ElasticModel {
 
   double stretch_energy(const Points& R) const { return stretch_->energy(R); }
   double bending_energy(const Points& R) const {
-    return (bending_ ? bending_->energy(R) : 0.0) + (hinges_ ? hinges_->energy(R) : 0.0);
+    return (bending_ ? bending_->energy(R) : 0.0) + (mesh_bending_ ? mesh_bending_->energy(R) : 0.0);
   }
   double energy(const Points& R) const { return stretch_energy(R) + bending_energy(R); }
   /// Whether every term has a Hessian (the implicit integrators need one).
@@ -94,7 +97,7 @@ class ElasticModel {
   std::shared_ptr<const DifferenceOperators> ops_;
   std::unique_ptr<StretchTerm> stretch_;
   std::unique_ptr<BendingTerm> bending_;
-  std::unique_ptr<HingeBendingTerm> hinges_;
+  std::unique_ptr<ElasticTerm> mesh_bending_;
   std::vector<const ElasticTerm*> terms_;
   Points rest_;
   SparseMatrix pattern_;

@@ -54,7 +54,7 @@ TEST(MeshSurfaces, EveryDataMeshIsForceFreeAtRestAndUnderRigidMotions) {
     const bool uv = has_uv(file);
     const ProblemPtr p = testing::problem_from_json(R"({"surface": )" + surface_json(file, uv) + R"(, "material": {"eta": )" +
                                                     (uv ? "[0.6, 0.2, 1.4]" : "0.8") + R"(, "xi": 0.01}})");
-    ASSERT_NE(p->elastic->hinges(), nullptr);
+    ASSERT_TRUE(p->elastic->has_bending());
     const ElasticModel& e = *p->elastic;
     const double scale = e.elastic_force(1.01 * p->rest).cwiseAbs().maxCoeff();
     ASSERT_GT(scale, 0);
@@ -151,8 +151,10 @@ double grid_mesh_gap(GridSpec spec, const std::string& material, const std::stri
   if (turned) exported.soup.uv = (Eigen::MatrixX2d(exported.soup.uv.rows(), 2) << exported.soup.uv.col(1), -exported.soup.uv.col(0)).finished();
   const std::string file = write_temp("gap_" + name_of(spec.kind) + std::to_string(spec.rows) + ".obj", exported.soup);
   std::string grid_fixed, mesh_fixed;
+  // The closing column is column 0; a sphere's pole row is one point.
+  const bool pole = spec.kind == GridKind::sphere && (fixed_row == 0 || fixed_row == exported.node_rows - 1);
   if (fixed_row >= 0)
-    for (int n = 0; n < exported.node_cols - (spec.kind == GridKind::plane ? 0 : 1); ++n) {  // the closing column is column 0
+    for (int n = 0; n < (pole ? 1 : exported.node_cols - (spec.kind == GridKind::plane ? 0 : 1)); ++n) {
       const std::string sep = n ? ", " : "";
       grid_fixed += sep + "{\"node\": [" + std::to_string(fixed_row) + ", " + std::to_string(n) + "]}";
       const long v = exported.node_vertex[static_cast<std::size_t>(fixed_row * exported.node_cols + n)];
@@ -253,6 +255,72 @@ TEST(MeshSurfaces, IrregularSphereRefinedConvergesToTheTensionLawRadius) {
   EXPECT_NEAR(std::log2(error[1] / error[2]), 1.93, 0.15);
   EXPECT_NEAR(std::log2(spread[1] / spread[2]), 1.92, 0.15);
   EXPECT_NEAR(error[2], 5.7e-4, 0.5e-4);
+}
+
+
+TEST(MeshSurfaces, AnisotropicBendingMeasuresTheCurvatureTensorInTheVtFrame) {
+  // A UV-mapped 1 x 1 sheet (u along z, v along x) rolled onto a cylinder of curvature 2
+  // about x (B11 = 2), about z (B22 = 2), and twisted into w = 0.05 x z (B12 = 0.05): the
+  // energy against 1/2 sum xi_ij B_ij^2 over the area, xi = (0.3, 0.05, 0.01): each component
+  // is weighed by its own xi, along the vt directions. Boundary edges count as unbent, so the
+  // boundary's rows of triangles fall short: the error halves with h.
+  const double k = 2.0, tau = 0.05;
+  std::array<std::array<double, 3>, 3> ratio{};  // [level][roll u, roll v, twist]
+  for (int level = 0; level < 3; ++level) {
+    GridSpec spec;
+    spec.rows = spec.cols = (8 << level) + 1;
+    const std::string file = write_temp("aniso_sheet_" + std::to_string(level) + ".obj", exported_grid(spec).soup);
+    const ProblemPtr p = testing::problem_from_json(R"({"surface": )" + surface_json(file, true) +
+                                                    R"(, "material": {"xi": [0.3, 0.05, 0.01]}})");
+    const ElasticTerm& t = *p->elastic->bending();
+    const Points& X = p->rest;  // the plane y = 0, x and z in [-1/2, 1/2]
+    Points roll_u = X, roll_v = X, twist = X;
+    for (Eigen::Index i = 0; i < X.rows(); ++i) {
+      const double x = X(i, 0), z = X(i, 2);
+      roll_u.row(i) << x, (1 - std::cos(k * z)) / k, std::sin(k * z) / k;
+      roll_v.row(i) << std::sin(k * x) / k, (1 - std::cos(k * x)) / k, z;
+      twist(i, 1) = tau * x * z;
+    }
+    ratio[static_cast<std::size_t>(level)] = {t.energy(roll_u) / (0.5 * 0.3 * k * k), t.energy(roll_v) / (0.5 * 0.01 * k * k),
+                                              t.energy(twist) / (0.5 * 2 * 0.05 * tau * tau)};
+    std::printf("%2d x %2d: energy / exact: roll along u %.4f, along v %.4f, twist %.4f\n", spec.rows, spec.cols,
+                ratio[static_cast<std::size_t>(level)][0], ratio[static_cast<std::size_t>(level)][1],
+                ratio[static_cast<std::size_t>(level)][2]);
+  }
+  // Measured: the rolls give 0.8606, 0.9335, 0.9677 of the exact energy along u and along v
+  // (the boundary rows short; the grid's own stencil gives 0.8659, 0.9351, 0.9681), the twist
+  // 0.9996 at every N (its finite amplitude, not the mesh).
+  for (int c = 0; c < 2; ++c) {
+    SCOPED_TRACE(c);
+    const double e0 = 1 - ratio[0][static_cast<std::size_t>(c)], e1 = 1 - ratio[1][static_cast<std::size_t>(c)],
+                 e2 = 1 - ratio[2][static_cast<std::size_t>(c)];
+    EXPECT_NEAR(e1 / e0, 0.47, 0.04);
+    EXPECT_NEAR(e2 / e1, 0.47, 0.04);
+    EXPECT_GT(e2, 0);
+  }
+  for (int level = 0; level < 3; ++level) EXPECT_NEAR(ratio[static_cast<std::size_t>(level)][2], 0.9996, 2e-4);
+}
+
+
+TEST(MeshSurfaces, AnisotropicBendingOnAUvTorusConvergesToTheGridTorus) {
+  // A torus inflated for 0.3 s, xi11 (around the tube) twenty times xi22: the exported mesh
+  // (second differences from the jumps of its first differences) against the grid (second
+  // differences of the nodes) at three resolutions. Two discretizations of one energy:
+  // measured gaps 1.6e-4, 4.0e-5, 9.9e-6 of the size, orders 2.02 and 2.00.
+  const std::string material = R"({"eta": 1.0, "xi": [0.02, 0.0, 0.001], "density": 0.05, "damping": 0.5})";
+  const std::string loads = R"("gravity": [0, -9.8, 0], "pressure": 0.3)";
+  std::array<double, 3> gap{};
+  for (int level = 0; level < 3; ++level) {
+    GridSpec s;
+    s.kind = GridKind::torus;
+    s.rows = 6 << level, s.cols = 12 << level, s.radius = 0.5, s.tube = 0.2;
+    gap[static_cast<std::size_t>(level)] = grid_mesh_gap(s, material, loads, -1, 0.3);
+  }
+  const double first = std::log2(gap[0] / gap[1]), last = std::log2(gap[1] / gap[2]);
+  std::printf("gap at h, h/2, h/4: %.2e %.2e %.2e of the size (orders %.2f, %.2f)\n", gap[0], gap[1], gap[2], first, last);
+  EXPECT_NEAR(last, 2.0, 0.15);
+  EXPECT_NEAR(first, 2.0, 0.15);
+  EXPECT_LT(gap[2], 3e-5);
 }
 
 }  // namespace

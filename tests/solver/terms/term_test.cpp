@@ -389,3 +389,41 @@ TEST(Terms, HingeForceStaysBoundedAsATriangleLosesItsArea) {
 
 }  // namespace
 }  // namespace malha
+
+#include "io/mesh_io.hpp"
+#include "topology/mesh_generators.hpp"
+
+namespace malha {
+namespace {
+
+// A small exported UV sphere in uv mode with an anisotropic xi: the grid's bending energy on
+// the mesh's second differences in the vt frame.
+ProblemPtr anisotropic_uv_sphere(const char* xi) {
+  GridSpec spec;
+  spec.kind = GridKind::sphere;
+  spec.rows = 7, spec.cols = 10;
+  const std::string file = (std::filesystem::temp_directory_path() / "malha_terms_uv_sphere.obj").string();
+  io::write_mesh(file, exported_grid(spec).soup);
+  return testing::problem_from_json(R"({"surface": {"mesh": ")" + file + R"(", "parameters": "uv"}, "material": {"xi": )" +
+                                    xi + "}}");
+}
+
+TEST(Terms, AnisotropicBendingOfUvMeshesIsTheGridsEnergyWithItsNormalsFrozen) {
+  const ProblemPtr p = anisotropic_uv_sphere("[0.05, 0.01, 0.002]");
+  ASSERT_NE(p->elastic->bending(), nullptr);
+  EXPECT_EQ(p->elastic->mesh_bending(), nullptr) << "anisotropic: second differences, not hinges";
+  const BendingTerm& b = *p->elastic->bending();
+  ASSERT_EQ(b.form(), BendingForm::energy);
+  const Points R = perturbed(p->rest, 0.02, 9);
+  expect_step_potential(b, R, b.freeze(perturbed(p->rest, 0.02, 17)));
+  expect_lagged_matrix_gives_force(b, p->elastic->pattern(), R);
+  expect_hessian_is_jacobian(b, p->elastic->pattern(), R);
+  // A rigid motion of the rest shape is not bent (B = n . H r turns with it).
+  const Eigen::Matrix3d Q = Eigen::AngleAxisd(-0.9, Eigen::Vector3d(2, 1, -1).normalized()).toRotationMatrix();
+  const Points moved = (p->rest * Q.transpose()).rowwise() + Eigen::RowVector3d(-0.4, 0.7, 0.1);
+  EXPECT_LT(force_of(b, moved).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT(b.energy(moved), 1e-24);
+}
+
+}  // namespace
+}  // namespace malha
