@@ -15,6 +15,7 @@ struct Prepared {
   Orientation orientation;
   std::vector<std::uint32_t> file_to_vertex;
   TopologyReport report;
+  double weld_tolerance = -1;  // the tolerance the soup was welded at; < 0: not welded
 };
 
 Prepared prepare(const PolygonSoup& file_soup, const BuildOptions& options) {
@@ -27,6 +28,7 @@ Prepared prepare(const PolygonSoup& file_soup, const BuildOptions& options) {
     const double tol = *options.weld_tolerance < 0 ? default_weld_tolerance(file_soup.positions)
                                                    : *options.weld_tolerance;
     weld = weld_vertices(file_soup, tol);
+    p.weld_tolerance = tol;
     r.welded_vertices = weld.merged;
     if (weld.merged > 0) {
       const SeamReport seams = find_seams(file_soup, weld.soup);
@@ -169,8 +171,12 @@ Surface build_surface(const PolygonSoup& soup, const BuildOptions& options) {
   s.report = std::move(p.report);
   note_build(log, s.report);
   count_from_mesh(s.mesh, s.report);
-  // 1e-9 of the size: far below any weld tolerance, so only seams left open on purpose.
-  s.seam_pairs = coincident_pairs(s.positions, 1e-3 * default_weld_tolerance(s.positions));
+  // 1e-9 of the size: far below any weld tolerance, so only seams left open on purpose. A soup
+  // welded at that tolerance or more has no such pair left except the vertices the build split
+  // off a non-manifold one (then the whole search runs).
+  const double coincident = 1e-3 * default_weld_tolerance(s.positions);
+  if (!(p.weld_tolerance >= coincident) || !log.split_vertex_source.empty())
+    s.seam_pairs = coincident_pairs(s.positions, coincident);
   return s;
 }
 

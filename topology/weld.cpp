@@ -102,21 +102,24 @@ WeldResult weld_vertices(const PolygonSoup& soup, double tolerance) {
   // Vertices at exactly the same position first, in one pass: they have the same neighbours,
   // so only the first of them enters the spatial grid. A file with 300,000 vertices on one
   // point is then linear, not a comparison of every pair.
-  std::unordered_map<std::array<std::int64_t, 3>, std::uint32_t, CellHash> exact;
-  exact.reserve(nv);
-  std::vector<char> duplicate(nv, 0);
-  for (std::uint32_t v = 0; v < nv; ++v) {
-    std::array<std::int64_t, 3> bits;
+  // (Sorted, not hashed: flat arrays keep a million-vertex import fast.)
+  std::vector<std::array<std::int64_t, 3>> bits(nv);
+  for (std::uint32_t v = 0; v < nv; ++v)
     for (int k = 0; k < 3; ++k) {
       const double x = soup.positions(v, k) == 0.0 ? 0.0 : soup.positions(v, k);  // -0 is 0
-      std::memcpy(&bits[static_cast<std::size_t>(k)], &x, sizeof x);
+      std::memcpy(&bits[v][static_cast<std::size_t>(k)], &x, sizeof x);
     }
-    const auto [it, fresh] = exact.emplace(bits, v);
-    if (!fresh) {
-      uf.unite(it->second, v);
-      duplicate[v] = 1;
+  std::vector<std::uint32_t> order(nv);
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return bits[a] != bits[b] ? bits[a] < bits[b] : a < b; });
+  std::vector<char> duplicate(nv, 0);
+  for (std::size_t i = 1; i < nv; ++i)
+    if (bits[order[i]] == bits[order[i - 1]]) {
+      uf.unite(order[i - 1], order[i]);
+      duplicate[order[i]] = 1;
     }
-  }
+  bits.clear();
+  bits.shrink_to_fit();
   // The rest on a grid of cells of side tolerance / sqrt(3): the points of one cell are all
   // within the tolerance of each other (a cell's diagonal is the tolerance), so each cell is
   // one cluster at once, and only cells up to two apart can hold a close pair. A pair of cells
@@ -128,28 +131,45 @@ WeldResult weld_vertices(const PolygonSoup& soup, double tolerance) {
     const double side = tolerance / std::sqrt(3.0);
     constexpr double kFar = 4.0e18;  // cell indices beyond this are clamped (and not trusted)
     using Cell = std::array<std::int64_t, 3>;
-    struct Members {
-      std::vector<std::uint32_t> points;
-      bool exact = true;  // no clamped coordinate: every member is within the tolerance of every other
-    };
-    std::unordered_map<Cell, Members, CellHash> grid;
-    grid.reserve(exact.size());
+    // Each point's cell, then the points sorted by cell: a cell is a run of `sorted`.
+    std::vector<Cell> cell_of(nv);
+    std::vector<char> clamped_point(nv, 0);
+    std::vector<std::uint32_t> sorted;
+    sorted.reserve(nv);
     for (std::uint32_t v = 0; v < nv; ++v) {
       if (duplicate[v]) continue;
-      Cell c;
-      bool clamped = false;
       for (int k = 0; k < 3; ++k) {
         double i = std::floor(soup.positions(v, k) / side);
         if (!(std::abs(i) <= kFar)) {
           i = i > 0 ? kFar : -kFar;
-          clamped = true;
+          clamped_point[v] = 1;
         }
-        c[static_cast<std::size_t>(k)] = static_cast<std::int64_t>(i);
+        cell_of[v][static_cast<std::size_t>(k)] = static_cast<std::int64_t>(i);
       }
-      Members& m = grid[c];
-      m.points.push_back(v);
-      m.exact = m.exact && !clamped;
+      sorted.push_back(v);
     }
+    std::sort(sorted.begin(), sorted.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return cell_of[a] != cell_of[b] ? cell_of[a] < cell_of[b] : a < b;
+    });
+    struct Members {
+      std::uint32_t* first;
+      std::uint32_t* last;
+      bool exact = true;  // no clamped coordinate: every member is within the tolerance of every other
+      std::uint32_t front() const { return *first; }
+    };
+    std::vector<Cell> cells;
+    std::vector<Members> members;
+    for (std::size_t i = 0; i < sorted.size();) {
+      std::size_t j = i;
+      Members m{sorted.data() + i, sorted.data() + i, true};
+      while (j < sorted.size() && cell_of[sorted[j]] == cell_of[sorted[i]]) m.exact = m.exact && !clamped_point[sorted[j++]];
+      m.last = sorted.data() + j;
+      cells.push_back(cell_of[sorted[i]]);
+      members.push_back(m);
+      i = j;
+    }
+    cell_of.clear();
+    cell_of.shrink_to_fit();
     auto close = [&](std::uint32_t a, std::uint32_t b) {
       return (soup.positions.row(a) - soup.positions.row(b)).squaredNorm() <= tol2;
     };
@@ -158,47 +178,54 @@ WeldResult weld_vertices(const PolygonSoup& soup, double tolerance) {
     std::vector<std::uint32_t> scratch_a, scratch_b;
     auto join_if_close = [&](const Members& a, const Members& b) {
       if (a.exact && b.exact) {
-        scratch_a = a.points;
-        scratch_b = b.points;
+        scratch_a.assign(a.first, a.last);
+        scratch_b.assign(b.first, b.last);
         if (any_within(soup.positions, scratch_a.data(), scratch_a.data() + scratch_a.size(), scratch_b.data(),
                        scratch_b.data() + scratch_b.size(), tol2, r.comparisons))
-          uf.unite(a.points.front(), b.points.front());
+          uf.unite(a.front(), b.front());
         return;
       }
-      for (std::uint32_t v : a.points)
-        for (std::uint32_t w : b.points) {
+      for (const std::uint32_t* v = a.first; v != a.last; ++v)
+        for (const std::uint32_t* w = b.first; w != b.last; ++w) {
           ++r.comparisons;
-          if (close(v, w)) uf.unite(v, w);
+          if (close(*v, *w)) uf.unite(*v, *w);
         }
     };
-    for (auto& [c, m] : grid) {
+    for (const Members& m : members) {
       if (m.exact) {
-        for (std::uint32_t v : m.points) uf.unite(m.points.front(), v);
+        for (const std::uint32_t* v = m.first; v != m.last; ++v) uf.unite(m.front(), *v);
       } else {
-        for (std::size_t i = 0; i < m.points.size(); ++i)
-          for (std::size_t j = i + 1; j < m.points.size(); ++j)
-            if (++r.comparisons, close(m.points[i], m.points[j])) uf.unite(m.points[i], m.points[j]);
+        for (const std::uint32_t* v = m.first; v != m.last; ++v)
+          for (const std::uint32_t* w = v + 1; w != m.last; ++w)
+            if (++r.comparisons, close(*v, *w)) uf.unite(*v, *w);
       }
     }
-    for (const auto& [c, m] : grid)
-      for (std::int64_t dx = -2; dx <= 2; ++dx)
-        for (std::int64_t dy = -2; dy <= 2; ++dy)
-          for (std::int64_t dz = -2; dz <= 2; ++dz) {
-            const Cell d = {c[0] + dx, c[1] + dy, c[2] + dz};
-            if (!(d > c)) continue;  // each pair of cells once
-            auto it = grid.find(d);
-            if (it == grid.end()) continue;
-            const bool exact_pair = m.exact && it->second.exact;
-            if (exact_pair && uf.find(m.points.front()) == uf.find(it->second.points.front())) continue;
-            // The gap between the two cells' boxes: more than the tolerance, and no pair is close.
-            double gap2 = 0;
-            for (const std::int64_t o : {dx, dy, dz}) {
-              const double g = (static_cast<double>(std::abs(o)) - 1.0) * side;
-              if (g > 0) gap2 += g * g;
-            }
-            if (exact_pair && gap2 > tol2) continue;
-            join_if_close(m, it->second);
+    // Pairs of cells up to two apart: for each offset o (once per pair: o > 0 in lexicographic
+    // order) the cells c + o come in the sorted order of the cells c, so one merge walk per
+    // offset finds every pair, reading the cells in order (a million-vertex import spent most
+    // of its time in hash lookups at random places before).
+    for (std::int64_t dx = 0; dx <= 2; ++dx)
+      for (std::int64_t dy = -2; dy <= 2; ++dy)
+        for (std::int64_t dz = -2; dz <= 2; ++dz) {
+          if (!(dx > 0 || (dx == 0 && (dy > 0 || (dy == 0 && dz > 0))))) continue;
+          // The gap between two such cells' boxes: more than the tolerance, and no pair is close.
+          double gap2 = 0;
+          for (const std::int64_t o : {dx, dy, dz}) {
+            const double g = (static_cast<double>(std::abs(o)) - 1.0) * side;
+            if (g > 0) gap2 += g * g;
           }
+          std::size_t j = 0;
+          for (std::size_t ci = 0; ci < cells.size() && j < cells.size(); ++ci) {
+            const Cell target = {cells[ci][0] + dx, cells[ci][1] + dy, cells[ci][2] + dz};
+            while (j < cells.size() && cells[j] < target) ++j;
+            if (j == cells.size() || cells[j] != target) continue;
+            const Members &m = members[ci], &other = members[j];
+            const bool exact_pair = m.exact && other.exact;
+            if (exact_pair && gap2 > tol2) continue;
+            if (exact_pair && uf.find(m.front()) == uf.find(other.front())) continue;
+            join_if_close(m, other);
+          }
+        }
   }
   r.file_to_vertex.assign(nv, 0);
   std::vector<std::uint32_t> root_index(nv, kUnset);

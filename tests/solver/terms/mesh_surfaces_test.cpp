@@ -323,5 +323,33 @@ TEST(MeshSurfaces, AnisotropicBendingOnAUvTorusConvergesToTheGridTorus) {
   EXPECT_LT(gap[2], 3e-5);
 }
 
+
+TEST(MeshSurfaces, AnisotropicMeshBendingRunsWithEveryIntegrator) {
+  // The UV torus of the convergence test, 6 x 12, inflated for 0.3 s by each integrator: all
+  // finite and within 1e-3 of the torus's size of quasi-Newton at a small step (measured 4.5e-4
+  // for the paper's scheme, 2.1e-4 implicit and quasi-Newton, 6.6e-5 explicit).
+  GridSpec spec;
+  spec.kind = GridKind::torus;
+  spec.rows = 6, spec.cols = 12, spec.radius = 0.5, spec.tube = 0.2;
+  const std::string file = write_temp("aniso_torus.obj", exported_grid(spec).soup);
+  auto run = [&](const char* integrator, double dt) {
+    return testing::run(R"({"surface": )" + surface_json(file, true) + R"(, "material": {"eta": 1.0, "xi": [0.02, 0.0, 0.001],
+      "density": 0.05, "damping": 0.5}, "gravity": [0, -9.8, 0], "pressure": 0.3, "integrator": ")" + integrator +
+                            R"(", "dt": )" + std::to_string(dt) + "}", 0.3);
+  };
+  const testing::Result reference = run("quasi_newton", 0.001);
+  const double size = (reference.setup->rest.colwise().maxCoeff() - reference.setup->rest.colwise().minCoeff()).norm();
+  ASSERT_EQ(reference.setup->elastic->bending()->form(), BendingForm::energy);
+  for (const auto& [integrator, dt] : {std::pair<const char*, double>{"paper", 0.002}, {"implicit", 0.005}, {"quasi_newton", 0.005},
+                                       {"explicit", 2e-4}}) {
+    SCOPED_TRACE(integrator);
+    const testing::Result r = run(integrator, dt);
+    ASSERT_TRUE(r.state.R.allFinite());
+    const double gap = (r.state.R - reference.state.R).rowwise().norm().maxCoeff() / size;
+    std::printf("%-12s dt %.0e: largest distance from the reference %.2e of the size\n", integrator, dt, gap);
+    EXPECT_LT(gap, 1e-3);
+  }
+}
+
 }  // namespace
 }  // namespace malha
