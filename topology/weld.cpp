@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstring>
 #include <numeric>
-#include <unordered_map>
 
 #include "topology/error.hpp"
 #include "topology/soup_analysis.hpp"
@@ -84,13 +83,15 @@ bool any_within(const Eigen::MatrixX3d& P, std::uint32_t* a0, std::uint32_t* a1,
   return any_within(P, a0, mid, b0, b1, tol2, comparisons) || any_within(P, mid, a1, b0, b1, tol2, comparisons);
 }
 
-struct CellHash {
-  std::size_t operator()(const std::array<std::int64_t, 3>& c) const noexcept {
-    // Unsigned: wraps instead of overflowing (the keys may be raw bit patterns).
-    const auto u = [](std::int64_t x) { return static_cast<std::uint64_t>(x); };
-    return static_cast<std::size_t>(u(c[0]) * 73856093u ^ u(c[1]) * 19349663u ^ u(c[2]) * 83492791u);
-  }
-};
+// Lexicographic order and equality of three integers, written out (std::array's call memcmp
+// for equality, and the sorts below compare millions of keys).
+bool less3(const std::array<std::int64_t, 3>& a, const std::array<std::int64_t, 3>& b) {
+  return a[0] != b[0] ? a[0] < b[0] : a[1] != b[1] ? a[1] < b[1] : a[2] < b[2];
+}
+bool equal3(const std::array<std::int64_t, 3>& a, const std::array<std::int64_t, 3>& b) {
+  return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
+}
+
 }  // namespace
 
 WeldResult weld_vertices(const PolygonSoup& soup, double tolerance) {
@@ -111,10 +112,10 @@ WeldResult weld_vertices(const PolygonSoup& soup, double tolerance) {
     }
   std::vector<std::uint32_t> order(nv);
   std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return bits[a] != bits[b] ? bits[a] < bits[b] : a < b; });
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return equal3(bits[a], bits[b]) ? a < b : less3(bits[a], bits[b]); });
   std::vector<char> duplicate(nv, 0);
   for (std::size_t i = 1; i < nv; ++i)
-    if (bits[order[i]] == bits[order[i - 1]]) {
+    if (equal3(bits[order[i]], bits[order[i - 1]])) {
       uf.unite(order[i - 1], order[i]);
       duplicate[order[i]] = 1;
     }
@@ -149,7 +150,7 @@ WeldResult weld_vertices(const PolygonSoup& soup, double tolerance) {
       sorted.push_back(v);
     }
     std::sort(sorted.begin(), sorted.end(), [&](std::uint32_t a, std::uint32_t b) {
-      return cell_of[a] != cell_of[b] ? cell_of[a] < cell_of[b] : a < b;
+      return equal3(cell_of[a], cell_of[b]) ? a < b : less3(cell_of[a], cell_of[b]);
     });
     struct Members {
       std::uint32_t* first;
@@ -162,7 +163,7 @@ WeldResult weld_vertices(const PolygonSoup& soup, double tolerance) {
     for (std::size_t i = 0; i < sorted.size();) {
       std::size_t j = i;
       Members m{sorted.data() + i, sorted.data() + i, true};
-      while (j < sorted.size() && cell_of[sorted[j]] == cell_of[sorted[i]]) m.exact = m.exact && !clamped_point[sorted[j++]];
+      while (j < sorted.size() && equal3(cell_of[sorted[j]], cell_of[sorted[i]])) m.exact = m.exact && !clamped_point[sorted[j++]];
       m.last = sorted.data() + j;
       cells.push_back(cell_of[sorted[i]]);
       members.push_back(m);
@@ -217,8 +218,8 @@ WeldResult weld_vertices(const PolygonSoup& soup, double tolerance) {
           std::size_t j = 0;
           for (std::size_t ci = 0; ci < cells.size() && j < cells.size(); ++ci) {
             const Cell target = {cells[ci][0] + dx, cells[ci][1] + dy, cells[ci][2] + dz};
-            while (j < cells.size() && cells[j] < target) ++j;
-            if (j == cells.size() || cells[j] != target) continue;
+            while (j < cells.size() && less3(cells[j], target)) ++j;
+            if (j == cells.size() || !equal3(cells[j], target)) continue;
             const Members &m = members[ci], &other = members[j];
             const bool exact_pair = m.exact && other.exact;
             if (exact_pair && gap2 > tol2) continue;

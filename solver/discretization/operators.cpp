@@ -241,6 +241,12 @@ DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest,
   ops.num_dofs = mesh.num_vertices();
   Triplets d[2];
   std::vector<double> weights;
+  // A triangle mesh's sizes (a quad has four rows): one import of a million triangles spent a
+  // tenth of its time growing these.
+  const std::size_t expected = mesh.num_faces();
+  for (Triplets& t : d) t.reserve(3 * expected);
+  weights.reserve(expected);
+  ops.row_dof.reserve(expected);
   int row = 0;
   // UV orientation: +1 where the texture runs counter-clockwise seen along the face's own
   // normal; the mesh must agree with itself (mirrored charts would flip a1 against a2).
