@@ -46,7 +46,8 @@ class ElasticModel {
   const StretchTerm& stretch() const { return *stretch_; }
   /// The grid's bending term, or null when the scene has none (then it costs nothing).
   const BendingTerm* bending() const { return bending_.get(); }
-  /// An imported mesh's bending term (HingeBendingTerm or MeshCurvatureTerm), or null.
+  /// An imported mesh's hinge-based bending term, or null (a UV-mapped mesh with an anisotropic
+  /// xi bends by second differences: bending()).
   const ElasticTerm* mesh_bending() const { return mesh_bending_.get(); }
   /// An imported mesh's hinge bending, or null (also when it bends by its curvature tensor).
   const HingeBendingTerm* hinges() const { return dynamic_cast<const HingeBendingTerm*>(mesh_bending_.get()); }

@@ -1,6 +1,6 @@
 #pragma once
-// The hinges of a polygon mesh, shared by its two bending terms (hinge_bending: isotropic,
-// mesh_curvature: the curvature tensor in the file's vt frame). A polygon is taken as the mean
+// The hinges of a polygon mesh (for hinge_bending, the isotropic bending of imported meshes;
+// kept apart so that another hinge-based term can share them). A polygon is taken as the mean
 // of its triangulations (a triangle itself; a quad's two, 1/2 each; an n-gon's n fans, 1/n
 // each), so no diagonal is preferred. A hinge is a pair of triangles that share an edge: of two
 // polygons sharing it (one hinge per pair of their triangulations, weighted by the product of
