@@ -44,12 +44,13 @@ class ElasticModel {
   const DifferenceOperators& operators() const { return *ops_; }
   bool has_bending() const { return bending_ != nullptr || mesh_bending_ != nullptr; }
   const StretchTerm& stretch() const { return *stretch_; }
-  /// The grid's bending term, or null when the scene has none (then it costs nothing).
+  /// The second-difference bending term (grids, and UV-mapped meshes with an anisotropic xi), or
+  /// null when the scene has none (then it costs nothing).
   const BendingTerm* bending() const { return bending_.get(); }
   /// An imported mesh's hinge-based bending term, or null (a UV-mapped mesh with an anisotropic
   /// xi bends by second differences: bending()).
   const ElasticTerm* mesh_bending() const { return mesh_bending_.get(); }
-  /// An imported mesh's hinge bending, or null (also when it bends by its curvature tensor).
+  /// An imported mesh's hinge bending, or null.
   const HingeBendingTerm* hinges() const { return dynamic_cast<const HingeBendingTerm*>(mesh_bending_.get()); }
   /// Every term, stretch first.
   const std::vector<const ElasticTerm*>& terms() const { return terms_; }
