@@ -249,8 +249,12 @@ DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest,
   ops.row_dof.reserve(expected);
   int row = 0;
   // UV orientation: +1 where the texture runs counter-clockwise seen along the face's own
-  // normal; the mesh must agree with itself (mirrored charts would flip a1 against a2).
-  int first_sign = 0;
+  // normal; each connected shell must agree with itself (a mirrored chart inside one would flip
+  // a1 against a2 across a seam). Shells may differ: a mirrored chart as a whole changes no
+  // energy (it turns a2, and the 12 terms enter squared).
+  VertexData<std::uint32_t> shell;
+  std::vector<int> first_sign;
+  if (face_uv) first_sign.assign(mesh.connected_components(shell), 0);
   for (Face f : mesh.faces()) {
     const std::vector<Vertex> vs = mesh.vertices(f);
     const std::size_t k = vs.size();
@@ -299,10 +303,11 @@ DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest,
           throw Error("face " + std::to_string(f.idx() + 1) + ": its texture coordinates (vt) have no area, so they give no parameter directions");
         // det P > 0 along n; turned to the face's own normal, det J's sign is the texture's turn.
         const int sign = (det > 0) == (n.dot(face_normal) > 0) ? 1 : -1;
-        if (first_sign == 0) first_sign = sign;
-        if (sign != first_sign)
+        int& shell_sign = first_sign[shell[vs[0]]];
+        if (shell_sign == 0) shell_sign = sign;
+        if (sign != shell_sign)
           throw Error("face " + std::to_string(f.idx() + 1) + ": its texture coordinates (vt) are flipped against the faces before it "
-                      "(a mirrored chart): parameters \"uv\" needs one orientation");
+                      "in its shell (a mirrored chart): parameters \"uv\" needs one orientation per shell");
         axis1 = (P * J.inverse()).col(0).normalized();
       }
       const Eigen::Vector2d axis2(-axis1.y(), axis1.x());

@@ -351,5 +351,39 @@ TEST(MeshSurfaces, AnisotropicMeshBendingRunsWithEveryIntegrator) {
   }
 }
 
+
+TEST(MeshSurfaces, ShellsMayHaveOppositeVtOrientations) {
+  // Two UV spheres in one file, the second translated and its vt mirrored (u -> 1 - u): each
+  // shell is consistent, so "uv" takes the file, and under the same anisotropic material both
+  // inflate to the same shape (a mirrored chart changes no energy). A face mirrored inside a
+  // shell is still refused (UvParameters.BadTextureCoordinatesAreRefusedNamingTheFace).
+  GridSpec spec;
+  spec.kind = GridKind::sphere;
+  spec.rows = 9, spec.cols = 12;
+  const PolygonSoup one = exported_grid(spec).soup;
+  PolygonSoup two = one;
+  const auto nv = static_cast<std::uint32_t>(one.num_vertices());
+  two.positions.conservativeResize(2 * nv, 3);
+  two.positions.bottomRows(nv) = one.positions.rowwise() + Eigen::RowVector3d(3, 0, 0);
+  two.uv.conservativeResize(2 * one.uv.rows(), 2);
+  two.uv.bottomRows(one.uv.rows()) = one.uv;
+  two.uv.bottomRows(one.uv.rows()).col(0) = 1.0 - one.uv.col(0).array();
+  for (std::size_t f = 0; f < one.num_faces(); ++f) {
+    std::vector<std::uint32_t> v(one.face_begin(f), one.face_end(f));
+    for (std::uint32_t& x : v) x += nv;
+    two.add_face(v);
+  }
+  for (std::size_t c = 0; c < one.corner_uv.size(); ++c)
+    two.corner_uv.push_back(one.corner_uv[c] + static_cast<std::int32_t>(one.uv.rows()));
+  const std::string file = write_temp("two_shells.obj", two);
+  const testing::Result r = testing::run(R"({"surface": )" + surface_json(file, true) + R"(,
+    "material": {"eta": [10, 1, 1], "density": 0.05, "damping": 1.0}, "gravity": [0, 0, 0], "pressure": 0.8,
+    "integrator": "quasi_newton", "dt": 0.01})", 1.0);
+  const Eigen::Index n = r.state.R.rows() / 2;  // welded shells, the same count each
+  const Points a = r.state.R.topRows(n), b = r.state.R.bottomRows(n).rowwise() - Eigen::RowVector3d(3, 0, 0);
+  EXPECT_GT((a - r.setup->rest.topRows(n)).cwiseAbs().maxCoeff(), 0.01) << "inflated";
+  EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-9);
+}
+
 }  // namespace
 }  // namespace malha
