@@ -90,6 +90,10 @@ add_test(NAME cli.generate_bad_kind_exits_2 COMMAND ${EXPECT} 2 "KIND: cube not 
   $<TARGET_FILE:malha> generate cube --out ${GENOUT}/cube.obj)
 add_test(NAME cli.generate_bad_size_exits_2 COMMAND ${EXPECT} 2 "generator: the genus-2 surface's level must be in"
   $<TARGET_FILE:malha> generate genus2 --level 0 --out ${GENOUT}/g.off)
+add_test(NAME cli.generate_non_finite_length_exits_2 COMMAND ${EXPECT} 2 "--radius: nan is not a length in"
+  $<TARGET_FILE:malha> generate irregular_sphere --radius nan --out ${GENOUT}/nan.obj)
+add_test(NAME cli.generate_too_many_rows_exits_2 COMMAND ${EXPECT} 2 "--rows: 100000 is outside"
+  $<TARGET_FILE:malha> generate plane --rows 100000 --out ${GENOUT}/big.obj)
 add_test(NAME cli.data_meshes_are_current COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/data_meshes.sh
   $<TARGET_FILE:malha> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/data_meshes)
 foreach(scene mesh_hang_irregular_sphere mesh_drop_genus2 mesh_inflate_uv_sphere mesh_drape_uv_sheet)

@@ -82,9 +82,10 @@ ExportedGrid exported_grid(const GridSpec& spec, bool with_uv) {
 }
 
 PolygonSoup irregular_sphere(int rings, double radius, unsigned seed) {
-  require(rings >= 2, "an irregular sphere needs at least 2 rings");
-  require(rings <= 20000, "an irregular sphere takes at most 20000 rings");
-  require(radius > 0, "the radius must be > 0");
+  // Fewer than 4 rings can fan the 3-vertex polar ring onto a much longer one and fold a strip
+  // triangle inward; 1000 rings make about 1.3 million vertices.
+  require(rings >= 4 && rings <= 1000, "an irregular sphere takes 4 to 1000 rings");
+  require(std::isfinite(radius) && radius > 0, "the radius must be a finite number > 0");
   Random rnd(seed);
   const double h = kPi / (rings + 1);
   std::vector<Eigen::Vector3d> points;
@@ -142,8 +143,9 @@ PolygonSoup irregular_sphere(int rings, double radius, unsigned seed) {
 }
 
 PolygonSoup genus2(int level, double size) {
-  require(level >= 1 && level <= 400, "the genus-2 surface's level must be in [1, 400]");
-  require(size > 0, "the size must be > 0");
+  // The smoothing costs level^3: level 60 (about 700,000 triangles) takes a few seconds.
+  require(level >= 1 && level <= 60, "the genus-2 surface's level must be in [1, 60]");
+  require(std::isfinite(size) && size > 0, "the size must be a finite number > 0");
   const int a = level, I = 3 * a, J = 5 * a;
   // The slab's plan: 3 x 5 blocks of a x a cells, the blocks (1, 1) and (1, 3) cut out.
   auto in = [&](int i, int j) {
@@ -216,9 +218,9 @@ PolygonSoup genus2(int level, double size) {
 }
 
 PolygonSoup quad_sphere(int n, double radius, double triangles, unsigned seed) {
-  require(n >= 1 && n <= 2000, "the quad sphere's n must be in [1, 2000]");
-  require(radius > 0, "the radius must be > 0");
-  require(triangles >= 0 && triangles <= 1, "the fraction of triangles must be in [0, 1]");
+  require(n >= 1 && n <= 300, "the quad sphere's n must be in [1, 300]");  // 540,000 quads
+  require(std::isfinite(radius) && radius > 0, "the radius must be a finite number > 0");
+  require(triangles >= 0 && triangles <= 1, "the fraction of triangles must be in [0, 1]");  // NaN fails too
   Random rnd(seed);
   std::map<std::array<int, 3>, std::uint32_t> index;
   std::vector<Eigen::Vector3d> points;

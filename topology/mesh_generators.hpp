@@ -26,18 +26,18 @@ struct ExportedGrid {
 /// cells as triangles on the pole node. Without texture coordinates when `with_uv` is false.
 ExportedGrid exported_grid(const GridSpec& spec, bool with_uv = true);
 
-/// A triangulated sphere with no structure: `rings` latitude rings (>= 2), each with its own
+/// A triangulated sphere with no structure: `rings` latitude rings (4 to 1000), each with its own
 /// vertex count, phase and jittered vertices, joined by triangle strips; the north pole has
 /// valence 3 and the south pole at least 11. All vertices on the sphere of `radius`. Refining
 /// (more rings) keeps the shape and the irregularity.
 PolygonSoup irregular_sphere(int rings, double radius = 0.5, unsigned seed = 1);
 
 /// A closed genus-2 surface (Euler characteristic -2): a slab 3 x 5 x 1 (times `size` / 5)
-/// with two square holes, `level` (>= 1) cells per unit, its corners rounded by Taubin
+/// with two square holes, `level` (1 to 60) cells per unit, its corners rounded by Taubin
 /// smoothing, triangulated.
 PolygonSoup genus2(int level, double size = 1.0);
 
-/// A cube's surface of n x n quads per side (n >= 1) projected onto the sphere of `radius`
+/// A cube's surface of n x n quads per side (1 to 300) projected onto the sphere of `radius`
 /// (valence 3 at the cube's corners, 4 elsewhere), with the fraction `triangles` of its quads
 /// split into two triangles along a random diagonal: a quad-dominant mesh.
 PolygonSoup quad_sphere(int n, double radius = 0.5, double triangles = 0.15, unsigned seed = 1);

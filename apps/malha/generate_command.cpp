@@ -1,5 +1,6 @@
 // `malha generate KIND --out FILE`: the meshes of data/meshes (and any size of them), written
 // as an OFF or OBJ file the way modelling tools write theirs.
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -21,6 +22,24 @@ struct GenerateOptions {
   unsigned seed = 1;
   bool no_uv = false, overwrite = false;
 };
+
+// Sizes a generator can make and a simulation can take: the scene reader's grid limits, and
+// lengths from 1e-6 to 1e6 (below, welding at its default tolerance would merge the nodes).
+void check(const GenerateOptions& o) {
+  const bool grid = o.kind == "plane" || o.kind == "cylinder" || o.kind == "sphere" || o.kind == "torus";
+  if (grid) {
+    if (o.rows < 2 || o.rows > 4096) throw Error("--rows: " + std::to_string(o.rows) + " is outside [2, 4096]");
+    if (o.cols < 2 || o.cols > 4096) throw Error("--cols: " + std::to_string(o.cols) + " is outside [2, 4096]");
+  }
+  const std::pair<const char*, double> lengths[] = {{"--radius", o.radius}, {"--tube", o.tube},     {"--width", o.width},
+                                                    {"--length", o.length}, {"--height", o.height}};
+  for (const auto& [name, value] : lengths)
+    if (!(value >= 1e-6 && value <= 1e6)) {
+      char text[64];
+      std::snprintf(text, sizeof text, "%g", value);
+      throw Error(std::string(name) + ": " + text + " is not a length in [1e-6, 1e6]");
+    }
+}
 
 PolygonSoup generate(const GenerateOptions& o) {
   if (o.kind == "irregular_sphere") return irregular_sphere(o.level, o.radius, o.seed);
@@ -69,18 +88,26 @@ Command add_generate_command(CLI::App& app) {
   sub->add_flag("--overwrite", o->overwrite, "replace FILE if it exists");
   sub->footer("Exit status: 0 on success, 2 for a bad option or an unwritable file (message on stderr).");
   return {sub, [o]() {
+            // What can be refused without generating anything first.
             const io::MeshFormat format = io::format_from_path(o->out);
-            const PolygonSoup soup = generate(*o);
-            if (format == io::MeshFormat::off && soup.uv.rows() > 0)
+            const bool grid = o->kind == "plane" || o->kind == "cylinder" || o->kind == "sphere" || o->kind == "torus";
+            if (format == io::MeshFormat::off && grid && !o->no_uv)
               throw Error("--out " + o->out + ": OFF has no texture coordinates; write .obj, or pass --no-uv");
-            if (!o->overwrite && std::filesystem::exists(o->out))
-              throw Error("--out " + o->out + ": exists (pass --overwrite to replace it)");
+            std::error_code ec;
+            const bool exists = std::filesystem::exists(o->out, ec);
+            if (ec) throw Error("--out " + o->out + ": " + ec.message());
+            if (exists && !o->overwrite) throw Error("--out " + o->out + ": exists (pass --overwrite to replace it)");
+            check(*o);
+            const PolygonSoup soup = generate(*o);
             // The mesh is checked as a simulation would build it before anything is written.
             BuildOptions b;
             b.weld_tolerance = -1.0;
             const Surface s = build_surface(soup, b);
-            io::write_mesh(o->out, soup);
             const TopologyReport& r = s.report;
+            if (r.faces == 0 || r.degenerate_faces > 0 || r.collapsed_corners > 0 || !r.manifold)
+              throw Error(o->kind + ": these sizes make a mesh a simulation cannot take (" + std::to_string(r.faces) + " faces, " +
+                          std::to_string(r.degenerate_faces) + " degenerate)");
+            io::write_mesh(o->out, soup);
             std::cout << o->out << ": " << soup.num_vertices() << " vertices (" << r.vertices << " welded), " << r.faces
                       << " faces, Euler characteristic " << r.euler_characteristic << (r.closed ? ", closed" : ", open")
                       << "\n";

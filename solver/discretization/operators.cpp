@@ -214,8 +214,8 @@ void add_second_differences(DifferenceOperators& ops, const std::vector<RowTrian
       for (int v = 0; v < 3; ++v) jump[static_cast<std::size_t>(i)].emplace_back(t.vertices[static_cast<std::size_t>(v)], -m2.dot(own_g[static_cast<std::size_t>(v)]));
     }
     // A sliver (a UV sphere's pole triangles, ever thinner as its columns multiply) measures
-    // curvature ill-conditioned, with an error that grows with refinement: it carries no
-    // bending, as a grid's pole rows do not, and its neighbours stand for it.
+    // curvature ill-conditioned, with an error that grows with refinement: its rows stay empty
+    // and it carries no bending (its area's bending energy is lost, as at a grid's pole rows).
     const Eigen::JacobiSVD<Eigen::Matrix3d> svd(P);
     if (!(svd.singularValues()[2] > svd.singularValues()[0] / kMostIllConditioned)) continue;
     const Eigen::Matrix3d Pi = P.inverse();

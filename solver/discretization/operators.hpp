@@ -69,7 +69,9 @@ void to_rest_frame(DifferenceOperators& ops, const Points& rest);
 /// With `with_bending` (texture coordinates required), also second differences H11, H12, H22
 /// on every row in its frame, from the jumps of the first differences across the triangle's
 /// edges (operators.cpp says how): a UV-mapped mesh then bends by the grid's energy,
-/// anisotropic xi included. Throws Error for a triangle whose edges give no curvature.
+/// anisotropic xi included. A sliver whose three edges measure curvature ill-conditioned (a UV
+/// sphere's pole triangles) gets empty second-difference rows: no bending there, as a grid's
+/// pole rows have none.
 DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest,
                                    const std::vector<std::vector<Eigen::Vector2d>>* face_uv = nullptr, bool with_bending = false);
 

@@ -92,7 +92,9 @@ void BendingTerm::bind(const SparseMatrix& pattern) {
   // the four cell corners at one node share one group.
   products_.bind(pattern, ops_->weight, [this](std::uint32_t q, std::uint8_t slot, std::string& key) {
     if (slot == 1) return false;
-    OperatorProducts::row_key(static_cast<std::uint8_t>(slot + 3), xi_(q, slot), &ops_->row_dof[q], slot == 0 ? ops_->H11 : ops_->H22,
+    // A mesh row's normal is its triangle's, not its DOF's: no two rows share one.
+    OperatorProducts::row_key(static_cast<std::uint8_t>(slot + 3), xi_(q, slot), ops_->row_triangle.empty() ? &ops_->row_dof[q] : &q,
+                              slot == 0 ? ops_->H11 : ops_->H22,
                               q, key);
     return true;
   });

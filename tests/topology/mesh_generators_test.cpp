@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 #include <Eigen/Geometry>
@@ -58,7 +59,7 @@ void expect_closed_outward(const PolygonSoup& soup, int euler) {
 }
 
 TEST(MeshGenerators, IrregularSphereIsClosedOnTheSphereWithValencesThreeToElevenAndMore) {
-  for (int rings : {2, 5, 10, 40}) {
+  for (int rings : {4, 5, 10, 40}) {
     SCOPED_TRACE(rings);
     const PolygonSoup soup = irregular_sphere(rings, 0.7, 3);
     expect_closed_outward(soup, 2);
@@ -71,6 +72,17 @@ TEST(MeshGenerators, IrregularSphereIsClosedOnTheSphereWithValencesThreeToEleven
       EXPECT_GE(kinds.size(), 6u);
     }
   }
+  // Every triangle faces outward, for many seeds at the fewest rings (where a short polar ring
+  // fanned onto a long one could fold a strip inward).
+  for (int rings : {4, 5, 8})
+    for (unsigned seed = 1; seed <= 40; ++seed) {
+      const PolygonSoup soup = irregular_sphere(rings, 0.5, seed);
+      for (std::size_t f = 0; f < soup.num_faces(); ++f) {
+        const std::uint32_t* v = soup.face_begin(f);
+        const Eigen::Vector3d a = soup.positions.row(v[0]), b = soup.positions.row(v[1]), c = soup.positions.row(v[2]);
+        ASSERT_GT((b - a).cross(c - a).dot(a + b + c), 0) << rings << " rings, seed " << seed << ", face " << f;
+      }
+    }
   // The volume converges to the ball's as the rings multiply: the same shape refined.
   const double ball = 4.0 / 3.0 * 3.14159265358979 * 0.7 * 0.7 * 0.7;
   EXPECT_LT(std::abs(signed_volume(irregular_sphere(40, 0.7, 3)) - ball), 0.01 * ball);
@@ -137,13 +149,21 @@ TEST(MeshGenerators, SameArgumentsSameFileOtherSeedOtherFile) {
   EXPECT_EQ((a.positions - b.positions).norm(), 0.0);
   EXPECT_TRUE(a.face_vertices != c.face_vertices || a.positions.rows() != c.positions.rows() ||
               (a.positions - c.positions).norm() > 0);
-  const PolygonSoup q1 = quad_sphere(5, 0.5, 0.3, 2), q2 = quad_sphere(5, 0.5, 0.3, 2);
+  const PolygonSoup q1 = quad_sphere(5, 0.5, 0.3, 2), q2 = quad_sphere(5, 0.5, 0.3, 2), q3 = quad_sphere(5, 0.5, 0.3, 3);
   EXPECT_EQ(q1.face_start, q2.face_start);
+  EXPECT_EQ(q1.face_vertices, q2.face_vertices);
+  EXPECT_EQ((q1.positions - q2.positions).norm(), 0.0);
+  EXPECT_NE(q1.face_vertices, q3.face_vertices) << "another seed splits other quads";
 }
 
 TEST(MeshGenerators, BadArgumentsAreRefused) {
-  EXPECT_THROW(irregular_sphere(1), Error);
+  EXPECT_THROW(irregular_sphere(3), Error);
+  EXPECT_THROW(irregular_sphere(1001), Error);
   EXPECT_THROW(irregular_sphere(5, -1.0), Error);
+  EXPECT_THROW(irregular_sphere(5, std::nan("")), Error);
+  EXPECT_THROW(genus2(61), Error);
+  EXPECT_THROW(quad_sphere(301), Error);
+  EXPECT_THROW(quad_sphere(3, 0.5, std::nan("")), Error);
   EXPECT_THROW(genus2(0), Error);
   EXPECT_THROW(quad_sphere(0), Error);
   EXPECT_THROW(quad_sphere(3, 0.5, 1.5), Error);

@@ -52,9 +52,14 @@ TEST(MeshSurfaces, EveryDataMeshIsForceFreeAtRestAndUnderRigidMotions) {
     if (entry.path().extension() != ".obj" && entry.path().extension() != ".off") continue;
     SCOPED_TRACE(file);
     const bool uv = has_uv(file);
+    // Hinges (one xi) on every mesh; second differences in the vt frame (xi a tensor) where it has vt.
+    for (const char* xi : {"0.01", "[0.02, 0.004, 0.01]"}) {
+    if (xi[0] == '[' && !uv) continue;
+    SCOPED_TRACE(xi);
     const ProblemPtr p = testing::problem_from_json(R"({"surface": )" + surface_json(file, uv) + R"(, "material": {"eta": )" +
-                                                    (uv ? "[0.6, 0.2, 1.4]" : "0.8") + R"(, "xi": 0.01}})");
+                                                    (uv ? "[0.6, 0.2, 1.4]" : "0.8") + R"(, "xi": )" + xi + "}}");
     ASSERT_TRUE(p->elastic->has_bending());
+    ASSERT_EQ(p->elastic->bending() != nullptr, xi[0] == '[');
     const ElasticModel& e = *p->elastic;
     const double scale = e.elastic_force(1.01 * p->rest).cwiseAbs().maxCoeff();
     ASSERT_GT(scale, 0);
@@ -64,6 +69,7 @@ TEST(MeshSurfaces, EveryDataMeshIsForceFreeAtRestAndUnderRigidMotions) {
       const Points moved = (p->rest * Q.transpose()).rowwise() + Eigen::RowVector3d(0.3, -1.2, 0.4);
       EXPECT_LT(e.elastic_force(moved).cwiseAbs().maxCoeff(), 1e-8 * scale) << "rotation " << angle;
       EXPECT_LT(std::abs(e.energy(moved)), 1e-20 + 1e-14 * e.energy(1.01 * p->rest));
+    }
     }
     ++tested;
   }
@@ -272,6 +278,7 @@ TEST(MeshSurfaces, AnisotropicBendingMeasuresTheCurvatureTensorInTheVtFrame) {
     const std::string file = write_temp("aniso_sheet_" + std::to_string(level) + ".obj", exported_grid(spec).soup);
     const ProblemPtr p = testing::problem_from_json(R"({"surface": )" + surface_json(file, true) +
                                                     R"(, "material": {"xi": [0.3, 0.05, 0.01]}})");
+    ASSERT_NE(p->elastic->bending(), nullptr);
     const ElasticTerm& t = *p->elastic->bending();
     const Points& X = p->rest;  // the plane y = 0, x and z in [-1/2, 1/2]
     Points roll_u = X, roll_v = X, twist = X;
@@ -339,6 +346,7 @@ TEST(MeshSurfaces, AnisotropicMeshBendingRunsWithEveryIntegrator) {
   };
   const testing::Result reference = run("quasi_newton", 0.001);
   const double size = (reference.setup->rest.colwise().maxCoeff() - reference.setup->rest.colwise().minCoeff()).norm();
+  ASSERT_NE(reference.setup->elastic->bending(), nullptr);
   ASSERT_EQ(reference.setup->elastic->bending()->form(), BendingForm::energy);
   for (const auto& [integrator, dt] : {std::pair<const char*, double>{"paper", 0.002}, {"implicit", 0.005}, {"quasi_newton", 0.005},
                                        {"explicit", 2e-4}}) {
