@@ -23,11 +23,12 @@ struct GenerateOptions {
   bool no_uv = false, overwrite = false;
 };
 
+bool is_grid_kind(const std::string& kind) { return kind == "plane" || kind == "cylinder" || kind == "sphere" || kind == "torus"; }
+
 // Sizes a generator can make and a simulation can take: the scene reader's grid limits, and
 // lengths from 1e-6 to 1e6 (below, welding at its default tolerance would merge the nodes).
 void check(const GenerateOptions& o) {
-  const bool grid = o.kind == "plane" || o.kind == "cylinder" || o.kind == "sphere" || o.kind == "torus";
-  if (grid) {
+  if (is_grid_kind(o.kind)) {
     if (o.rows < 2 || o.rows > 4096) throw Error("--rows: " + std::to_string(o.rows) + " is outside [2, 4096]");
     if (o.cols < 2 || o.cols > 4096) throw Error("--cols: " + std::to_string(o.cols) + " is outside [2, 4096]");
   }
@@ -90,8 +91,7 @@ Command add_generate_command(CLI::App& app) {
   return {sub, [o]() {
             // What can be refused without generating anything first.
             const io::MeshFormat format = io::format_from_path(o->out);
-            const bool grid = o->kind == "plane" || o->kind == "cylinder" || o->kind == "sphere" || o->kind == "torus";
-            if (format == io::MeshFormat::off && grid && !o->no_uv)
+            if (format == io::MeshFormat::off && is_grid_kind(o->kind) && !o->no_uv)
               throw Error("--out " + o->out + ": OFF has no texture coordinates; write .obj, or pass --no-uv");
             std::error_code ec;
             const bool exists = std::filesystem::exists(o->out, ec);

@@ -28,14 +28,15 @@ HingeSet::HingeSet(const FaceList& polygons, const Points& rest) {
   // Why every triangulation: a quad bends along either diagonal at half weight, and cannot
   // fold flat along a diagonal for free (where hinges only at its edges would let its vector
   // area, and so its normal, vanish). A triangle mesh is its own and only triangulation.
-  std::vector<std::uint32_t> split;  // which of its polygon's triangulations
+  std::vector<std::uint32_t> polygon, split;  // each triangle's polygon, and which of its triangulations
+  std::vector<double> weight;                 // and that triangulation's weight
   for (std::uint32_t f = 0; f < polygons.num_faces(); ++f) {
     const auto splits = triangulations(polygons.face_begin(f), polygons.face_size(f));
     for (std::uint32_t a = 0; a < splits.size(); ++a)
       for (const auto& t : splits[a].second) {
         triangles_.add_face({t[0], t[1], t[2]});
-        polygon_.push_back(f);
-        weight_.push_back(splits[a].first);
+        polygon.push_back(f);
+        weight.push_back(splits[a].first);
         split.push_back(a);
       }
   }
@@ -52,7 +53,7 @@ HingeSet::HingeSet(const FaceList& polygons, const Points& rest) {
     // Not a hinge: an edge of more than two polygons (non-manifold), or sides that run the
     // same way (unoriented); a boundary edge has no pair.
     std::vector<std::uint32_t> owners;
-    for (const auto& s : sides) owners.push_back(polygon_[s.first]);
+    for (const auto& s : sides) owners.push_back(polygon[s.first]);
     std::sort(owners.begin(), owners.end());
     owners.erase(std::unique(owners.begin(), owners.end()), owners.end());
     if (owners.size() > 2) continue;
@@ -60,9 +61,9 @@ HingeSet::HingeSet(const FaceList& polygons, const Points& rest) {
       for (std::size_t j = i + 1; j < sides.size(); ++j) {
         const std::uint32_t ti = sides[i].first, tj = sides[j].first;
         if (sides[i].second == sides[j].second) continue;
-        if (polygon_[ti] == polygon_[tj] && split[ti] != split[tj]) continue;  // two ways of one polygon
+        if (polygon[ti] == polygon[tj] && split[ti] != split[tj]) continue;  // two ways of one polygon
         Hinge h;
-        h.weight = polygon_[ti] == polygon_[tj] ? weight_[ti] : weight_[ti] * weight_[tj];
+        h.weight = polygon[ti] == polygon[tj] ? weight[ti] : weight[ti] * weight[tj];
         h.face[0] = sides[i].second ? ti : tj;
         h.face[1] = sides[i].second ? tj : ti;
         h.tail = key.first;

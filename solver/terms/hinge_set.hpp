@@ -1,6 +1,6 @@
 #pragma once
-// The hinges of a polygon mesh (for hinge_bending, the isotropic bending of imported meshes;
-// kept apart so that another hinge-based term can share them). A polygon is taken as the mean
+// The hinges of a polygon mesh, for hinge_bending (the isotropic bending of imported meshes):
+// the triangulations, their hinges and the hinge angle. A polygon is taken as the mean
 // of its triangulations (a triangle itself; a quad's two, 1/2 each; an n-gon's n fans, 1/n
 // each), so no diagonal is preferred. A hinge is a pair of triangles that share an edge: of two
 // polygons sharing it (one hinge per pair of their triangulations, weighted by the product of
@@ -27,10 +27,8 @@ class HingeSet {
   HingeSet(const FaceList& polygons, const Points& rest);
 
   const std::vector<Hinge>& hinges() const { return hinges_; }
-  /// The triangles of every triangulation, and each one's polygon and triangulation weight.
+  /// The triangles of every triangulation.
   const FaceList& triangles() const { return triangles_; }
-  std::uint32_t polygon(std::uint32_t triangle) const { return polygon_[triangle]; }
-  double triangle_weight(std::uint32_t triangle) const { return weight_[triangle]; }
 
   /// The triangle's vector area (its normal times its area).
   Eigen::Vector3d area_vector(std::uint32_t triangle, const Points& R) const;
@@ -43,8 +41,6 @@ class HingeSet {
 
  private:
   FaceList triangles_;
-  std::vector<std::uint32_t> polygon_;
-  std::vector<double> weight_;
   std::vector<Hinge> hinges_;
 };
 

@@ -8,7 +8,7 @@ rm -rf "$work" && mkdir -p "$work"
 bash "$source/data/meshes/make.sh" "$malha" "$work" > /dev/null
 count=0
 for f in "$source"/data/meshes/*.obj "$source"/data/meshes/*.off; do
-  python3 - "$f" "$work/$(basename "$f")" <<'PY' || exit 1
+  /usr/bin/python3 - "$f" "$work/$(basename "$f")" <<'PY' || exit 1
 import sys
 a, b = (open(p).read().split() for p in sys.argv[1:3])
 def same(x, y):

@@ -10,6 +10,7 @@
 
 #include <Eigen/Geometry>
 
+#include "solver/discretization/geometry.hpp"
 #include "topology/error.hpp"
 #include "topology/mesh_generators.hpp"
 #include "topology/surface.hpp"
@@ -23,16 +24,8 @@ Surface welded(const PolygonSoup& soup) {
   return build_surface(soup, b);
 }
 
-// Signed volume of the soup's faces as written (fans): positive when they face outward.
-double signed_volume(const PolygonSoup& s) {
-  double v = 0;
-  for (std::size_t f = 0; f < s.num_faces(); ++f) {
-    const std::uint32_t* c = s.face_begin(f);
-    for (std::size_t i = 1; i + 1 < s.face_size(f); ++i)
-      v += s.positions.row(c[0]).dot(s.positions.row(c[i]).cross(s.positions.row(c[i + 1]))) / 6.0;
-  }
-  return v;
-}
+// Signed volume of the soup's faces as written: positive when they face outward.
+double signed_volume(const PolygonSoup& s) { return enclosed_volume(s, s.positions); }
 
 std::vector<int> valences(const Surface& s) {
   std::vector<std::set<std::uint32_t>> nb(s.mesh.num_vertices());
