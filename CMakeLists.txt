@@ -74,6 +74,7 @@ add_library(malha_solver
   solver/discretization/lumping.cpp
   solver/terms/block_hessian.cpp
   solver/terms/operator_products.cpp
+  solver/terms/row_blocks.cpp
   solver/terms/stretch.cpp
   solver/terms/bending.cpp
   solver/terms/hinge_set.cpp
@@ -94,11 +95,20 @@ add_library(malha_solver
   solver/linear/linear_solver.cpp
   solver/linear/conjugate_gradients.cpp
   solver/problem.cpp
+  solver/parallel.cpp
   solver/memory_limit.cpp
   solver/energy_balance.cpp
   solver/simulation.cpp)
 add_library(malha::solver ALIAS malha_solver)
 target_link_libraries(malha_solver PUBLIC malha::topology PRIVATE malha_suitesparse CGAL::CGAL malha_warnings)
+# The kernels' threads (solver/parallel.hpp): OpenMP's persistent team and static schedules
+# cost a few microseconds a loop, which a 0.1 ms kernel can afford; results do not depend on
+# the thread count (solver/terms/row_blocks.hpp).
+option(MALHA_OPENMP "Run the solver's kernels on every core (OpenMP)" ON)
+if(MALHA_OPENMP)
+  find_package(OpenMP REQUIRED COMPONENTS CXX)
+  target_link_libraries(malha_solver PUBLIC OpenMP::OpenMP_CXX)
+endif()
 
 # ---- io: OFF/OBJ meshes, scene files into the solver's options -----------------------------
 add_library(malha_io
@@ -141,6 +151,8 @@ if(MALHA_BUILD_BENCHMARKS)
     benchmark::benchmark)
   add_executable(bench_mesh_step apps/bench/bench_mesh_step.cpp)
   target_link_libraries(bench_mesh_step PRIVATE malha::solver benchmark::benchmark)
+  add_executable(bench_kernels apps/bench/bench_kernels.cpp)
+  target_link_libraries(bench_kernels PRIVATE malha::solver malha::topology benchmark::benchmark)
   add_executable(bench_step apps/bench/bench_step.cpp)
   target_link_libraries(bench_step PRIVATE malha::solver benchmark::benchmark)
   add_executable(bench_collision apps/bench/bench_collision.cpp)

@@ -7,14 +7,15 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 
-# libopenblas0-pthread: Debian's alternatives then give CHOLMOD an optimized BLAS in place of
+# libomp-14-dev: clang's OpenMP runtime (the sanitizer build's kernels run threaded as the
+# release build's do). libopenblas0-pthread: Debian's alternatives then give CHOLMOD an optimized BLAS in place of
 # the reference one (the measured speeds assume it). python3-meshio: the tests read the
 # ParaView frames back with a real reader. libjs-three and chromium: `malha view` inlines
 # three.js, `malha render` and the viewer's tests draw through headless Chromium
 # (python3-pil reads the pictures back). python3-matplotlib draws a sweep's charts; parallel
 # (GNU parallel) is the launcher the tests run a sweep's manifest with.
 packages=(build-essential cmake libeigen3-dev libcgal-dev libsuitesparse-dev libgtest-dev
-          libbenchmark-dev libcli11-dev nlohmann-json3-dev clang libclang-rt-14-dev libopenblas0-pthread
+          libbenchmark-dev libcli11-dev nlohmann-json3-dev clang libclang-rt-14-dev libomp-14-dev libopenblas0-pthread
           python3-meshio python3-numpy libjs-three chromium python3-pil python3-matplotlib parallel)
 
 install_missing() {

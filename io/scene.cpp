@@ -338,6 +338,7 @@ Scene parse_scene(const std::string& text, const std::string& name) {
   p.time_scheme = top.choice("time_scheme", p.time_scheme);
   p.linear_tolerance = top.number("linear_tolerance", p.linear_tolerance, 0, 1);
   p.step_tolerance = top.number("step_tolerance", p.step_tolerance, 0, 1, true);
+  p.initial_hessian = top.choice("initial_hessian", p.initial_hessian);
   p.constraints = top.choice("constraints", p.constraints);
   if (top.has("solver")) {  // "auto" (nullopt: chosen by build_problem) or a solver's name
     const json& v = top.get("solver");

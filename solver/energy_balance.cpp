@@ -10,33 +10,33 @@ double kinetic(const Eigen::VectorXd& m, const Points& V) { return 0.5 * m.dot(V
 double dot(const Points& a, const Points& b) { return (a.array() * b.array()).sum(); }
 }  // namespace
 
-EnergyBalance::EnergyBalance(std::shared_ptr<const Problem> problem, const State& s) : problem_(std::move(problem)) {
+EnergyBalance::EnergyBalance(std::shared_ptr<const Problem> problem, const State& s, const Integrator& integrator)
+    : problem_(std::move(problem)) {
   const Problem& p = *problem_;
-  // The bending energy's force is its gradient with the normals frozen; the balance charges
-  // the normals' turning to the residual, which stays second order in the step.
-  const BendingTerm* b = p.elastic->bending();
-  checked_ = p.elastic->stretch().is_potential() && (!b || b->is_potential() || b->form() == BendingForm::energy);
+  checked_ = true;
+  for (const ElasticTerm* t : p.elastic->terms()) checked_ = checked_ && t->balances();
   for (const FixedPoint& f : p.fixed.points()) handles_move_ = handles_move_ || f.path.moves();
   ledger_.kinetic = kinetic(p.mass, s.V);
-  elastic(s.R, ledger_.stretch, ledger_.bending);
+  book_elastic(integrator.elastic_at(s.R, false));
   ledger_.gravity = -(p.mass.transpose() * s.R).dot(p.gravity);
   throughput_ = mechanical();
   mechanical_at_least_ = mechanical();
 }
 
-double EnergyBalance::elastic(const Points& R, double& stretch, double& bending) const {
-  stretch = problem_->elastic->stretch_energy(R);
-  bending = problem_->elastic->bending_energy(R);
-  return stretch + bending;
+void EnergyBalance::book_elastic(const ElasticEvaluation& e) {
+  ledger_.stretch = e.stretch();
+  ledger_.bending = e.bending();
 }
 
-void EnergyBalance::substep(const State& before, const State& after, const Points& F, const Points& C) {
+void EnergyBalance::substep(const State& before, const State& after, const Points& F, const Points& C,
+                            const Integrator& integrator) {
   const Problem& p = *problem_;
   const Points dR = after.R - before.R;
   const Points v_mean = 0.5 * (before.V + after.V);
   const double old_mech = mechanical(), old_gravity = ledger_.gravity;
   ledger_.kinetic = kinetic(p.mass, after.V);
-  elastic(after.R, ledger_.stretch, ledger_.bending);
+  const ElasticEvaluation& end = integrator.elastic_at(after.R, handles_move_);
+  book_elastic(end);
   ledger_.gravity = -(p.mass.transpose() * after.R).dot(p.gravity);
   const double loads = dot(F - p.mass * p.gravity, dR);
   const double contact = C.size() ? dot(C, dR) : 0.0;
@@ -44,11 +44,15 @@ void EnergyBalance::substep(const State& before, const State& after, const Point
   double handles = 0;
   if (handles_move_) {
     // What the handle must push with for its DOF to follow the path: m a + c v + e - F - C.
+    // The elastic force at both ends: the end's just booked, the start's the one the explicit
+    // scheme stepped with (the other integrators' is evaluated here).
     const double dt = after.t - before.t;
-    const Points e = 0.5 * (p.elastic->elastic_force(before.R) + p.elastic->elastic_force(after.R));
+    const Points& e_end = end.force;
+    const Points& e_start = integrator.elastic_at(before.R, true).force;
     for (const FixedPoint& f : p.fixed.points()) {
       const Eigen::Index i = f.dof;
-      Eigen::RowVector3d push = p.mass[i] * (after.V.row(i) - before.V.row(i)) / dt + p.damping[i] * v_mean.row(i) + e.row(i) - F.row(i);
+      const Eigen::RowVector3d e = 0.5 * (e_start.row(i) + e_end.row(i));
+      Eigen::RowVector3d push = p.mass[i] * (after.V.row(i) - before.V.row(i)) / dt + p.damping[i] * v_mean.row(i) + e - F.row(i);
       if (C.size()) push -= C.row(i);
       handles += push.dot(dR.row(i));
     }
@@ -65,11 +69,11 @@ void EnergyBalance::substep(const State& before, const State& after, const Point
   }
 }
 
-void EnergyBalance::correction(const State& after) {
+void EnergyBalance::correction(const State& after, const Integrator& integrator) {
   const Problem& p = *problem_;
   const double old = mechanical() + ledger_.gravity;
   ledger_.kinetic = kinetic(p.mass, after.V);
-  elastic(after.R, ledger_.stretch, ledger_.bending);
+  book_elastic(integrator.elastic_at(after.R, false));
   ledger_.gravity = -(p.mass.transpose() * after.R).dot(p.gravity);
   const double w = mechanical() + ledger_.gravity - old;  // the net's work, by definition
   ledger_.net_work += w;

@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 
+#include "solver/integrators/integrator.hpp"
 #include "solver/problem.hpp"
 
 namespace malha {
@@ -28,14 +29,15 @@ struct EnergyLedger {
 class EnergyBalance {
  public:
   EnergyBalance() = default;
-  /// Starts the ledger at state `s`.
-  EnergyBalance(std::shared_ptr<const Problem> problem, const State& s);
+  /// Starts the ledger at state `s`. Elastic energies and forces come from `integrator`'s
+  /// evaluations (Integrator::elastic_at): what its step computed is not computed again.
+  EnergyBalance(std::shared_ptr<const Problem> problem, const State& s, const Integrator& integrator);
 
   /// After one substep from `before` to `after` under loads F (gravity included) and contact
   /// forces C, both evaluated at `before`.
-  void substep(const State& before, const State& after, const Points& F, const Points& C);
+  void substep(const State& before, const State& after, const Points& F, const Points& C, const Integrator& integrator);
   /// After the safety net changed the state to `after` (same time): its work is the change.
-  void correction(const State& after);
+  void correction(const State& after, const Integrator& integrator);
 
   const EnergyLedger& ledger() const { return ledger_; }
 
@@ -62,7 +64,7 @@ class EnergyBalance {
   std::optional<std::string> divergence() const;
 
  private:
-  double elastic(const Points& R, double& stretch, double& bending) const;
+  void book_elastic(const ElasticEvaluation& e);
   double mechanical() const { return ledger_.kinetic + ledger_.stretch + ledger_.bending; }
 
   std::shared_ptr<const Problem> problem_;

@@ -379,13 +379,20 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   if (!(o.step_tolerance > 0 && o.step_tolerance < 1)) throw OptionError("step_tolerance", "must be in (0, 1)");
   io.linear_tolerance = o.linear_tolerance;
   io.step_tolerance = o.step_tolerance;
+  io.initial_hessian = o.initial_hessian;
   io.constraints = o.constraints;
   // Automatic choice, from apps/bench/bench_step.cpp: CHOLMOD's simplicial LDL^T is fastest
   // for the 9-point stretch stencil at every size measured (16^2 to 256^2); bending's 25-point
   // stencil makes supernodes big enough for the supernodal LL^T to win from 128^2 on (at 64^2
   // the two traded places between runs). The paper's rows make the matrix unsymmetric: LU.
+  // Newton's matrix (the implicit integrator, quasi-Newton's Newton initial Hessian) has 3 x 3
+  // blocks, 3 n unknowns and 9 times the entries: supernodal from about 1000 DOFs (the 64^2
+  // stiff sheet's block Hessian: 94 ms against simplicial's 277 ms per factorization).
+  const bool blocks = io.kind == IntegratorKind::implicit ||
+                      (io.kind == IntegratorKind::quasi_newton && io.initial_hessian == InitialHessian::newton);
   if (o.solver) io.solver = *o.solver;
   else if (io.constraints == ConstraintMethod::paper_rows) io.solver = LinearSolverKind::umfpack;
+  else if (blocks) io.solver = n >= 1024 ? LinearSolverKind::cholmod_supernodal : LinearSolverKind::cholmod_simplicial;
   else io.solver = elastic->has_bending() && n >= 16384 ? LinearSolverKind::cholmod_supernodal : LinearSolverKind::cholmod_simplicial;
   if (const std::optional<OptionRefusal> r = integrator_refusal(s, io)) throw OptionError(r->key, r->what);
   // What every integrator checks again, refused here, before anyone acts on the problem.

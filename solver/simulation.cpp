@@ -18,7 +18,7 @@ Simulation::Simulation(std::shared_ptr<const Problem> problem, const IntegratorO
 }
 
 void Simulation::begin(const State& s) {
-  balance_ = EnergyBalance(problem_, s);
+  balance_ = EnergyBalance(problem_, s, *integrator_);
   started_ = true;
 }
 
@@ -36,7 +36,7 @@ void Simulation::restore(const Snapshot& s) {
   min_distance_ = s.min_distance;
   integrator_->continue_statistics(s.statistics);
   integrator_->restore_history(s.history);
-  balance_ = EnergyBalance(problem_, problem_->initial_state());
+  balance_ = EnergyBalance(problem_, problem_->initial_state(), *integrator_);
   balance_.restore(s.energy);
   started_ = true;
 }
@@ -50,7 +50,7 @@ void Simulation::advance(State& s) {
     const Points F = p.loads.force(s.R);
     const State before = s;
     integrator_->step(s, F);
-    balance_.substep(before, s, F, Points());
+    balance_.substep(before, s, F, Points(), *integrator_);
     last_step_.substeps = 1;
     last_step_.residual = integrator_->statistics().last_residual;
   } else {
@@ -88,13 +88,13 @@ void Simulation::advance_with_contact(State& s) {
     const State before = s;
     integrator_->set_contact(C.size() > 0 && C.cwiseAbs().maxCoeff() > 0);
     integrator_->step(s, F + C);
-    balance_.substep(before, s, F, C);
+    balance_.substep(before, s, F, C, *integrator_);
     last_step_.residual = std::max(last_step_.residual, integrator_->statistics().last_residual);
     t0 = Clock::now();
     search_.update(collisions_.obstacles(), s.R, s.t);
     const long moved = collisions_.project(s.R, s.V, before.R, s.t, h, held_, min_distance_, search_);
     collision_seconds_ += seconds_since(t0);
-    if (moved) balance_.correction(s);
+    if (moved) balance_.correction(s, *integrator_);
     projections_ += moved;
   }
   if (k > 1) integrator_->set_dt(dt_);

@@ -52,6 +52,7 @@ add_executable(solver_tests
   solver/terms/term_test.cpp
   solver/terms/membrane_test.cpp
   solver/terms/bending_test.cpp
+  solver/terms/row_blocks_test.cpp
   solver/terms/uv_parameters_test.cpp
   solver/terms/mesh_surfaces_test.cpp
   solver/integrators/dof_map_test.cpp
@@ -101,6 +102,12 @@ foreach(scene mesh_hang_irregular_sphere mesh_drop_genus2 mesh_inflate_uv_sphere
     $<TARGET_FILE:malha> simulate ${SCENES}/${scene}.json --out ${SIMOUT}/${scene} --steps 40 --overwrite)
 endforeach()
 
+# The same frames on 1, 2 and 4 threads.
+add_test(NAME cli.threads_same_frames COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/threads.sh
+  $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/threads)
+add_test(NAME cli.simulate_bad_threads_exits_2 COMMAND ${EXPECT} 2 "--threads"
+  $<TARGET_FILE:malha> simulate ${SCENES}/figure1_two_fixed_points.json --out ${SIMOUT}/threads0 --threads 0)
+
 # The output directory: nothing a user has there is lost, no two runs share one.
 foreach(case setup_failure user_files no_manifest planted_tmp killed_tmp lock signal resume)
   add_test(NAME cli.run_directory_${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_directory.sh ${case}
@@ -120,7 +127,7 @@ add_test(NAME cli.sweep COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli
   $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/sweep_out)
 add_test(NAME cli.progress COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/progress.py
   $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/progress)
-foreach(integrator implicit quasi_newton)
+foreach(integrator implicit quasi_newton quasi_newton_newton)
   add_test(NAME cli.run_directory_resume_${integrator} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_directory.sh resume_implicit
     $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/run_directory ${integrator})
 endforeach()

@@ -19,6 +19,7 @@
 #include "apps/malha/sweep.hpp"
 #include "io/mesh_io.hpp"
 #include "io/scene.hpp"
+#include "solver/parallel.hpp"
 #include "solver/simulation.hpp"
 
 namespace malha::app {
@@ -30,6 +31,7 @@ namespace fs = std::filesystem;
 struct SimulateOptions {
   std::string scene, out, resume;
   long steps = -1, every = -1, checkpoint_every = 0;
+  int threads = 0;  // 0: every core
   double dt = -1;
   bool overwrite = false, quiet = false, progress = false;
 };
@@ -95,6 +97,9 @@ nlohmann::json ledger_json(const EnergyBalance& b) {
 }
 
 int run(const SimulateOptions& o) {
+  // The kernels' results do not depend on the thread count (solver/parallel.hpp): a resumed
+  // run may take another.
+  set_threads(o.threads);
   // A fresh run reads its scene; a resumed one takes the scene's text and its run options from
   // the checkpoint, so it continues the same run even if the file changed since.
   std::optional<Checkpoint> resumed;
@@ -240,6 +245,7 @@ int run(const SimulateOptions& o) {
     j["resumed_from_step"] = resumed ? nlohmann::json(resumed->step) : nlohmann::json(nullptr);
     j["surface"] = s.description;
     j["dofs"] = s.num_dofs();
+    j["threads"] = threads();
     j["quadrature_points"] = s.elastic->operators().num_rows();
     j["bending"] = s.elastic->has_bending();
     j["steps"] = done;
@@ -388,6 +394,9 @@ Command add_simulate_command(CLI::App& app) {
   sub->add_option("--dt", o->dt, "time step in seconds (overrides the scene; a scene's duration is kept)")
       ->check(CLI::PositiveNumber);
   sub->add_option("--every", o->every, "write a frame every K steps (overrides the scene)")->check(CLI::PositiveNumber);
+  sub->add_option("--threads", o->threads,
+                  "threads the kernels run on (default: every core); frames are bit-identical for any count")
+      ->check(CLI::Range(1, 1024));
   sub->add_flag("--overwrite", o->overwrite,
                 "replace an earlier run in DIR: exactly the files its manifest lists (a user's files stay)");
   sub->add_flag("--quiet", o->quiet, "print nothing on success, and no progress");

@@ -7,7 +7,7 @@
 namespace malha {
 
 ImplicitNewton::ImplicitNewton(std::shared_ptr<const Problem> problem, const IntegratorOptions& options)
-    : problem_(std::move(problem)), model_(*problem_->elastic), options_(options) {
+    : Integrator(*problem->elastic), problem_(std::move(problem)), model_(*problem_->elastic), options_(options) {
   check_integrator_inputs(*problem_, options_);
   dofs_ = DofMap(problem_->fixed);
   const Points& rest = model_.rest_positions();
@@ -50,11 +50,7 @@ void ImplicitNewton::restore_history(const IntegratorHistory& h) {
 
 void ImplicitNewton::factor_at(const Points& frozen_at, const Points& x, double h) {
   auto t0 = Clock::now();
-  const std::vector<int>& diag = model_.diagonal_index();
-  H_.set_zero();
-  for (const int dof : dofs_.free_dofs())
-    H_.add_identity(diag[static_cast<std::size_t>(dof)], problem_->mass[dof] / (h * h) + problem_->damping[dof] / h);
-  model_.add_hessian(x, model_.freeze(frozen_at), H_);
+  assemble_step_hessian(*problem_, dofs_, frozen_at, x, h, H_);
   stats_.assembly += seconds_since(t0);
   t0 = Clock::now();
   const FactorStatus status = solver_->factorize(H_.matrix());

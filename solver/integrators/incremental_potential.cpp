@@ -2,6 +2,16 @@
 
 namespace malha {
 
+void assemble_step_hessian(const Problem& problem, const DofMap& dofs, const Points& frozen_at, const Points& x, double h,
+                           BlockHessian& H) {
+  const ElasticModel& model = *problem.elastic;
+  const std::vector<int>& diag = model.diagonal_index();
+  H.set_zero();
+  for (const int dof : dofs.free_dofs())
+    H.add_identity(diag[static_cast<std::size_t>(dof)], problem.mass[dof] / (h * h) + problem.damping[dof] / h);
+  model.add_hessian(x, model.freeze(frozen_at), H);
+}
+
 bool StepHistory::continues(const State& s, double dt) const {
   // Bitwise: anything that moved the state after the step (a contact projection) breaks it.
   return dt == dt_ && s.t == last_.t && s.R.rows() == last_.R.rows() && s.R == last_.R && s.V == last_.V;

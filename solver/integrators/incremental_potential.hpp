@@ -36,6 +36,12 @@ class StepHistory {
   double dt_ = 0;
 };
 
+/// H = M/h^2 + C/h + grad^2 E(x) over the free DOFs (E's projected Hessian, what the terms
+/// freeze taken at `frozen_at`): the Hessian of a step's potential, which Newton's method and
+/// quasi-Newton's Newton initial Hessian factor.
+void assemble_step_hessian(const Problem& problem, const DofMap& dofs, const Points& frozen_at, const Points& x, double h,
+                           BlockHessian& H);
+
 class IncrementalPotential {
  public:
   /// `history` null or not continuing: backward Euler.

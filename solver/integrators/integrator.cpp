@@ -7,6 +7,20 @@
 
 namespace malha {
 
+const ElasticEvaluation& Integrator::elastic_at(const Points& R, bool force) const {
+  force = force || evaluates_force_;
+  for (int k : {newest_, 1 - newest_}) {
+    ElasticEvaluation& e = evaluated_[k];
+    if (e.at(R) && (e.has_force || !force)) {
+      newest_ = k;
+      return e;
+    }
+  }
+  newest_ = 1 - newest_;  // the older one goes
+  evaluated_model_.evaluate(R, force, evaluated_[newest_]);
+  return evaluated_[newest_];
+}
+
 std::optional<OptionRefusal> integrator_refusal(const Problem& p, const IntegratorOptions& o) {
   if (o.constraints == ConstraintMethod::paper_rows && requires_symmetric(o.solver))
     return OptionRefusal{"solver", "'" + to_string(o.solver) +
@@ -15,13 +29,10 @@ std::optional<OptionRefusal> integrator_refusal(const Problem& p, const Integrat
     if (o.constraints != ConstraintMethod::elimination)
       return OptionRefusal{"constraints", "the explicit integrator puts fixed points on their paths; paper_rows are rows of a system it never solves"};
   } else if (o.kind != IntegratorKind::paper) {
+    // Every term the model holds, in its order: each says why it has no Hessian.
     const std::string name = to_string(o.kind);
-    const BendingTerm* b = p.elastic->bending();
-    if (b && !b->has_hessian())
-      return OptionRefusal{"integrator", "the " + name + " integrator needs a bending energy: \"bending\": \"energy\" or constant_beta "
-                                         "(the paper's xi-bending has no potential)"};
-    if (p.elastic->stretch().tension_field())
-      return OptionRefusal{"integrator", "compression: tension_field belongs to the paper's integrator, not " + name};
+    for (const ElasticTerm* t : p.elastic->terms())
+      if (!t->has_hessian()) return OptionRefusal{"integrator", t->without_hessian(name)};
     if (o.constraints != ConstraintMethod::elimination)
       return OptionRefusal{"integrator", "the " + name + " integrator holds fixed points by elimination, not paper_rows"};
   }
@@ -42,7 +53,10 @@ std::unique_ptr<Integrator> make_integrator(std::shared_ptr<const Problem> probl
   if (options.kind == IntegratorKind::implicit) return std::make_unique<ImplicitNewton>(std::move(problem), options);
   if (options.kind == IntegratorKind::quasi_newton) return std::make_unique<QuasiNewton>(std::move(problem), options);
   if (options.kind == IntegratorKind::explicit_euler) return std::make_unique<SymplecticEuler>(std::move(problem), options);
-  return std::make_unique<PaperScheme>(std::move(problem), options);
+  if (options.kind == IntegratorKind::paper) return std::make_unique<PaperScheme>(std::move(problem), options);
+  // A kind added to IntegratorKind without its integrator here, or a value cast from elsewhere:
+  // never run another method in its place.
+  throw Error("integrator: kind " + std::to_string(static_cast<int>(options.kind)) + " has no integrator");
 }
 
 }  // namespace malha

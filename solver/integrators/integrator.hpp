@@ -47,6 +47,8 @@ struct IntegratorHistory {
 
 class Integrator {
  public:
+  /// `model`: the problem's elastic model, which the integrator outlives not.
+  explicit Integrator(const ElasticModel& model) : evaluated_model_(model) {}
   virtual ~Integrator() = default;
   /// Advances `s` by dt under the external forces F (evaluated at s.t by the caller).
   /// Throws SolverError when the system is singular or the result is not finite.
@@ -65,6 +67,11 @@ class Integrator {
   virtual void restore_history(const IntegratorHistory& h) {
     if (!h.points.empty() || !h.numbers.empty()) throw Error("this integrator keeps no history");
   }
+  /// The elastic model's energies (and with `force` its force) at R: one of the last two
+  /// states this integrator or its caller evaluated, or evaluated now. A step evaluates its
+  /// state anyway (the explicit scheme its force); the energy balance books what is here,
+  /// so the two share one evaluation. The reference is valid until the next call.
+  const ElasticEvaluation& elastic_at(const Points& R, bool force) const;
   /// Continues the statistics of an earlier part of the run (a resumed checkpoint).
   void continue_statistics(const RunStatistics& earlier) {
     const LinearSolverKind active = stats_.active_solver;
@@ -77,6 +84,13 @@ class Integrator {
  protected:
   RunStatistics stats_;
   bool in_contact_ = false;
+  /// Evaluations always include the force (an integrator that reads it every step).
+  bool evaluates_force_ = false;
+
+ private:
+  const ElasticModel& evaluated_model_;
+  mutable ElasticEvaluation evaluated_[2];
+  mutable int newest_ = 0;
 };
 
 /// Why an integrator cannot take a problem: the option's key and the reason.

@@ -35,6 +35,17 @@ struct EnumNames<TimeScheme> {
 };
 inline std::string to_string(TimeScheme t) { return name_of(t); }
 
+/// The quasi-Newton integrator's initial Hessian (QuasiNewton says what each costs).
+enum class InitialHessian {
+  newton,  ///< the potential's own Hessian, refreshed when a step's iterations climb
+  rest,    ///< a constant scalar matrix from the rest stiffness
+};
+template <>
+struct EnumNames<InitialHessian> {
+  static constexpr std::pair<InitialHessian, const char*> table[] = {{InitialHessian::newton, "newton"},
+                                                                     {InitialHessian::rest, "rest"}};
+};
+
 struct IntegratorOptions {
   IntegratorKind kind = IntegratorKind::paper;
   double dt = 0.03;
@@ -48,6 +59,7 @@ struct IntegratorOptions {
   /// The implicit integrators: a step has converged when its last iteration moved no node by
   /// more than this times the rest surface's size.
   double step_tolerance = 1e-7;
+  InitialHessian initial_hessian = InitialHessian::rest;
 };
 
 }  // namespace malha

@@ -12,7 +12,7 @@ PaperScheme::PaperScheme(std::shared_ptr<const Problem> problem, const Integrato
 
 PaperScheme::PaperScheme(std::shared_ptr<const Problem> problem, IntegratorOptions options,
                          std::unique_ptr<LinearSolver> solver)
-    : problem_(std::move(problem)), model_(*problem_->elastic), options_(options), solver_(std::move(solver)) {
+    : Integrator(*problem->elastic), problem_(std::move(problem)), model_(*problem_->elastic), options_(options), solver_(std::move(solver)) {
   if (!solver_) throw Error("no linear solver");
   options_.solver = solver_->kind();
   check_integrator_inputs(*problem_, options_);
@@ -42,7 +42,35 @@ PaperScheme::PaperScheme(std::shared_ptr<const Problem> problem, IntegratorOptio
 
 void PaperScheme::set_dt(double dt) {
   if (!(dt > 0)) throw Error("time step dt must be > 0");
-  if (dt != options_.dt) factored_at_.resize(0, 3);  // the factor in use was of another A
+  if (dt != options_.dt || lhs_diag_.size() == 0) switch_factor(dt);
+}
+
+void PaperScheme::switch_factor(double dt) {
+  if (lhs_diag_.size() > 0 && reuses_factor()) {
+    // Park the factor in use under its dt and take up dt's, if one was kept.
+    auto own = std::find_if(parked_.begin(), parked_.end(), [dt](const Parked& p) { return p.dt == dt; });
+    Parked current{options_.dt, std::move(solver_), std::move(factored_at_), refactor_due_};
+    if (own != parked_.end()) {
+      solver_ = std::move(own->solver);
+      factored_at_ = std::move(own->factored_at);
+      refactor_due_ = own->refactor_due;
+      *own = std::move(current);
+    } else {
+      solver_ = make_linear_solver(current.solver->kind());
+      solver_->analyze(eliminated_.matrix());
+      stats_.symbolic_analyses += solver_->analyses();
+      factored_at_.resize(0, 3);
+      refactor_due_ = false;
+      if (parked_.size() == most_parked) parked_.erase(parked_.begin());
+      parked_.push_back(std::move(current));
+    }
+  } else {
+    factored_at_.resize(0, 3);  // the factor in use was of another A
+  }
+  set_diagonals(dt);
+}
+
+void PaperScheme::set_diagonals(double dt) {
   options_.dt = dt;
   lhs_diag_ = problem_->mass / (dt * dt) + problem_->damping / (2 * dt);  // eq. 23
   velocity_coef_ = problem_->mass / dt - problem_->damping / 2;            // eq. 24
@@ -75,10 +103,11 @@ FactorStatus PaperScheme::factor_and_solve(const SparseMatrix& A, const Eigen::M
   return status;
 }
 
-bool PaperScheme::reuses_factor() const {
+bool PaperScheme::reuses_factor() const { return reuses_factor_of(solver_->kind()); }
+
+bool PaperScheme::reuses_factor_of(LinearSolverKind kind) const {
   // Conjugate gradients need a symmetric A and a positive definite preconditioner.
-  return options_.linear_tolerance > 0 && options_.constraints == ConstraintMethod::elimination &&
-         requires_symmetric(solver_->kind());
+  return options_.linear_tolerance > 0 && options_.constraints == ConstraintMethod::elimination && requires_symmetric(kind);
 }
 
 void PaperScheme::assemble_matrix(const Points& R) {
@@ -90,24 +119,52 @@ void PaperScheme::assemble_matrix(const Points& R) {
 }
 
 IntegratorHistory PaperScheme::history() const {
+  // The factor in use, then each parked one with its dt: points [at, at_1, ...], numbers
+  // [due, dt_1, due_1, ...].
   IntegratorHistory h;
   h.points.push_back(factored_at_);
   h.numbers.push_back(refactor_due_ ? 1.0 : 0.0);
+  for (const Parked& p : parked_) {
+    h.points.push_back(p.factored_at);
+    h.numbers.push_back(p.dt);
+    h.numbers.push_back(p.refactor_due ? 1.0 : 0.0);
+  }
   return h;
 }
 
-void PaperScheme::restore_history(const IntegratorHistory& h) {
-  if (h.points.size() != 1 || h.numbers.size() != 1 ||
-      (h.points[0].rows() != 0 && h.points[0].rows() != static_cast<Eigen::Index>(model_.num_dofs())))
-    throw Error("the paper scheme's history does not fit this problem");
-  refactor_due_ = h.numbers[0] != 0;
+void PaperScheme::refactor_at(const Points& at) {
   factored_at_.resize(0, 3);
-  if (h.points[0].rows() == 0 || !reuses_factor()) return;
+  if (at.rows() == 0 || !reuses_factor()) return;
   // The same matrix as the one the interrupted run had factored: the same factor, bit for bit.
-  assemble_matrix(h.points[0]);
+  assemble_matrix(at);
   if (factorize(eliminated_.matrix()) != FactorStatus::ok)
     throw SolverError("resuming: the factorization the checkpoint was using failed");
-  factored_at_ = h.points[0];
+  factored_at_ = at;
+}
+
+void PaperScheme::restore_history(const IntegratorHistory& h) {
+  const auto n = static_cast<Eigen::Index>(model_.num_dofs());
+  const std::size_t parked = h.points.empty() ? 0 : h.points.size() - 1;
+  bool fits = !h.points.empty() && h.numbers.size() == 1 + 2 * parked && parked <= most_parked;
+  for (const Points& P : h.points) fits = fits && (P.rows() == 0 || P.rows() == n);
+  for (std::size_t k = 0; fits && k < parked; ++k) fits = h.numbers[1 + 2 * k] > 0 && h.numbers[1 + 2 * k] != options_.dt;
+  if (!fits) throw Error("the paper scheme's history does not fit this problem");
+  // Each parked factor made again at its own dt, in the saved order, then the one in use.
+  const double dt = options_.dt;
+  parked_.clear();
+  std::unique_ptr<LinearSolver> own = std::move(solver_);
+  for (std::size_t k = 0; k < parked && reuses_factor_of(own->kind()); ++k) {
+    set_diagonals(h.numbers[1 + 2 * k]);
+    solver_ = make_linear_solver(own->kind());
+    solver_->analyze(eliminated_.matrix());
+    stats_.symbolic_analyses += solver_->analyses();
+    refactor_at(h.points[1 + k]);
+    parked_.push_back(Parked{options_.dt, std::move(solver_), std::move(factored_at_), h.numbers[2 + 2 * k] != 0});
+  }
+  solver_ = std::move(own);
+  set_diagonals(dt);
+  refactor_at(h.points[0]);
+  refactor_due_ = h.numbers[0] != 0;
 }
 
 void PaperScheme::step(State& s, const Points& F) {

@@ -10,6 +10,8 @@
 // until their error estimate is below options.linear_tolerance times the surface's size at
 // every node, and A is factored afresh only when that takes too many
 // iterations (or fails: A no longer positive definite). linear_tolerance 0 factors every step.
+// Each step length keeps its own factor (the last few lengths): contact substeps do not
+// throw away the full step's factor.
 #include <memory>
 
 #include "solver/integrators/dof_map.hpp"
@@ -43,6 +45,9 @@ class PaperScheme final : public Integrator {
   /// A with dt's diagonal at R, on the pattern, fixed rows eliminated or zeroed (values in A_).
   void assemble_matrix(const Points& R);
   bool reuses_factor() const;
+  bool reuses_factor_of(LinearSolverKind kind) const;
+  /// M/dt^2 + C/(2 dt) and M/dt - C/2 for dt (eqs. 23-24).
+  void set_diagonals(double dt);
   /// Numeric factorization of A, then A x = b; both timed. `solved` is false on any failure.
   FactorStatus factor_and_solve(const SparseMatrix& A, const Eigen::MatrixXd& b, Eigen::MatrixXd& x, bool& solved);
 
@@ -64,6 +69,21 @@ class PaperScheme final : public Integrator {
   // dt changed since), and whether the last step asked for a fresh one.
   Points factored_at_;
   bool refactor_due_ = false;
+  // The factors of other step lengths, kept while the factor is reused: contact substeps
+  // alternate between dt and dt / k, and each length keeps its own factor (one per length,
+  // not one per change).
+  struct Parked {
+    double dt;
+    std::unique_ptr<LinearSolver> solver;
+    Points factored_at;
+    bool refactor_due;
+  };
+  std::vector<Parked> parked_;
+  static constexpr std::size_t most_parked = 3;
+  /// Sets the dt-dependent diagonals, parking the factor in use and taking up dt's own.
+  void switch_factor(double dt);
+  /// Factors the matrix at `at` for the current dt again (a checkpoint's factor, bit for bit).
+  void refactor_at(const Points& at);
 };
 
 }  // namespace malha

@@ -11,15 +11,106 @@ double dot(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a.array
 }  // namespace
 
 QuasiNewton::QuasiNewton(std::shared_ptr<const Problem> problem, const IntegratorOptions& options)
-    : problem_(std::move(problem)), model_(*problem_->elastic), options_(options) {
+    : Integrator(*problem->elastic), problem_(std::move(problem)), model_(*problem_->elastic), options_(options) {
   check_integrator_inputs(*problem_, options_);
   dofs_ = DofMap(problem_->fixed);
   const Points& rest = model_.rest_positions();
   size_ = std::max(1e-3, (rest.colwise().maxCoeff() - rest.colwise().minCoeff()).norm());
-  S_ = model_.rest_stiffness();
-  reduced_ = EliminatedSystem(S_, dofs_);
-  initial_hessian(options_.dt);  // analysis, factorization and the memory check at set-up
+  newton_ = options_.initial_hessian == InitialHessian::newton;
+  if (newton_) {
+    H_ = BlockHessian(model_.pattern(), dofs_.free_index(), dofs_.num_free());
+    newton_factor(options_.dt);  // the analysis and the memory check at set-up; the first step factors
+  } else {
+    S_ = model_.rest_stiffness();
+    reduced_ = EliminatedSystem(S_, dofs_);
+    initial_hessian(options_.dt);  // analysis, factorization and the memory check at set-up
+  }
   stats_.active_solver = options_.solver;
+}
+
+QuasiNewton::NewtonFactor& QuasiNewton::newton_factor(double h) {
+  auto own = std::find_if(newton_factors_.begin(), newton_factors_.end(), [h](const NewtonFactor& f) { return f.h == h; });
+  if (own != newton_factors_.end()) {
+    NewtonFactor f = std::move(*own);  // most recently used last
+    newton_factors_.erase(own);
+    newton_factors_.push_back(std::move(f));
+    return newton_factors_.back();
+  }
+  NewtonFactor f;
+  f.h = h;
+  f.solver = make_linear_solver(options_.solver);
+  f.solver->analyze(H_.matrix());
+  check_factor_memory(*f.solver);
+  stats_.symbolic_analyses += f.solver->analyses();
+  if (newton_factors_.size() == 3) newton_factors_.pop_front();
+  newton_factors_.push_back(std::move(f));
+  return newton_factors_.back();
+}
+
+void QuasiNewton::factor_newton(NewtonFactor& f, const Points& frozen_at, const Points& x) {
+  auto t0 = Clock::now();
+  const double h = f.h;
+  assemble_step_hessian(*problem_, dofs_, frozen_at, x, h, H_);
+  stats_.assembly += seconds_since(t0);
+  t0 = Clock::now();
+  const FactorStatus status = f.solver->factorize(H_.matrix());
+  stats_.factorization += seconds_since(t0);
+  ++stats_.factorizations;
+  if (status != FactorStatus::ok)
+    throw SolverError("step " + std::to_string(stats_.steps + 1) + ": the quasi-Newton initial Hessian is not positive definite");
+  f.frozen_at = frozen_at;
+  f.at = x;
+  f.refresh_due = false;
+}
+
+bool QuasiNewton::solve_newton(const Eigen::MatrixXd& q, Eigen::MatrixXd& r) const {
+  // The block matrix orders the unknowns DOF by DOF, x y z each.
+  const Eigen::Index nf = q.rows();
+  flat_q_.resize(3 * nf, 1);
+  for (Eigen::Index f = 0; f < nf; ++f)
+    for (int i = 0; i < 3; ++i) flat_q_(3 * f + i, 0) = q(f, i);
+  if (!newton_in_use_->solver->solve(flat_q_, flat_r_)) return false;
+  r.resize(nf, 3);
+  for (Eigen::Index f = 0; f < nf; ++f)
+    for (int i = 0; i < 3; ++i) r(f, i) = flat_r_(3 * f + i, 0);
+  return true;
+}
+
+IntegratorHistory QuasiNewton::history() const {
+  // BDF2's steps, then per Newton factor (least recently used first) where it was made:
+  // points frozen_at, at; numbers h, refresh_due.
+  IntegratorHistory h = history_.save();
+  for (const NewtonFactor& f : newton_factors_) {
+    h.points.push_back(f.frozen_at);
+    h.points.push_back(f.at);
+    h.numbers.push_back(f.h);
+    h.numbers.push_back(f.refresh_due ? 1.0 : 0.0);
+  }
+  return h;
+}
+
+void QuasiNewton::restore_history(const IntegratorHistory& h) {
+  const auto n = static_cast<Eigen::Index>(model_.num_dofs());
+  const std::size_t factors = h.points.size() >= 4 ? (h.points.size() - 4) / 2 : 0;
+  if (h.points.size() < 4 || h.points.size() != 4 + 2 * factors || h.numbers.size() != 3 + 2 * factors ||
+      (!newton_ && factors > 0) || factors > 3)
+    throw Error("the quasi-Newton integrator's history does not fit");
+  IntegratorHistory steps = h;
+  steps.points.resize(4);
+  steps.numbers.resize(3);
+  history_.restore(steps, n);
+  if (!newton_) return;
+  newton_factors_.clear();
+  newton_in_use_ = nullptr;
+  for (std::size_t k = 0; k < factors; ++k) {
+    const Points &frozen_at = h.points[4 + 2 * k], &at = h.points[5 + 2 * k];
+    const double step = h.numbers[3 + 2 * k];
+    if (!(step > 0) || (at.rows() != 0 && (at.rows() != n || frozen_at.rows() != n)))
+      throw Error("the quasi-Newton integrator's history does not fit this problem");
+    NewtonFactor& f = newton_factor(step);
+    if (at.rows() != 0) factor_newton(f, frozen_at, at);  // the same matrix, the same factor
+    f.refresh_due = h.numbers[4 + 2 * k] != 0;
+  }
 }
 
 void QuasiNewton::set_dt(double dt) {
@@ -53,7 +144,7 @@ LinearSolver& QuasiNewton::initial_hessian(double h) {
   return *factors_.back().second;
 }
 
-Eigen::MatrixXd QuasiNewton::apply_inverse(const Eigen::MatrixXd& g, LinearSolver& H0) const {
+Eigen::MatrixXd QuasiNewton::apply_inverse(const Eigen::MatrixXd& g, LinearSolver* H0) const {
   Eigen::MatrixXd q = g;
   const std::size_t k = s_.size();
   std::vector<double> a(k);
@@ -62,7 +153,8 @@ Eigen::MatrixXd QuasiNewton::apply_inverse(const Eigen::MatrixXd& g, LinearSolve
     q -= a[i] * y_[i];
   }
   Eigen::MatrixXd r;
-  if (!H0.solve(q, r)) throw SolverError("step: the quasi-Newton back-substitution is not finite");
+  if (!(H0 ? H0->solve(q, r) : solve_newton(q, r)) || !r.allFinite())
+    throw SolverError("step: the quasi-Newton back-substitution is not finite");
   for (std::size_t i = 0; i < k; ++i) {
     const double b = rho_[i] * dot(y_[i], r);
     r += (a[i] - b) * s_[i];
@@ -76,10 +168,17 @@ void QuasiNewton::step(State& s, const Points& F) {
   auto t0 = Clock::now();
   const IncrementalPotential phi(*problem_, options_.time_scheme, in_contact_ ? nullptr : &history_, s, F, dt);
   stats_.assembly += seconds_since(t0);
-  LinearSolver& H0 = initial_hessian(phi.h());  // times its own factorization
-  t0 = Clock::now();
   // Start where the step would go without forces, the fixed DOFs on their paths.
   Points x = phi.first_guess(dofs_, t_next);
+  // The factor (timed on its own): the rest matrix of this step length, or the Newton
+  // matrix, refreshed at this step's start when due or made for another h.
+  LinearSolver* H0 = newton_ ? nullptr : &initial_hessian(phi.h());
+  if (newton_) {
+    newton_in_use_ = &newton_factor(phi.h());
+    if (newton_in_use_->refresh_due) factor_newton(*newton_in_use_, phi.frozen_at(), x);
+  }
+  const long iterations_before = stats_.iterations;
+  t0 = Clock::now();
   const double tol = options_.step_tolerance * size_;
   s_.clear();
   y_.clear();
@@ -141,6 +240,7 @@ void QuasiNewton::step(State& s, const Points& F) {
   stats_.solve += solve_seconds;
   stats_.assembly += seconds_since(t0) - solve_seconds;
   if (!converged) ++stats_.unconverged_steps;
+  if (newton_ && stats_.iterations - iterations_before > refresh_after) newton_in_use_->refresh_due = true;
   phi.finish(s, std::move(x), dt, history_, where);
   ++stats_.steps;
 }

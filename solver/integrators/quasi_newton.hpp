@@ -1,12 +1,22 @@
 #pragma once
 // An implicit step (backward Euler or BDF2, IncrementalPotential) minimized by L-BFGS whose
-// initial Hessian is a constant matrix factored once per step length (Liu, Bouaziz and Kavan,
-// "Quasi-Newton Methods for Real-Time Simulation of Hyperelastic Materials", 2017):
-//   H0 = M/h^2 + C/h + S,   S = the elastic terms' rest stiffness (ElasticTerm::add_rest_stiffness),
-// one scalar N x N matrix for x, y and z alike, so each iteration costs a gradient, an energy
-// or two for the line search and one back-substitution with three right-hand sides, never a
-// factorization. It takes every term with an energy, like ImplicitNewton; being implicit it
-// has no stability limit in dt.
+// initial Hessian is a factored matrix, reused over many iterations and steps, so that each
+// iteration costs a gradient, an energy or two for the line search and one back-substitution,
+// rarely a factorization. Two initial Hessians (IntegratorOptions::initial_hessian):
+//  - rest (default): a constant scalar matrix factored once per step length (Liu, Bouaziz and
+//    Kavan, "Quasi-Newton Methods for Real-Time Simulation of Hyperelastic Materials", 2017),
+//    H0 = M/h^2 + C/h + S, S the terms' rest stiffness (ElasticTerm::add_rest_stiffness), one
+//    N x N matrix for x, y and z alike: a third of the unknowns and never refactored, but as
+//    stiff across a sheet as along it, so the pairs must find the soft normal direction;
+//  - newton: the potential's own (projected) Hessian, M/h^2 + C/h + grad^2 E, over
+//    the free DOFs as 3 x 3 blocks, factored at some step's start and kept while it serves:
+//    refreshed at the next step's start once a step needs more than refresh_after iterations.
+//    Newton on a stale factor: where the surface has turned since, the pairs correct it.
+//    On the 64^2 stiff sheet it takes 2.9 iterations a step where rest takes 7.4, but its
+//    back-substitution costs 4x the scalar one's and it refreshes every ~4 steps: 2.4x the
+//    wall time (bench_kernels' SceneStep rows have both).
+// It takes every term with an energy, like ImplicitNewton; being implicit it has no stability
+// limit in dt.
 #include <deque>
 #include <memory>
 
@@ -23,21 +33,36 @@ class QuasiNewton final : public Integrator {
 
   void step(State& s, const Points& F) override;
   void set_dt(double dt) override;
-  IntegratorHistory history() const override { return history_.save(); }
-  void restore_history(const IntegratorHistory& h) override {
-    history_.restore(h, static_cast<Eigen::Index>(model_.num_dofs()));
-  }
+  IntegratorHistory history() const override;
+  void restore_history(const IntegratorHistory& h) override;
 
   /// Curvature pairs L-BFGS keeps.
   static constexpr int memory = 8;
   static constexpr int most_iterations = 200;
+  /// A step that needs more iterations than this refreshes the Newton initial Hessian.
+  static constexpr int refresh_after = 3;
 
  private:
   /// The factorization of H0 for step length h (made on first use; the last few are kept,
   /// as contact substeps and BDF2's first step alternate h).
   LinearSolver& initial_hessian(double h);
   /// H^-1 g by the two-loop recursion over the stored pairs, H0 in the middle.
-  Eigen::MatrixXd apply_inverse(const Eigen::MatrixXd& g, LinearSolver& H0) const;
+  Eigen::MatrixXd apply_inverse(const Eigen::MatrixXd& g, LinearSolver* H0) const;
+  // A Newton initial Hessian for one step length h: where it was factored, and whether the
+  // next step of that length refreshes it. The last few lengths keep theirs (contact
+  // substeps and BDF2's first step alternate h), as the rest matrices are kept.
+  struct NewtonFactor {
+    double h = 0;
+    std::unique_ptr<LinearSolver> solver;
+    Points frozen_at, at;
+    bool refresh_due = true;
+  };
+  /// The Newton factor of step length h, made (analysed, not factored) on first use.
+  NewtonFactor& newton_factor(double h);
+  /// H0^-1 q for the Newton initial Hessian in use (q: free rows x 3).
+  bool solve_newton(const Eigen::MatrixXd& q, Eigen::MatrixXd& r) const;
+  /// Factors M/h^2 + C/h + grad^2 E(x) into `f`, what the terms freeze taken at `frozen_at`.
+  void factor_newton(NewtonFactor& f, const Points& frozen_at, const Points& x);
 
   std::shared_ptr<const Problem> problem_;
   const ElasticModel& model_;
@@ -51,6 +76,12 @@ class QuasiNewton final : public Integrator {
   std::deque<Eigen::MatrixXd> s_, y_;
   std::deque<double> rho_;
   StepHistory history_;
+  // The Newton initial Hessian: where it was factored, and whether the next step refreshes it.
+  bool newton_ = false;
+  BlockHessian H_;
+  std::deque<NewtonFactor> newton_factors_;  // least recently used first
+  NewtonFactor* newton_in_use_ = nullptr;
+  mutable Eigen::MatrixXd flat_q_, flat_r_;
 };
 
 }  // namespace malha

@@ -28,6 +28,7 @@ class SymplecticEuler final : public Integrator {
   IntegratorOptions options_;
   DofMap dofs_;
   double divergence_limit_ = 0;  // largest believable one-step move
+  Points R_, V_;                 // the step's result before it is taken
 };
 
 }  // namespace malha

@@ -4,6 +4,7 @@
 
 #include "solver/discretization/geometry.hpp"
 #include "solver/linear/sparse_slots.hpp"
+#include "solver/terms/row_blocks_impl.hpp"
 #include "topology/error.hpp"
 
 namespace malha {
@@ -32,22 +33,6 @@ Eigen::VectorXd normal_component(const RowSparseMatrix& H, const Points& R, cons
   return b;
 }
 
-// G += H^T diag(s) n, row by row.
-void add_transposed(const RowSparseMatrix& H, const Eigen::VectorXd& s, const Points& n, Points& G) {
-  const Eigen::Index stride = G.rows();
-  double* g = G.data();
-  for (Eigen::Index q = 0; q < H.rows(); ++q) {
-    if (s[q] == 0.0) continue;
-    const double f[3] = {s[q] * n(q, 0), s[q] * n(q, 1), s[q] * n(q, 2)};
-    for (int k = H.outerIndexPtr()[q]; k < H.outerIndexPtr()[q + 1]; ++k) {
-      const Eigen::Index c = H.innerIndexPtr()[k];
-      const double v = H.valuePtr()[k];
-      g[c] += v * f[0];
-      g[c + stride] += v * f[1];
-      g[c + 2 * stride] += v * f[2];
-    }
-  }
-}
 }  // namespace
 
 BendingTerm::BendingTerm(std::shared_ptr<const DifferenceOperators> ops, Eigen::MatrixX3d xi,
@@ -60,6 +45,11 @@ BendingTerm::BendingTerm(std::shared_ptr<const DifferenceOperators> ops, Eigen::
   products_ = OperatorProducts({{&ops_->H11, &ops_->H11, 0, kMultiplicity[0]},
                                 {&ops_->H12, &ops_->H12, 1, kMultiplicity[1]},
                                 {&ops_->H22, &ops_->H22, 2, kMultiplicity[2]}});
+  s_.resize(xi_.rows(), 3);
+  for (int c = 0; c < 3; ++c) s_.col(c) = kMultiplicity[c] * ops_->weight.cwiseProduct(xi_.col(c));
+  // A grid cell's four corners, whose second differences reach one node beyond the cell
+  // along each parameter: twelve DOFs.
+  blocks_ = RowBlocks<3>({&ops_->H11, &ops_->H12, &ops_->H22}, 12);
 }
 
 Points BendingTerm::row_normals(const Points& R) const {
@@ -150,11 +140,47 @@ Points BendingTerm::freeze(const Points& R) const {
   return row_normals(R);
 }
 
+namespace {
+// One row's bending energy with its normal n frozen, 1/2 sum_c s_c (n . d_c - B0_c)^2 over
+// c = 11, 12, 22 (s_c = multiplicity w xi_c), and its derivative s_c (n . d_c - B0_c) n in
+// each second difference d_c.
+struct BendingRow {
+  const double* s[3];
+  const double* b0[3];
+  const double* n[3];  // the frozen row normals' x, y and z
+  bool gradient;
+  double operator()(int q, const double d[3][3], double f[3][3]) const {
+    const double nx = n[0][q], ny = n[1][q], nz = n[2][q];
+    double energy = 0;
+    for (int c = 0; c < 3; ++c) {
+      const double diff = nx * d[c][0] + ny * d[c][1] + nz * d[c][2] - b0[c][q];
+      const double sd = s[c][q] * diff;
+      energy += 0.5 * sd * diff;
+      if (gradient) {
+        f[c][0] = sd * nx;
+        f[c][1] = sd * ny;
+        f[c][2] = sd * nz;
+      }
+    }
+    return energy;
+  }
+};
+}  // namespace
+
+double BendingTerm::frozen_energy(const Points& R, const Points& n, double sign, Points* G) const {
+  const BendingRow row{{s_.col(0).data(), s_.col(1).data(), s_.col(2).data()},
+                       {B0_.col(0).data(), B0_.col(1).data(), B0_.col(2).data()},
+                       {n.col(0).data(), n.col(1).data(), n.col(2).data()},
+                       G != nullptr};
+  return blocks_.evaluate(R, G, sign, row);
+}
+
+// BendingRow: per component the curvature 6, its weight 1, energy 3, forces 3.
+double BendingTerm::evaluation_flops() const { return blocks_.flops(39); }
+
 double BendingTerm::step_energy(const Points& R, const Points& n) const {
   if (linear() || form_ == BendingForm::paper) return energy(R);
-  const Eigen::MatrixX3d d = curvature(R, n) - B0_;
-  const Eigen::MatrixX3d e = xi_.cwiseProduct(d.cwiseProduct(d));
-  return 0.5 * (ops_->weight.array() * (e.col(0) + 2 * e.col(1) + e.col(2)).array()).sum();
+  return frozen_energy(R, n, 1.0, nullptr);
 }
 
 void BendingTerm::add_step_gradient(const Points& R, const Points& n, Points& G) const {
@@ -164,26 +190,12 @@ void BendingTerm::add_step_gradient(const Points& R, const Points& n, Points& G)
     G -= F;
     return;
   }
-  // dE/dR = sum_ij H_ij^T (c_ij w xi_ij d_ij n), d = n . H r - B0.
-  const Eigen::MatrixX3d d = curvature(R, n) - B0_;
-  const RowSparseMatrix* H[3] = {&ops_->H11, &ops_->H12, &ops_->H22};
-  for (int c = 0; c < 3; ++c) {
-    const Eigen::VectorXd s = kMultiplicity[c] * ops_->weight.cwiseProduct(xi_.col(c)).cwiseProduct(d.col(c));
-    add_transposed(*H[c], s, n, G);
-  }
+  frozen_energy(R, n, 1.0, &G);
 }
 
 double BendingTerm::add_step_energy_and_gradient(const Points& R, const Points& n, Points& G) const {
   if (linear() || form_ == BendingForm::paper) return ElasticTerm::add_step_energy_and_gradient(R, n, G);
-  const Eigen::MatrixX3d d = curvature(R, n) - B0_;
-  const RowSparseMatrix* H[3] = {&ops_->H11, &ops_->H12, &ops_->H22};
-  double energy = 0;
-  for (int c = 0; c < 3; ++c) {
-    const Eigen::VectorXd s = kMultiplicity[c] * ops_->weight.cwiseProduct(xi_.col(c)).cwiseProduct(d.col(c));
-    energy += 0.5 * s.dot(d.col(c));
-    add_transposed(*H[c], s, n, G);
-  }
-  return energy;
+  return frozen_energy(R, n, 1.0, &G);
 }
 
 void BendingTerm::add_force(const Points& R, Points& F) const {
@@ -194,9 +206,7 @@ void BendingTerm::add_force(const Points& R, Points& F) const {
     F -= K * R;
     return;
   }
-  Points G = Points::Zero(R.rows(), 3);
-  add_step_gradient(R, row_normals(R), G);
-  F -= G;
+  frozen_energy(R, row_normals(R), -1.0, &F);
 }
 
 void BendingTerm::add_hessian(const Points&, const Points& n, BlockHessian& H) const {

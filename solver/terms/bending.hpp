@@ -19,6 +19,7 @@
 
 #include "solver/discretization/operators.hpp"
 #include "solver/terms/operator_products.hpp"
+#include "solver/terms/row_blocks.hpp"
 #include "solver/terms/term.hpp"
 #include "topology/enum_names.hpp"
 #include "topology/polygon_soup.hpp"
@@ -43,6 +44,7 @@ class BendingTerm final : public ElasticTerm {
   /// Exactly only for a constant beta; the energy form is the gradient of its energy with the
   /// normals frozen (step_energy), the paper's form has no potential at all.
   bool is_potential() const override { return constant_beta_.has_value(); }
+  bool balances() const override { return is_potential() || form_ == BendingForm::energy; }
   void add_force(const Points& R, Points& F) const override;
 
   void pattern_entries(std::vector<std::pair<int, int>>& entries) const override { products_.pattern_entries(entries); }
@@ -55,11 +57,19 @@ class BendingTerm final : public ElasticTerm {
   void add_step_gradient(const Points& R, const Points& frozen, Points& G) const override;
   double add_step_energy_and_gradient(const Points& R, const Points& frozen, Points& G) const override;
   bool has_hessian() const override { return constant_beta_.has_value() || form_ == BendingForm::energy; }
+  std::string without_hessian(const std::string& integrator) const override {
+    return "the " + integrator + " integrator needs a bending energy: \"bending\": \"energy\" or constant_beta "
+           "(the paper's xi-bending has no potential)";
+  }
   void add_hessian(const Points& R, const Points& frozen, BlockHessian& H) const override;
 
+  /// Floating-point operations of one frozen-normal energy-and-gradient evaluation (the bench's count).
+  double evaluation_flops() const;
   /// Curvature B = n . H r (columns 11, 12, 22) at the rows' vertex normals.
   Eigen::MatrixX3d curvature(const Points& R) const;
   const Eigen::MatrixX3d& rest_curvature() const { return B0_; }
+  /// xi_ij per row (columns 11, 12, 22).
+  const Eigen::MatrixX3d& xi() const { return xi_; }
   std::optional<double> constant_beta() const { return constant_beta_; }
   BendingForm form() const { return form_; }
   /// The unit normal at every row's vertex (the normals the energy form freezes).
@@ -68,6 +78,9 @@ class BendingTerm final : public ElasticTerm {
  private:
   bool linear() const { return constant_beta_.has_value(); }
   Eigen::MatrixX3d curvature(const Points& R, const Points& normals) const;
+  /// The energy form with the row normals n frozen; adds sign times its gradient to G (none:
+  /// energy only).
+  double frozen_energy(const Points& R, const Points& n, double sign, Points* G) const;
 
   std::shared_ptr<const DifferenceOperators> ops_;
   Eigen::MatrixX3d xi_, B0_;
@@ -75,6 +88,8 @@ class BendingTerm final : public ElasticTerm {
   BendingForm form_;
   FaceList faces_;
   OperatorProducts products_;
+  Eigen::MatrixX3d s_;    // multiplicity w xi_ij per row, the energy form's row weights
+  RowBlocks<3> blocks_;   // the fused energy and gradient over H11, H12, H22
   SparseMatrix pattern_;
   // The constant matrix: K of a constant beta, or sum_ij H_ij^T diag(w xi_ij) H_ij of the
   // energy form, in pattern order.

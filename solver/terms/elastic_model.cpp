@@ -1,6 +1,7 @@
 #include "solver/terms/elastic_model.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <string>
 
 #include "solver/linear/sparse_slots.hpp"
@@ -69,6 +70,32 @@ Points ElasticModel::elastic_force(const Points& R) const {
   Points F = Points::Zero(R.rows(), 3);
   for (const ElasticTerm* t : terms_) t->add_force(R, F);
   return -F;
+}
+
+double ElasticEvaluation::bending() const {
+  double b = 0;
+  for (std::size_t k = 1; k < energy.size(); ++k) b += energy[k];
+  return b;
+}
+
+bool ElasticEvaluation::at(const Points& X) const {
+  return R.rows() == X.rows() && R.size() > 0 &&
+         std::memcmp(R.data(), X.data(), sizeof(double) * static_cast<std::size_t>(X.size())) == 0;
+}
+
+void ElasticModel::evaluate(const Points& R, bool force, ElasticEvaluation& out) const {
+  out.R = R;
+  out.energy.resize(terms_.size());
+  out.has_force = force;
+  if (!force) {
+    for (std::size_t k = 0; k < terms_.size(); ++k) out.energy[k] = terms_[k]->energy(R);
+    return;
+  }
+  out.force.setZero(R.rows(), 3);
+  // Each term's step energy and gradient with what it freezes taken at R itself: its energy()
+  // and, negated, its force (the paper's xi-bending: its force, whose energy is only reported).
+  for (std::size_t k = 0; k < terms_.size(); ++k)
+    out.energy[k] = terms_[k]->add_step_energy_and_gradient(R, terms_[k]->freeze(R), out.force);
 }
 
 std::vector<Points> ElasticModel::freeze(const Points& R) const {

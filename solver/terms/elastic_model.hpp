@@ -31,6 +31,20 @@ struct Material {
   bool needs_bending() const { return constant_beta.has_value() || (xi.size() > 0 && xi.maxCoeff() != 0.0); }
 };
 
+/// The elastic model evaluated at one state: each term's energy and, when asked, the elastic
+/// force e there (ElasticModel::evaluate).
+struct ElasticEvaluation {
+  Points R;                    ///< the positions it was evaluated at
+  std::vector<double> energy;  ///< per term, in ElasticModel::terms() order
+  Points force;                ///< e at R (empty unless asked for)
+  bool has_force = false;
+  double stretch() const { return energy.empty() ? 0.0 : energy[0]; }
+  /// Every term's energy but stretch's (the ledger's bending column).
+  double bending() const;
+  /// Whether it was taken at exactly these positions (bitwise).
+  bool at(const Points& X) const;
+};
+
 class ElasticModel {
  public:
   /// `rest` gives G0 and B0; `faces` supply normals for curvature. Throws Error when the
@@ -90,6 +104,11 @@ class ElasticModel {
     return (bending_ ? bending_->energy(R) : 0.0) + (mesh_bending_ ? mesh_bending_->energy(R) : 0.0);
   }
   double energy(const Points& R) const { return stretch_energy(R) + bending_energy(R); }
+  /// Every term's energy at R and, with `force`, the elastic force e (as elastic_force(), the
+  /// gradient where the terms have a potential) in one pass per term, into `out` (its arrays
+  /// are reused: no allocation once they have the size). Energies are those energy() gives,
+  /// bit for bit.
+  void evaluate(const Points& R, bool force, ElasticEvaluation& out) const;
   /// Whether every term has a Hessian (the implicit integrators need one).
   bool has_hessian() const;
   /// Adds every term's (projected) Hessian of step_energy at R to H.

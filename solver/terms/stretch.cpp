@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "solver/linear/sparse_slots.hpp"
+#include "solver/terms/row_blocks_impl.hpp"
 #include "topology/error.hpp"
 
 namespace malha {
@@ -26,6 +27,7 @@ StretchTerm::StretchTerm(std::shared_ptr<const DifferenceOperators> ops, Eigen::
                                 {&ops_->D[0], &ops_->D[1], 1, 1.0},
                                 {&ops_->D[1], &ops_->D[0], 1, 1.0},  // D2^T alpha21 D1, alpha21 = alpha12
                                 {&ops_->D[1], &ops_->D[1], 2, 1.0}});
+  blocks_ = RowBlocks<2>({&ops_->D[0], &ops_->D[1]}, 4);  // a grid cell's four corners
 }
 
 Eigen::MatrixX3d StretchTerm::metric(const Points& R) const {
@@ -85,62 +87,41 @@ Eigen::MatrixX3d StretchTerm::alpha(const Points& R) const {
   return alpha;
 }
 
-double StretchTerm::add_gradient(const Points& R, double sign, Points& G) const {
-  // e = sum_ij D_i^T diag(w alpha_ij) D_j r in one pass over the rows of D1 and D2, without
-  // assembling K: per row, f_i = w sum_j alpha_ij D_j r, then D_i^T f_i.
-  const RowSparseMatrix* D[2] = {&ops_->D[0], &ops_->D[1]};
-  const Eigen::Index n = R.rows();
-  const double* x = R.data();
-  double* g = G.data();
-  double energy = 0;
-  for (Eigen::Index q = 0; q < static_cast<Eigen::Index>(ops_->num_rows()); ++q) {
-    double d[2][3] = {{0, 0, 0}, {0, 0, 0}};
-    for (int i = 0; i < 2; ++i)
-      for (int k = D[i]->outerIndexPtr()[q]; k < D[i]->outerIndexPtr()[q + 1]; ++k) {
-        const Eigen::Index c = D[i]->innerIndexPtr()[k];
-        const double v = D[i]->valuePtr()[k];
-        for (int j = 0; j < 3; ++j) d[i][j] += v * x[c + j * n];
+namespace {
+// One row's stretch energy 1/4 w sum_ij alpha_ij (G_ij - G0_ij) and its derivative in the
+// row's two first differences: f_i = w sum_j alpha_ij d_j (alpha tension-field projected when
+// asked; its energy is then the projected stress against the strain).
+struct StretchRow {
+  const double *eta11, *eta12, *eta22, *g11, *g12, *g22, *w;
+  bool tension_field, gradient;
+  double operator()(int q, const double d[2][3], double f[2][3]) const {
+    const double e11 = d[0][0] * d[0][0] + d[0][1] * d[0][1] + d[0][2] * d[0][2] - g11[q];
+    const double e12 = d[0][0] * d[1][0] + d[0][1] * d[1][1] + d[0][2] * d[1][2] - g12[q];
+    const double e22 = d[1][0] * d[1][0] + d[1][1] * d[1][1] + d[1][2] * d[1][2] - g22[q];
+    double a11 = eta11[q] * e11, a12 = eta12[q] * e12, a22 = eta22[q] * e22;
+    if (tension_field) project_onto_tension(a11, a12, a22);
+    if (gradient)
+      for (int j = 0; j < 3; ++j) {
+        f[0][j] = w[q] * (a11 * d[0][j] + a12 * d[1][j]);
+        f[1][j] = w[q] * (a12 * d[0][j] + a22 * d[1][j]);
       }
-    const double g11 = d[0][0] * d[0][0] + d[0][1] * d[0][1] + d[0][2] * d[0][2];
-    const double g12 = d[0][0] * d[1][0] + d[0][1] * d[1][1] + d[0][2] * d[1][2];
-    const double g22 = d[1][0] * d[1][0] + d[1][1] * d[1][1] + d[1][2] * d[1][2];
-    const double e11 = g11 - G0_(q, 0), e12 = g12 - G0_(q, 1), e22 = g22 - G0_(q, 2);
-    double a11 = eta_(q, 0) * e11, a12 = eta_(q, 1) * e12, a22 = eta_(q, 2) * e22;
-    if (tension_field_) project_onto_tension(a11, a12, a22);
-    energy += 0.25 * ops_->weight[q] * (a11 * e11 + 2 * a12 * e12 + a22 * e22);
-    const double w = sign * ops_->weight[q];
-    double f[2][3];
-    for (int j = 0; j < 3; ++j) {
-      f[0][j] = w * (a11 * d[0][j] + a12 * d[1][j]);
-      f[1][j] = w * (a12 * d[0][j] + a22 * d[1][j]);
-    }
-    for (int i = 0; i < 2; ++i)
-      for (int k = D[i]->outerIndexPtr()[q]; k < D[i]->outerIndexPtr()[q + 1]; ++k) {
-        const Eigen::Index c = D[i]->innerIndexPtr()[k];
-        const double v = D[i]->valuePtr()[k];
-        for (int j = 0; j < 3; ++j) g[c + j * n] += v * f[i][j];
-      }
+    return 0.25 * w[q] * (a11 * e11 + 2 * a12 * e12 + a22 * e22);
   }
-  return energy;
+};
+}  // namespace
+
+double StretchTerm::add_gradient(const Points& R, double sign, Points* G) const {
+  // e = sum_ij D_i^T diag(w alpha_ij) D_j r without assembling K: per row, f_i = w sum_j
+  // alpha_ij D_j r, then D_i^T f_i, a grid cell's four corners at once.
+  const StretchRow row{eta_.col(0).data(), eta_.col(1).data(), eta_.col(2).data(), G0_.col(0).data(), G0_.col(1).data(),
+                       G0_.col(2).data(), ops_->weight.data(), tension_field_, G != nullptr};
+  return blocks_.evaluate(R, G, sign, row);
 }
 
-double StretchTerm::energy(const Points& R) const {
-  const Eigen::MatrixX3d d = metric(R) - G0_;
-  if (tension_field_) {
-    // The tension field's energy: the projected stress against the strain, so a compressed
-    // (wrinkled) direction stores nothing, as its force does no work there. Not an exact
-    // potential of the projected force on mixed rows; the energy balance is not checked closely.
-    double energy = 0;
-    for (Eigen::Index q = 0; q < d.rows(); ++q) {
-      double a11 = eta_(q, 0) * d(q, 0), a12 = eta_(q, 1) * d(q, 1), a22 = eta_(q, 2) * d(q, 2);
-      project_onto_tension(a11, a12, a22);
-      energy += 0.25 * ops_->weight[q] * (a11 * d(q, 0) + 2 * a12 * d(q, 1) + a22 * d(q, 2));
-    }
-    return energy;
-  }
-  const Eigen::MatrixX3d e = eta_.cwiseProduct(d.cwiseProduct(d));
-  return 0.25 * (ops_->weight.array() * (e.col(0) + 2 * e.col(1) + e.col(2)).array()).sum();
-}
+double StretchTerm::energy(const Points& R) const { return add_gradient(R, 1.0, nullptr); }
+
+// StretchRow: the metric 15, strain 3, alpha 3, forces 24, energy 8.
+double StretchTerm::evaluation_flops() const { return blocks_.flops(53); }
 
 void StretchTerm::bind(const SparseMatrix& pattern) {
   // alpha11 depends only on the row of D1 (and eta11), alpha22 on D2's: equal keys mean
@@ -193,12 +174,12 @@ void StretchTerm::add_rest_stiffness(const Points&, double* values) const {
   });
 }
 
-void StretchTerm::add_force(const Points& R, Points& F) const { add_gradient(R, -1.0, F); }
+void StretchTerm::add_force(const Points& R, Points& F) const { add_gradient(R, -1.0, &F); }
 
-void StretchTerm::add_step_gradient(const Points& R, const Points&, Points& G) const { add_gradient(R, 1.0, G); }
+void StretchTerm::add_step_gradient(const Points& R, const Points&, Points& G) const { add_gradient(R, 1.0, &G); }
 
 double StretchTerm::add_step_energy_and_gradient(const Points& R, const Points&, Points& G) const {
-  return add_gradient(R, 1.0, G);
+  return add_gradient(R, 1.0, &G);
 }
 
 void StretchTerm::add_hessian(const Points& x, const Points&, BlockHessian& H) const {

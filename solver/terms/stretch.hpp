@@ -10,6 +10,7 @@
 
 #include "solver/discretization/operators.hpp"
 #include "solver/terms/operator_products.hpp"
+#include "solver/terms/row_blocks.hpp"
 #include "solver/terms/term.hpp"
 
 namespace malha {
@@ -32,10 +33,15 @@ class StretchTerm final : public ElasticTerm {
   /// lagged alpha vanishes at rest and would leave out the stiffest part).
   void add_rest_stiffness(const Points& rest, double* values) const override;
   bool has_hessian() const override { return !tension_field_; }
+  std::string without_hessian(const std::string& integrator) const override {
+    return "compression: tension_field belongs to the paper's integrator, not " + integrator;
+  }
   void add_step_gradient(const Points& R, const Points& frozen, Points& G) const override;
   double add_step_energy_and_gradient(const Points& R, const Points& frozen, Points& G) const override;
   void add_hessian(const Points& R, const Points& frozen, BlockHessian& H) const override;
 
+  /// Floating-point operations of one energy-and-gradient evaluation (the bench's count).
+  double evaluation_flops() const;
   /// Metric G (columns 11, 12, 22) at every quadrature row of positions R.
   Eigen::MatrixX3d metric(const Points& R) const;
   const Eigen::MatrixX3d& rest_metric() const { return G0_; }
@@ -45,13 +51,14 @@ class StretchTerm final : public ElasticTerm {
   bool tension_field() const { return tension_field_; }
 
  private:
-  /// Adds sign times the energy's gradient K(R) R to G; returns the energy.
-  double add_gradient(const Points& R, double sign, Points& G) const;
+  /// Adds sign times the energy's gradient K(R) R to G (none: energy only); returns the energy.
+  double add_gradient(const Points& R, double sign, Points* G) const;
 
   std::shared_ptr<const DifferenceOperators> ops_;
   Eigen::MatrixX3d eta_, G0_;
   bool tension_field_;
   OperatorProducts products_;
+  RowBlocks<2> blocks_;  // the fused energy and gradient over D1, D2
   // Per quadrature row for the Hessian: its DOFs, their D1 and D2 coefficients, and the
   // pattern slots between every pair of them.
   std::vector<int> row_start_, row_dofs_, row_pairs_, pair_start_;

@@ -21,6 +21,11 @@ class Term {
   /// frozen-normal force has no potential (MODEL.md section 6); its energy() is then MODEL.md's
   /// energy expression, reported but not differentiated.
   virtual bool is_potential() const = 0;
+  /// Whether the energy balance holds this term to its residual (EnergyBalance::checked):
+  /// a potential, or a force that is the gradient of its energy with something frozen that
+  /// turns slowly (the bending energy's normals: the balance charges that to the residual,
+  /// second order in the step).
+  virtual bool balances() const { return is_potential(); }
   /// Adds the term's force at R to F (rows x 3).
   virtual void add_force(const Points& R, Points& F) const = 0;
 };
@@ -79,6 +84,11 @@ class ElasticTerm : public Term {
   virtual void add_rest_stiffness(const Points& rest, double* values) const { add_lagged_stiffness(rest, values); }
   /// Whether add_hessian is available (a term without a potential has no Hessian).
   virtual bool has_hessian() const = 0;
+  /// Why an implicit integrator (`integrator`, its name) cannot take this term, in the scene's
+  /// words: what integrator_refusal() says for a term without a Hessian.
+  virtual std::string without_hessian(const std::string& integrator) const {
+    return "the " + integrator + " integrator needs the Hessian of every term, and " + name() + " has none";
+  }
   /// Adds the Hessian of step_energy() at R, projected onto the positive semi-definite
   /// matrices where it is not, to H.
   virtual void add_hessian(const Points& R, const Points& frozen, BlockHessian& H) const = 0;

@@ -10,6 +10,7 @@
 #   resume         runs stopped at several steps and resumed give frames and energy log
 #                  bit-identical to an uninterrupted run's
 #   resume_implicit  the same with BDF2 and the implicit integrator named by the fifth argument
+#                    (quasi_newton_newton: quasi-Newton with the Newton initial Hessian)
 set -u
 case_=$1 malha=$2 scenes=$3 work=$4/$1${5:+_$5}
 rm -rf "$work" && mkdir -p "$work"
@@ -87,8 +88,11 @@ case $case_ in
     sed 's/"output": {/"output": {"formats": ["obj", "vtu"], /' "$scenes/figure5_plane_onto_sphere.json" > "$scene"
     if [ "$case_" = resume_implicit ]; then
       # BDF2's previous step and Newton's reused factorization are state too.
-      integrator=${5:?integrator}
-      sed -i "1s/{/{\"integrator\": \"$integrator\", \"time_scheme\": \"bdf2\", /" "$scene"
+      # quasi_newton_newton: quasi-Newton with the Newton initial Hessian, whose stale factor
+      # is state as well.
+      integrator=${5:?integrator} hessian=""
+      if [ "$integrator" = quasi_newton_newton ]; then integrator=quasi_newton hessian='"initial_hessian": "newton", '; fi
+      sed -i "1s/{/{\"integrator\": \"$integrator\", $hessian\"time_scheme\": \"bdf2\", /" "$scene"
     fi
     grep -q '"vtu"' "$scene" || fail "the scene did not get its vtu format"
     run "$scene" --out "$work/whole" --steps 60 --every 6 || fail "uninterrupted run"

@@ -3,6 +3,7 @@
 // energy than it had is stopped, not reported as finite.
 #include <gtest/gtest.h>
 
+#include "io/scene.hpp"
 #include "solver/simulation.hpp"
 #include "tests/solver/problems.hpp"
 
@@ -140,6 +141,64 @@ TEST(EnergyBalance, ATensionFieldSheetCompressedByItsHandlesRunsOn) {
   EXPECT_LT(e.stretch, 1e-6);
   EXPECT_GT(e.handle_work, 1e-4);
   EXPECT_LT(std::abs(e.residual), 0.1 * e.handle_work);
+}
+
+// The ledger books the elastic energies and forces a step evaluated anyway
+// (Integrator::elastic_at): they must be what a separate evaluation gives at the state it
+// books, and the moving handles' work what their push over each substep adds up to.
+struct LedgerCase {
+  const char* name;
+  std::string json;
+};
+class LedgerEntries : public ::testing::TestWithParam<LedgerCase> {};
+std::string figure(const char* name) { return io::read_file(std::string(MALHA_DATA_DIR) + "/scenes/" + name); }
+// A sheet with bending whose corner is dragged along a path: handle work every step.
+std::string dragged(const char* integrator) {
+  return std::string(R"({"surface": {"kind": "plane", "rows": 9, "cols": 9}, "material": {"xi": 0.002, "density": 0.05},
+    "dt": 0.002, "integrator": ")") + integrator + R"(", "fixed": [{"node": [8, 0], "path": [[0, 0, 0, 0], [0.2, 0.3, 0.1, 0]]},
+    {"node": [8, 8]}]})";
+}
+INSTANTIATE_TEST_SUITE_P(All, LedgerEntries,
+                         ::testing::Values(LedgerCase{"figure1", figure("figure1_two_fixed_points.json")},
+                                           LedgerCase{"figure4", figure("figure4_sphere_stays_closed.json")},
+                                           LedgerCase{"figure5", figure("figure5_plane_onto_sphere.json")},
+                                           LedgerCase{"dragged_explicit", dragged("explicit")},
+                                           LedgerCase{"dragged_paper", dragged("paper")},
+                                           LedgerCase{"dragged_quasi_newton", dragged("quasi_newton")}),
+                         [](const auto& p) { return std::string(p.param.name); });
+
+TEST_P(LedgerEntries, EqualASeparateEvaluation) {
+  const auto p = testing::problem_from_json(GetParam().json, std::string(MALHA_DATA_DIR) + "/scenes/t.json");
+  Simulation sim(p);
+  State s = p->initial_state();
+  double handles = 0;
+  const bool contact = !p->obstacles.empty();
+  for (int k = 0; k < 100; ++k) {
+    const State before = s;
+    sim.advance(s);
+    const EnergyLedger& e = sim.energy().ledger();
+    const double stretch = p->elastic->stretch_energy(s.R), bending = p->elastic->bending_energy(s.R);
+    ASSERT_GT(stretch, 0);
+    EXPECT_NEAR(e.stretch, stretch, 1e-12 * stretch) << "step " << k;
+    EXPECT_NEAR(e.bending, bending, 1e-12 * std::abs(bending) + 1e-300) << "step " << k;
+    if (contact) continue;  // substeps: the handles' work is per substep
+    // m a + c v + e - F at every handle, e the mean of the elastic forces at both ends.
+    const double dt = s.t - before.t;
+    const Points e0 = p->elastic->elastic_force(before.R), e1 = p->elastic->elastic_force(s.R);
+    const Points F = p->loads.force(before.R);
+    for (const FixedPoint& f : p->fixed.points()) {
+      if (!f.path.moves()) continue;
+      const Eigen::Index i = f.dof;
+      const Eigen::RowVector3d v_mean = 0.5 * (before.V.row(i) + s.V.row(i));
+      const Eigen::RowVector3d push = p->mass[i] * (s.V.row(i) - before.V.row(i)) / dt + p->damping[i] * v_mean +
+                                      0.5 * (e0.row(i) + e1.row(i)) - F.row(i);
+      handles += push.dot(s.R.row(i) - before.R.row(i));
+    }
+    EXPECT_NEAR(e.handle_work, handles, 1e-12 * std::abs(handles) + 1e-300) << "step " << k;
+  }
+  if (!contact && std::string(GetParam().name).rfind("dragged", 0) == 0) {
+    EXPECT_GT(std::abs(handles), 0) << "no handle work: nothing tested";
+  }
 }
 
 }  // namespace

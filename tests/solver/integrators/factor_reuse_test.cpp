@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <set>
 
 #include "io/scene.hpp"
 #include "solver/integrators/paper_scheme.hpp"
+#include "solver/simulation.hpp"
 #include "tests/solver/problems.hpp"
 
 namespace malha {
@@ -119,6 +121,28 @@ TEST(FactorReuse, AWrinklingMembranesDifferenceShrinksWithTheTolerance) {
   EXPECT_LT(d[1], d[0]);
   EXPECT_LT(d[2], d[0] / 30);
   EXPECT_LT(d[2], 1e-8);
+}
+
+TEST(FactorReuse, ContactSubstepsKeepOneFactorPerStepLength) {
+  // Figure 5's drop: near the sphere a scene step is cut into k substeps, and the lengths
+  // dt / k alternate with dt. Each length keeps its own factor; before, every change of length
+  // threw the factor away (1190 factorizations in 1200 steps).
+  const ProblemPtr p = figure("figure5_plane_onto_sphere.json");
+  Simulation sim(p);
+  State s = p->initial_state();
+  std::set<long> lengths;
+  const int steps = 600;
+  for (int k = 0; k < steps; ++k) {
+    sim.advance(s);
+    lengths.insert(sim.last_step().substeps);
+  }
+  const RunStatistics& t = sim.statistics();
+  std::printf("figure 5, %d steps: %zu step lengths, %ld factorizations, %.2f iterations per solve\n", steps, lengths.size(),
+              t.factorizations, static_cast<double>(t.iterations) / static_cast<double>(t.linear_solves));
+  ASSERT_GE(lengths.size(), 2u) << "the scene took no substeps: nothing tested";
+  // Measured: 13 lengths, 28 factorizations (the same run factored 590 times before).
+  EXPECT_LE(t.factorizations, 34);
+  EXPECT_GE(t.factorizations, static_cast<long>(lengths.size()));
 }
 
 }  // namespace

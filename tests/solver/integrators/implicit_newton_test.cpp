@@ -25,18 +25,26 @@ using testing::run;
 struct Implicit {
   const char* integrator;
   const char* scheme;
+  const char* initial_hessian = nullptr;  // quasi-Newton's, when not its default
 };
 class ImplicitIntegrators : public ::testing::TestWithParam<Implicit> {
  protected:
   // The scene's integrator and time scheme keys for this parameter.
   std::string keys() const {
-    return std::string(GetParam().integrator) + R"(", "time_scheme": ")" + GetParam().scheme;
+    std::string k = std::string(GetParam().integrator) + R"(", "time_scheme": ")" + GetParam().scheme;
+    if (GetParam().initial_hessian) k += std::string(R"(", "initial_hessian": ")") + GetParam().initial_hessian;
+    return k;
   }
 };
 INSTANTIATE_TEST_SUITE_P(All, ImplicitIntegrators,
                          ::testing::Values(Implicit{"implicit", "backward_euler"}, Implicit{"implicit", "bdf2"},
-                                           Implicit{"quasi_newton", "backward_euler"}, Implicit{"quasi_newton", "bdf2"}),
-                         [](const auto& p) { return std::string(p.param.integrator) + "_" + p.param.scheme; });
+                                           Implicit{"quasi_newton", "backward_euler"}, Implicit{"quasi_newton", "bdf2"},
+                                           Implicit{"quasi_newton", "backward_euler", "newton"},
+                                           Implicit{"quasi_newton", "bdf2", "newton"}),
+                         [](const auto& p) {
+                           return std::string(p.param.integrator) + "_" + p.param.scheme +
+                                  (p.param.initial_hessian ? std::string("_") + p.param.initial_hessian : "");
+                         });
 
 TEST_P(ImplicitIntegrators, StableAtThePapersTimeStepWhereTheLaggedSchemeDiverges) {
   EXPECT_THROW(run(sheet("paper", 0.03), 3.0), SolverError);

@@ -94,5 +94,18 @@ TEST(Integrators, AgreeAtASmallStepOnFigure1) {
   }
 }
 
+TEST(MakeIntegrator, RefusesAKindItHasNoIntegratorFor) {
+  // Before, any kind it did not know ran the paper's scheme in its place.
+  const auto p = testing::problem_from_json(figure1(R"("integrator": "explicit")", 0.001));
+  IntegratorOptions o = p->integrator;
+  o.kind = static_cast<IntegratorKind>(17);
+  try {
+    make_integrator(p, o);
+    FAIL() << "an unknown kind was taken";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "integrator: kind 17 has no integrator");
+  }
+}
+
 }  // namespace
 }  // namespace malha
