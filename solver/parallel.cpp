@@ -34,6 +34,14 @@ int threads() {
 #endif
 }
 
+bool threaded_build() {
+#ifdef _OPENMP
+  return true;
+#else
+  return false;
+#endif
+}
+
 int available_threads() {
 #ifdef _OPENMP
   return omp_get_num_procs();

@@ -12,5 +12,7 @@ void set_threads(int threads);
 int threads();
 /// The cores this machine offers (what the default uses).
 int available_threads();
+/// Whether this build runs kernels on several threads (built with OpenMP).
+bool threaded_build();
 
 }  // namespace malha

@@ -102,9 +102,11 @@ foreach(scene mesh_hang_irregular_sphere mesh_drop_genus2 mesh_inflate_uv_sphere
     $<TARGET_FILE:malha> simulate ${SCENES}/${scene}.json --out ${SIMOUT}/${scene} --steps 40 --overwrite)
 endforeach()
 
-# The same frames on 1, 2 and 4 threads.
-add_test(NAME cli.threads_same_frames COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/threads.sh
-  $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/threads)
+# The same frames on 1, 2 and 4 threads (a build without OpenMP has one).
+if(MALHA_OPENMP)
+  add_test(NAME cli.threads_same_frames COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/threads.sh
+    $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/threads)
+endif()
 add_test(NAME cli.simulate_bad_threads_exits_2 COMMAND ${EXPECT} 2 "--threads"
   $<TARGET_FILE:malha> simulate ${SCENES}/figure1_two_fixed_points.json --out ${SIMOUT}/threads0 --threads 0)
 

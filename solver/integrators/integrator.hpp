@@ -47,7 +47,7 @@ struct IntegratorHistory {
 
 class Integrator {
  public:
-  /// `model`: the problem's elastic model, which the integrator outlives not.
+  /// `model`: the problem's elastic model, which must outlive the integrator.
   explicit Integrator(const ElasticModel& model) : evaluated_model_(model) {}
   virtual ~Integrator() = default;
   /// Advances `s` by dt under the external forces F (evaluated at s.t by the caller).
@@ -70,7 +70,8 @@ class Integrator {
   /// The elastic model's energies (and with `force` its force) at R: one of the last two
   /// states this integrator or its caller evaluated, or evaluated now. A step evaluates its
   /// state anyway (the explicit scheme its force); the energy balance books what is here,
-  /// so the two share one evaluation. The reference is valid until the next call.
+  /// so the two share one evaluation. The two most recent evaluations are kept: a reference
+  /// stays valid through the next call and ends at the one after.
   const ElasticEvaluation& elastic_at(const Points& R, bool force) const;
   /// Continues the statistics of an earlier part of the run (a resumed checkpoint).
   void continue_statistics(const RunStatistics& earlier) {

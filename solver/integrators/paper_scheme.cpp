@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "solver/linear/conjugate_gradients.hpp"
+#include "solver/memory_limit.hpp"
 #include "solver/timing.hpp"
 
 namespace malha {
@@ -61,8 +62,13 @@ void PaperScheme::switch_factor(double dt) {
       stats_.symbolic_analyses += solver_->analyses();
       factored_at_.resize(0, 3);
       refactor_due_ = false;
-      if (parked_.size() == most_parked) parked_.erase(parked_.begin());
-      parked_.push_back(std::move(current));
+      if (solver_->factor_bytes() > memory_limit()) {
+        // No room for another factor: the one in use serves the new length, refactored.
+        solver_ = std::move(current.solver);
+      } else {
+        if (parked_.size() == most_parked) parked_.erase(parked_.begin());
+        parked_.push_back(std::move(current));
+      }
     }
   } else {
     factored_at_.resize(0, 3);  // the factor in use was of another A

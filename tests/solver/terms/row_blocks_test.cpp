@@ -132,6 +132,7 @@ bool same_bits(const Points& a, const Points& b) {
 }
 
 TEST(RowBlocks, ThreadCountsGiveTheSameBits) {
+  if (!threaded_build()) GTEST_SKIP() << "built without OpenMP (MALHA_OPENMP=OFF): one thread only";
   // A 64 x 64 sheet has 63^2 cells, about 31 chunks: every thread gets work.
   const auto p = testing::problem_from_json(
       R"({"surface": {"kind": "sphere", "rows": 40, "cols": 64}, "material": {"eta": [3, 1, 2], "xi": [0.002, 0.001, 0.003]}})");
