@@ -7,32 +7,18 @@
 namespace malha {
 
 namespace {
-int default_threads() {
-#ifdef _OPENMP
-  static const int initial = omp_get_max_threads();  // OMP_NUM_THREADS, or the cores
-  return initial;
-#else
-  return 1;
-#endif
-}
+int g_threads = 1;
 }  // namespace
 
 void set_threads(int threads) {
 #ifdef _OPENMP
-  const int initial = default_threads();
-  omp_set_num_threads(threads > 0 ? threads : initial);
+  g_threads = threads > 0 ? threads : 1;
 #else
   (void)threads;
 #endif
 }
 
-int threads() {
-#ifdef _OPENMP
-  return omp_get_max_threads();
-#else
-  return 1;
-#endif
-}
+int threads() { return g_threads; }
 
 bool threaded_build() {
 #ifdef _OPENMP

@@ -1,16 +1,21 @@
 #pragma once
-// How many threads the solver's kernels run on (OpenMP's team; one where the build has no
-// OpenMP). Every kernel gives bit-identical results for any count: elements are evaluated in
-// parallel, but their contributions are added per DOF in one fixed order, and sums of
-// energies are taken over fixed chunks in a fixed order (solver/terms/row_blocks.hpp).
+// How many threads the solver's kernels run on (OpenMP; one where the build has none). One
+// by default: on a machine whose cores are busy with other work a kernel's threads wait on each
+// other at every loop's end (bench_kernels measured a 16^2 step 8-80 times slower on two threads
+// than on one while two other processes ran), so more is asked for, not assumed; and a kernel
+// with too little work for the threads to pay (fewer than RowBlocks::kMinParallelChunks chunks)
+// runs on one whatever the count. Every kernel gives bit-identical results for any count:
+// elements are evaluated in parallel, but their contributions are added per DOF in one fixed
+// order, and sums of energies are taken over fixed chunks in a fixed order
+// (solver/terms/row_blocks.hpp).
 namespace malha {
 
-/// Threads the kernels use from now on; 0 restores the default (OpenMP's, or the
-/// OMP_NUM_THREADS environment variable). Not to be called while a kernel runs.
+/// Threads the kernels use from now on; 0 restores the default, 1. Not to be called while a
+/// kernel runs.
 void set_threads(int threads);
 /// Threads the kernels use.
 int threads();
-/// The cores this machine offers (what the default uses).
+/// The cores this machine offers.
 int available_threads();
 /// Whether this build runs kernels on several threads (built with OpenMP).
 bool threaded_build();

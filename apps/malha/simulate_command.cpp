@@ -31,7 +31,7 @@ namespace fs = std::filesystem;
 struct SimulateOptions {
   std::string scene, out, resume;
   long steps = -1, every = -1, checkpoint_every = 0;
-  int threads = 0;  // 0: every core
+  int threads = 1;
   double dt = -1;
   bool overwrite = false, quiet = false, progress = false;
 };
@@ -395,7 +395,8 @@ Command add_simulate_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--every", o->every, "write a frame every K steps (overrides the scene)")->check(CLI::PositiveNumber);
   sub->add_option("--threads", o->threads,
-                  "threads the kernels run on (default: every core); frames are bit-identical for any count")
+                  "threads the kernels run on (default 1; on a busy machine more can be slower); frames are\n"
+                  "bit-identical for any count")
       ->check(CLI::Range(1, 1024));
   sub->add_flag("--overwrite", o->overwrite,
                 "replace an earlier run in DIR: exactly the files its manifest lists (a user's files stay)");

@@ -34,7 +34,7 @@ struct SweepOptions {
   std::vector<int> grids;
   double duration = 0, reference_dt = 0, tolerance = -1;
   std::string reference_method = "implicit:bdf2";
-  int samples = 4, jobs = 1, index = -1, threads = 0;
+  int samples = 4, jobs = 1, index = -1, threads = 1;
   bool plan_only = false, no_reference = false, no_charts = false, quiet = false;
 };
 
@@ -120,7 +120,7 @@ void run_missing(const SweepPlan& plan, const std::string& dir, int jobs, bool q
   while (next < todo.size() || !running.empty()) {
     while (next < todo.size() && static_cast<int>(running.size()) < jobs) {
       pid_t pid = 0;
-      // The cores shared among the jobs: oversubscribed threads would time each other.
+      // The threads shared among the jobs: oversubscribed threads would time each other.
       const std::string per_job = std::to_string(std::max(1, malha::threads() / jobs));
       if (spawn_and_wait({self, "sweep", "--run", dir, "--index", std::to_string(todo[next]), "--threads", per_job, "--quiet"},
                          &pid) != 0)
@@ -227,7 +227,7 @@ Command add_sweep_command(CLI::App& app) {
   sub->add_option("--index", o->index, "with --run: only entry K (a job array's task)")->check(CLI::NonNegativeNumber);
   sub->add_option("--jobs", o->jobs, "entries run at once, each in its own process (default 1)")->check(CLI::Range(1, 256));
   sub->add_option("--threads", o->threads,
-                  "threads each entry's kernels run on (default: every core, shared among --jobs); results do not depend on it")
+                  "threads of each entry's kernels, shared among --jobs (default 1); results do not depend on it")
       ->check(CLI::Range(1, 1024));
   sub->add_option("--tolerance", o->tolerance, "print the cheapest configuration whose RMS error is within E metres")
       ->check(CLI::NonNegativeNumber);

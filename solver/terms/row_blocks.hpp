@@ -24,6 +24,8 @@ class RowBlocks {
  public:
   /// Blocks this many blocks to a chunk: the unit of parallel work and of the energy's sum.
   static constexpr std::size_t kChunk = 128;
+  /// Fewer chunks than this run on one thread (a 32^2 grid's cells are 8 chunks).
+  static constexpr std::size_t kMinParallelChunks = 8;
 
   RowBlocks() = default;
   /// `ops`: Ops operators of equal shape (rows x DOFs). Consecutive rows join one block while

@@ -83,11 +83,12 @@ double RowBlocks<Ops>::evaluate(const Points& R, Points* G, double sign, RowFn&&
   double small[64];
   std::vector<double> large(chunks > 64 ? chunks : 0);
   double* chunk_energy = chunks > 64 ? large.data() : small;
-  const bool threaded = threads() > 1 && chunks > 1;
+  const int team = threads();
+  const bool threaded = team > 1 && chunks >= kMinParallelChunks;
   if (G && threaded) buffer_.resize(3 * dofs_.size());
   const auto count = static_cast<long>(chunks);
 #ifdef _OPENMP
-#pragma omp parallel for schedule(static) if (threaded)
+#pragma omp parallel for schedule(static) num_threads(team) if (threaded)
 #endif
   for (long c = 0; c < count; ++c) {
     const std::size_t b0 = static_cast<std::size_t>(c) * kChunk, b1 = std::min(blocks, b0 + kChunk);
@@ -107,7 +108,7 @@ double RowBlocks<Ops>::evaluate(const Points& R, Points* G, double sign, RowFn&&
     double* g = G->data();
     const auto dofs = static_cast<long>(slot_start_.size()) - 1;
 #ifdef _OPENMP
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(team)
 #endif
     for (long d = 0; d < dofs; ++d) {
       double acc[3] = {g[d], g[d + n], g[d + 2 * n]};
