@@ -13,10 +13,13 @@ cd "$(dirname "$0")"
 # ParaView frames back with a real reader. libjs-three and chromium: `malha view` inlines
 # three.js, `malha render` and the viewer's tests draw through headless Chromium
 # (python3-pil reads the pictures back). python3-matplotlib draws a sweep's charts; parallel
-# (GNU parallel) is the launcher the tests run a sweep's manifest with.
+# (GNU parallel) is the launcher the tests run a sweep's manifest with. pkgconf: the installed
+# package's test builds a program from malha.pc. pybind11-dev, python3-pybind11, python3-dev and
+# python3-pytest: the Python package and its tests.
 packages=(build-essential cmake libeigen3-dev libcgal-dev libsuitesparse-dev libgtest-dev
-          libbenchmark-dev libcli11-dev nlohmann-json3-dev clang libclang-rt-14-dev libomp-14-dev libopenblas0-pthread
-          python3-meshio python3-numpy libjs-three chromium python3-pil python3-matplotlib parallel)
+          libbenchmark-dev libcli11-dev nlohmann-json3-dev clang libclang-rt-14-dev libomp-14-dev libopenblas0-pthread pkgconf
+          python3-meshio python3-numpy libjs-three chromium python3-pil python3-matplotlib parallel
+          pybind11-dev python3-pybind11 python3-pytest python3-dev)
 
 install_missing() {
   local missing=()
@@ -49,7 +52,8 @@ case "${1:-}" in
     ctest --test-dir build --output-on-failure -j "$(nproc)"
     # The same suite under AddressSanitizer and UBSan, with clang so that the readers' libFuzzer
     # harnesses build too; then each harness for a few seconds from a seed corpus of data/.
-    CC=clang CXX=clang++ cmake -S . -B build-san -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMALHA_FUZZ=ON \
+    # Shared libraries here, so that BUILD_SHARED_LIBS=ON passes the same suite.
+    CC=clang CXX=clang++ cmake -S . -B build-san -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMALHA_FUZZ=ON -DBUILD_SHARED_LIBS=ON \
       -DMALHA_BUILD_TESTS=ON -DMALHA_BUILD_BENCHMARKS=OFF
     cmake --build build-san -j "$(nproc)"
     ctest --test-dir build-san --output-on-failure -j "$(nproc)"

@@ -1,4 +1,4 @@
-#include "io/mesh_io.hpp"
+#include "malha/io/mesh_io.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>

@@ -3,9 +3,9 @@
 // every token is checked and the result is a polygon soup, all or nothing.
 #include <string>
 
-#include "topology/enum_names.hpp"
-#include "topology/error.hpp"
-#include "topology/polygon_soup.hpp"
+#include "malha/topology/enum_names.hpp"
+#include "malha/topology/error.hpp"
+#include "malha/topology/polygon_soup.hpp"
 
 namespace malha::io {
 

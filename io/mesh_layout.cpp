@@ -1,11 +1,11 @@
-#include "io/mesh_layout.hpp"
+#include "malha/io/mesh_layout.hpp"
 
 #include <Eigen/Geometry>
 #include <charconv>
 #include <cstdio>
 #include <string_view>
 
-#include "topology/error.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha::io {
 

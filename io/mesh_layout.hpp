@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "io/mesh_io.hpp"
+#include "malha/io/mesh_io.hpp"
 
 namespace malha::io {
 

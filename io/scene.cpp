@@ -1,11 +1,11 @@
-#include "io/scene.hpp"
+#include "malha/io/scene.hpp"
 
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "io/mesh_io.hpp"
+#include "malha/io/mesh_io.hpp"
 
 namespace malha {
 namespace io {
@@ -244,6 +244,17 @@ ObstacleOptions read_obstacle(ObjectReader& r) {
   return o;
 }
 
+// A surface given in memory: the scene may say how to weld and parameterize it, nothing else.
+void read_given_surface(ObjectReader r, Scene& s, const PolygonSoup& given) {
+  MeshSurfaceOptions mesh;
+  mesh.file = "<given surface>";
+  mesh.weld = read_weld(r, "weld");
+  mesh.parameters = r.choice("parameters", mesh.parameters);
+  r.finish();
+  mesh.soup = given;
+  s.problem.surface = std::move(mesh);
+}
+
 void read_surface(ObjectReader r, Scene& s) {
   if (r.has("mesh")) {
     const json& m = r.get("mesh");
@@ -292,7 +303,9 @@ void read_material(ObjectReader r, MaterialOptions& s) {
 
 }  // namespace
 
-Scene parse_scene(const std::string& text, const std::string& name) {
+namespace {
+
+Scene parse(const std::string& text, const std::string& name, const PolygonSoup* given) {
   json j;
   try {
     j = json::parse(text);
@@ -311,8 +324,13 @@ Scene parse_scene(const std::string& text, const std::string& name) {
   s.file = name;
   ProblemOptions& p = s.problem;
   ObjectReader top(j, "", name);
-  if (!top.has("surface")) top.fail("missing key 'surface'");
-  read_surface(ObjectReader(top.get("surface"), "surface", name), s);
+  if (given)
+    read_given_surface(top.has("surface") ? ObjectReader(top.get("surface"), "surface", name)
+                                          : ObjectReader(json::object(), "surface", name), s, *given);
+  else if (!top.has("surface"))
+    top.fail("missing key 'surface'");
+  else
+    read_surface(ObjectReader(top.get("surface"), "surface", name), s);
   if (top.has("material")) read_material(ObjectReader(top.get("material"), "material", name), p.material);
   p.dt = top.number("dt", p.dt, 0, HUGE_VAL, true);
   if (top.has("steps") && top.has("duration")) top.fail("give 'steps' or 'duration', not both");
@@ -397,7 +415,8 @@ Scene parse_scene(const std::string& text, const std::string& name) {
   }
   top.finish();
   // The files the scene names, read last so that a bad key is reported before a bad mesh.
-  if (auto* mesh = std::get_if<MeshSurfaceOptions>(&p.surface)) {
+  auto* mesh = std::get_if<MeshSurfaceOptions>(&p.surface);
+  if (mesh && !given) {
     const std::string mesh_text = read_file(mesh->file);  // read once: the soup and its layout
     const MeshFormat format = format_from_path(mesh->file);
     mesh->soup = format == MeshFormat::off ? parse_off(mesh_text, mesh->file) : parse_obj(mesh_text, mesh->file);
@@ -406,6 +425,13 @@ Scene parse_scene(const std::string& text, const std::string& name) {
   for (ObstacleOptions& o : p.obstacles)
     if (o.shape == ObstacleShape::mesh) o.mesh = read_mesh(o.mesh_file);
   return s;
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const std::string& name) { return parse(text, name, nullptr); }
+Scene parse_scene(const std::string& text, const std::string& name, const PolygonSoup& surface) {
+  return parse(text, name, &surface);
 }
 
 Scene read_scene(const std::string& path) { return parse_scene(read_file(path), path); }

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "io/mesh_io.hpp"
-#include "io/mesh_layout.hpp"
-#include "solver/problem.hpp"
+#include "malha/io/mesh_io.hpp"
+#include "malha/io/mesh_layout.hpp"
+#include "malha/solver/problem.hpp"
 
 namespace malha::io {
 
@@ -41,6 +41,10 @@ struct Scene {
 /// file's own `FILE:LINE: ...` for a mesh that cannot be read.
 Scene read_scene(const std::string& path);
 Scene parse_scene(const std::string& text, const std::string& name);
+/// The same for a surface the caller holds (arrays from a program or NumPy): the scene's
+/// "surface" may be left out, or say only "weld" and "parameters"; frames then use the
+/// soup's own vertex layout (no file layout to keep).
+Scene parse_scene(const std::string& text, const std::string& name, const PolygonSoup& surface);
 
 /// build_problem() for the scene: its OptionErrors become `FILE: KEY.PATH: what is wrong`.
 std::shared_ptr<const Problem> build_problem(const Scene& scene);

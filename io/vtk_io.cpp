@@ -1,9 +1,9 @@
-#include "io/vtk_io.hpp"
+#include "malha/io/vtk_io.hpp"
 
 #include <cmath>
 #include <cstdio>
 
-#include "topology/error.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha::io {
 

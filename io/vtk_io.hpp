@@ -5,7 +5,7 @@
 #include <utility>
 #include <vector>
 
-#include "topology/polygon_soup.hpp"
+#include "malha/topology/polygon_soup.hpp"
 
 namespace malha::io {
 

@@ -1,4 +1,4 @@
-#include "solver/energy_balance.hpp"
+#include "malha/solver/energy_balance.hpp"
 
 #include <cmath>
 #include <sstream>

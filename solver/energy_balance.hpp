@@ -10,8 +10,8 @@
 #include <optional>
 #include <string>
 
-#include "solver/integrators/integrator.hpp"
-#include "solver/problem.hpp"
+#include "malha/solver/integrators/integrator.hpp"
+#include "malha/solver/problem.hpp"
 
 namespace malha {
 

@@ -1,11 +1,11 @@
-#include "solver/memory_limit.hpp"
+#include "malha/solver/memory_limit.hpp"
 
 #include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <string>
 
-#include "topology/error.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha {
 

@@ -1,4 +1,4 @@
-#include "solver/parallel.hpp"
+#include "malha/solver/parallel.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>

@@ -1,15 +1,15 @@
-#include "solver/problem.hpp"
+#include "malha/solver/problem.hpp"
 
 #include <algorithm>
 #include <cstdio>
 #include <limits>
 
-#include "solver/discretization/geometry.hpp"
-#include "solver/discretization/operators.hpp"
-#include "solver/integrators/integrator.hpp"
-#include "solver/memory_limit.hpp"
-#include "solver/terms/hinge_bending.hpp"
-#include "topology/surface.hpp"
+#include "malha/solver/discretization/geometry.hpp"
+#include "malha/solver/discretization/operators.hpp"
+#include "malha/solver/integrators/integrator.hpp"
+#include "malha/solver/memory_limit.hpp"
+#include "malha/solver/terms/hinge_bending.hpp"
+#include "malha/topology/surface.hpp"
 
 namespace malha {
 

@@ -9,14 +9,14 @@
 #include <utility>
 #include <vector>
 
-#include "solver/contact/obstacle.hpp"
-#include "solver/discretization/lumping.hpp"
-#include "solver/integrators/integrator_options.hpp"
-#include "solver/problem_options.hpp"
-#include "solver/state.hpp"
-#include "solver/terms/elastic_model.hpp"
-#include "solver/terms/loads.hpp"
-#include "topology/grid.hpp"
+#include "malha/solver/contact/obstacle.hpp"
+#include "malha/solver/discretization/lumping.hpp"
+#include "malha/solver/integrators/integrator_options.hpp"
+#include "malha/solver/problem_options.hpp"
+#include "malha/solver/state.hpp"
+#include "malha/solver/terms/elastic_model.hpp"
+#include "malha/solver/terms/loads.hpp"
+#include "malha/topology/grid.hpp"
 
 namespace malha {
 

@@ -8,12 +8,12 @@
 #include <variant>
 #include <vector>
 
-#include "solver/contact/obstacle.hpp"
-#include "solver/discretization/lumping.hpp"
-#include "solver/integrators/integrator_options.hpp"
-#include "solver/terms/bending.hpp"
-#include "topology/grid.hpp"
-#include "topology/polygon_soup.hpp"
+#include "malha/solver/contact/obstacle.hpp"
+#include "malha/solver/discretization/lumping.hpp"
+#include "malha/solver/integrators/integrator_options.hpp"
+#include "malha/solver/terms/bending.hpp"
+#include "malha/topology/grid.hpp"
+#include "malha/topology/polygon_soup.hpp"
 
 namespace malha {
 

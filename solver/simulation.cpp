@@ -1,10 +1,10 @@
-#include "solver/simulation.hpp"
+#include "malha/solver/simulation.hpp"
 
 #include <algorithm>
 #include <limits>
 
-#include "solver/discretization/geometry.hpp"
-#include "solver/timing.hpp"
+#include "malha/solver/discretization/geometry.hpp"
+#include "malha/solver/timing.hpp"
 
 namespace malha {
 
@@ -60,6 +60,14 @@ void Simulation::advance(State& s) {
   ++steps_;
   if (const std::optional<std::string> why = balance_.divergence())
     throw SolverError("step " + std::to_string(steps_) + " (t = " + std::to_string(s.t) + "): " + *why);
+}
+
+long Simulation::run(State& s, long steps, const StepCallback& after_step) {
+  for (long k = 0; k < steps; ++k) {
+    advance(s);
+    if (after_step && !after_step(s, last_step_)) return k + 1;
+  }
+  return steps;
 }
 
 void Simulation::advance_with_contact(State& s) {

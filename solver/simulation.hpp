@@ -3,11 +3,12 @@
 // subdivision near obstacles (the paper's remedy for collisions that start between two
 // steps). The step length is restored after every subdivided step. A simulation shares the
 // problem it runs and owns its integrator and contact state.
+#include <functional>
 #include <memory>
 
-#include "solver/contact/collision.hpp"
-#include "solver/energy_balance.hpp"
-#include "solver/integrators/integrator.hpp"
+#include "malha/solver/contact/collision.hpp"
+#include "malha/solver/energy_balance.hpp"
+#include "malha/solver/integrators/integrator.hpp"
 
 namespace malha {
 
@@ -37,6 +38,8 @@ class Simulation {
   /// does, and when the energy balance shows the run diverged (EnergyBalance::divergence).
   void advance(State& s);
 
+  /// Scene steps advanced so far (a restored simulation counts from its snapshot's).
+  long steps() const { return steps_; }
   const Problem& problem() const { return *problem_; }
   const Integrator& integrator() const { return *integrator_; }
   const RunStatistics& statistics() const { return integrator_->statistics(); }
@@ -50,6 +53,14 @@ class Simulation {
     double residual = 0;
   };
   const StepReport& last_step() const { return last_step_; }
+  /// Called after every scene step with the state and that step's report (last_step());
+  /// returning false stops the run after that step.
+  using StepCallback = std::function<bool(const State&, const StepReport&)>;
+  /// Advances up to `steps` scene steps, calling `after_step` (when given) after each. Returns
+  /// the steps taken: fewer when the callback stopped the run. A SolverError propagates as
+  /// from advance().
+  long run(State& s, long steps, const StepCallback& after_step = {});
+
   /// Substeps beyond one per scene step, summed over the run.
   long extra_substeps() const { return extra_substeps_; }
   /// The most substeps any one step took.

@@ -1,7 +1,7 @@
 #pragma once
 // The state a time integrator advances, and the error that ends a run.
-#include "solver/types.hpp"
-#include "topology/error.hpp"
+#include "malha/solver/types.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha {
 

@@ -1,3 +1,6 @@
+# Tests include their helpers as "tests/..." from the source root.
+include_directories(${PROJECT_SOURCE_DIR})
+
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -9,19 +12,19 @@ add_executable(topology_tests
   topology/grid_test.cpp
   topology/grid_walk_test.cpp
   topology/mesh_generators_test.cpp)
-target_link_libraries(topology_tests PRIVATE malha::topology malha::io GTest::gtest_main malha_warnings)
+target_link_libraries(topology_tests PRIVATE Malha::topology Malha::io GTest::gtest_main malha_warnings)
 target_compile_definitions(topology_tests PRIVATE MALHA_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 gtest_discover_tests(topology_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
 
 add_executable(io_tests
   io/mesh_io_test.cpp)
-target_link_libraries(io_tests PRIVATE malha::io GTest::gtest_main malha_warnings)
+target_link_libraries(io_tests PRIVATE Malha::io GTest::gtest_main malha_warnings)
 target_compile_definitions(io_tests PRIVATE MALHA_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 gtest_discover_tests(io_tests DISCOVERY_TIMEOUT 60)
 
 find_package(CGAL REQUIRED)
 add_executable(cgal_oracle_tests topology/cgal_oracle_test.cpp)
-target_link_libraries(cgal_oracle_tests PRIVATE malha::io CGAL::CGAL GTest::gtest_main)
+target_link_libraries(cgal_oracle_tests PRIVATE Malha::io CGAL::CGAL GTest::gtest_main)
 target_compile_definitions(cgal_oracle_tests PRIVATE MALHA_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 gtest_discover_tests(cgal_oracle_tests DISCOVERY_TIMEOUT 60)
 
@@ -63,7 +66,7 @@ add_executable(solver_tests
   solver/contact/collision_test.cpp
   solver/energy_balance_test.cpp
   io/scene_test.cpp)
-target_link_libraries(solver_tests PRIVATE malha::solver malha::io GTest::gtest_main malha_warnings)
+target_link_libraries(solver_tests PRIVATE Malha::solver Malha::io GTest::gtest_main malha_warnings)
 target_compile_definitions(solver_tests PRIVATE MALHA_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 gtest_discover_tests(solver_tests DISCOVERY_TIMEOUT 60)
 
@@ -155,3 +158,31 @@ add_test(NAME cli.simulate_tiny_dt_with_duration_exits_2 COMMAND ${EXPECT} 2 "--
   $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/duration_scene.json --out ${SIMOUT}/tinydt --dt 1e-19)
 add_test(NAME cli.simulate_node_index_does_not_wrap COMMAND ${EXPECT} 2 "fixed\\[0\\].node: \\[4294967299, 4294967299\\] is outside"
   $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/node_index_wraps.json --out ${SIMOUT}/wrap)
+
+# The examples (apps/examples) run, each checking what it shows; then the same examples built
+# against the installed package (CMake and pkg-config), so the package cannot silently break.
+if(MALHA_BUILD_EXAMPLES)
+  add_test(NAME example.hang_sheet COMMAND ${EXPECT} 0 "^fixed corners moved by 0 m$" $<TARGET_FILE:hang_sheet>)
+  add_test(NAME example.inflate_mesh COMMAND ${EXPECT} 0 "largest seam gap 0 m"
+    $<TARGET_FILE:inflate_mesh> ${DATA}/meshes/uv_sphere.obj)
+  add_test(NAME example.inflate_mesh_reports_seams COMMAND ${EXPECT} 0 "seams: [1-9][0-9]* edges in 1 curves"
+    $<TARGET_FILE:inflate_mesh> ${DATA}/meshes/uv_sphere.obj)
+  add_test(NAME example.topology_report COMMAND ${EXPECT} 0 "\"genus\": 2" $<TARGET_FILE:topology_report> ${DATA}/meshes/genus2.off)
+  add_test(NAME example.topology_report_malformed_exits_2 COMMAND ${EXPECT} 2 "bad_header.off:1: bad header"
+    $<TARGET_FILE:topology_report> ${DATA}/malformed/bad_header.off)
+  # A sanitized Malha needs sanitized users.
+  set(consumer_flags "${CMAKE_CXX_FLAGS}")
+  if(MALHA_SANITIZE)
+    string(APPEND consumer_flags " -fsanitize=address,undefined")
+  endif()
+  add_test(NAME package.installed_examples COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/installed_examples.sh
+    ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_CXX_COMPILER} "${consumer_flags}")
+  set_tests_properties(package.installed_examples PROPERTIES TIMEOUT 600)
+endif()
+
+# The Python package (apps/python) against the program, with Debian's pytest.
+if(MALHA_PYTHON)
+  add_test(NAME python.pytest COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.pytest PROPERTIES TIMEOUT 300
+    ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=${PROJECT_BINARY_DIR}/python;MALHA_EXE=$<TARGET_FILE:malha>;MALHA_DATA=${DATA}")
+endif()

@@ -1,6 +1,6 @@
 #pragma once
 // Small procedural fixtures shared by the test suites.
-#include "topology/grid.hpp"
+#include "malha/topology/grid.hpp"
 
 namespace malha::testing {
 

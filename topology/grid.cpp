@@ -1,10 +1,10 @@
-#include "topology/grid.hpp"
+#include "malha/topology/grid.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "topology/error.hpp"
-#include "topology/surface.hpp"
+#include "malha/topology/error.hpp"
+#include "malha/topology/surface.hpp"
 
 namespace malha {
 

@@ -15,8 +15,8 @@
 #include <utility>
 #include <vector>
 
-#include "topology/enum_names.hpp"
-#include "topology/halfedge_mesh.hpp"
+#include "malha/topology/enum_names.hpp"
+#include "malha/topology/halfedge_mesh.hpp"
 
 namespace malha {
 

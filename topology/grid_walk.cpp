@@ -1,4 +1,4 @@
-#include "topology/grid_walk.hpp"
+#include "malha/topology/grid_walk.hpp"
 
 namespace malha {
 

@@ -4,7 +4,7 @@
 // these stencils, so it never needs to know where a seam is.
 #include <vector>
 
-#include "topology/grid.hpp"
+#include "malha/topology/grid.hpp"
 
 namespace malha {
 

@@ -1,8 +1,8 @@
-#include "topology/halfedge_mesh.hpp"
+#include "malha/topology/halfedge_mesh.hpp"
 
 #include <algorithm>
 
-#include "topology/error.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha {
 

@@ -6,9 +6,9 @@
 #include <iterator>
 #include <vector>
 
-#include "topology/handles.hpp"
-#include "topology/polygon_soup.hpp"
-#include "topology/soup_analysis.hpp"
+#include "malha/topology/handles.hpp"
+#include "malha/topology/polygon_soup.hpp"
+#include "malha/topology/soup_analysis.hpp"
 
 namespace malha {
 

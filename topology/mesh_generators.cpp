@@ -1,4 +1,4 @@
-#include "topology/mesh_generators.hpp"
+#include "malha/topology/mesh_generators.hpp"
 
 #include <algorithm>
 #include <array>
@@ -6,7 +6,7 @@
 #include <map>
 #include <random>
 
-#include "topology/error.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha {
 

@@ -6,8 +6,8 @@
 // faces are counter-clockwise seen from outside.
 #include <vector>
 
-#include "topology/grid.hpp"
-#include "topology/polygon_soup.hpp"
+#include "malha/topology/grid.hpp"
+#include "malha/topology/polygon_soup.hpp"
 
 namespace malha {
 

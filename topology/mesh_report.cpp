@@ -1,9 +1,9 @@
 #include <algorithm>
 #include <numeric>
 
-#include "topology/surface.hpp"
+#include "malha/topology/surface.hpp"
 
-#include "topology/error.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha {
 

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "topology/halfedge_mesh.hpp"
-#include "topology/weld.hpp"
+#include "malha/topology/halfedge_mesh.hpp"
+#include "malha/topology/weld.hpp"
 
 namespace malha {
 

@@ -1,10 +1,10 @@
-#include "topology/soup_analysis.hpp"
+#include "malha/topology/soup_analysis.hpp"
 
 #include <algorithm>
 #include <vector>
 #include <numeric>
 
-#include "topology/error.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha {
 

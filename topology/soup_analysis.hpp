@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "topology/polygon_soup.hpp"
+#include "malha/topology/polygon_soup.hpp"
 
 namespace malha {
 

@@ -5,7 +5,7 @@
 #include <utility>
 #include <vector>
 
-#include "topology/mesh_report.hpp"
+#include "malha/topology/mesh_report.hpp"
 
 namespace malha {
 

@@ -1,4 +1,4 @@
-#include "topology/validity.hpp"
+#include "malha/topology/validity.hpp"
 
 namespace malha {
 

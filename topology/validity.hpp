@@ -4,7 +4,7 @@
 #include <optional>
 #include <string>
 
-#include "topology/halfedge_mesh.hpp"
+#include "malha/topology/halfedge_mesh.hpp"
 
 namespace malha {
 

@@ -1,4 +1,4 @@
-#include "topology/weld.hpp"
+#include "malha/topology/weld.hpp"
 
 #include <algorithm>
 #include <array>
@@ -6,8 +6,8 @@
 #include <cstring>
 #include <numeric>
 
-#include "topology/error.hpp"
-#include "topology/soup_analysis.hpp"
+#include "malha/topology/error.hpp"
+#include "malha/topology/soup_analysis.hpp"
 
 namespace malha {
 

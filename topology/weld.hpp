@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "topology/polygon_soup.hpp"
+#include "malha/topology/polygon_soup.hpp"
 
 namespace malha {
 

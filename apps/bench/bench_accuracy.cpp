@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "io/scene.hpp"
-#include "solver/simulation.hpp"
+#include "malha/io/scene.hpp"
+#include "malha/solver/simulation.hpp"
 
 namespace {
 

@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "solver/simulation.hpp"
+#include "malha/solver/simulation.hpp"
 
 namespace {
 

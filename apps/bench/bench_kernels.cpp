@@ -12,10 +12,10 @@
 #include <cmath>
 #include <random>
 
-#include "solver/discretization/geometry.hpp"
-#include "solver/parallel.hpp"
-#include "solver/simulation.hpp"
-#include "topology/mesh_generators.hpp"
+#include "malha/solver/discretization/geometry.hpp"
+#include "malha/solver/parallel.hpp"
+#include "malha/solver/simulation.hpp"
+#include "malha/topology/mesh_generators.hpp"
 
 namespace {
 

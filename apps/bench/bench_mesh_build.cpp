@@ -11,11 +11,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "io/mesh_io.hpp"
-#include "solver/discretization/geometry.hpp"
-#include "solver/discretization/operators.hpp"
-#include "topology/grid.hpp"
-#include "topology/surface.hpp"
+#include "malha/io/mesh_io.hpp"
+#include "malha/solver/discretization/geometry.hpp"
+#include "malha/solver/discretization/operators.hpp"
+#include "malha/topology/grid.hpp"
+#include "malha/topology/surface.hpp"
 
 namespace {
 

@@ -9,8 +9,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "solver/simulation.hpp"
-#include "topology/mesh_generators.hpp"
+#include "malha/solver/simulation.hpp"
+#include "malha/topology/mesh_generators.hpp"
 
 namespace {
 

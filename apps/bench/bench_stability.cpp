@@ -6,7 +6,7 @@
 #include <cmath>
 #include <iostream>
 
-#include "solver/simulation.hpp"
+#include "malha/solver/simulation.hpp"
 
 namespace {
 

@@ -7,7 +7,7 @@
 
 #include <Eigen/SparseLU>
 
-#include "solver/integrators/paper_scheme.hpp"
+#include "malha/solver/integrators/paper_scheme.hpp"
 
 namespace {
 

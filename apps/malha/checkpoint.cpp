@@ -4,7 +4,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
-#include "io/mesh_io.hpp"
+#include "malha/io/mesh_io.hpp"
 
 namespace malha::app {
 

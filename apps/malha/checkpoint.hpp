@@ -5,7 +5,7 @@
 // are written with enough digits to read back exactly.
 #include <string>
 
-#include "solver/simulation.hpp"
+#include "malha/solver/simulation.hpp"
 
 namespace malha::app {
 

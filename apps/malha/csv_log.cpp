@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <sstream>
 
-#include "io/mesh_io.hpp"
+#include "malha/io/mesh_io.hpp"
 
 namespace malha::app {
 

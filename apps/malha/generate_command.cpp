@@ -6,10 +6,10 @@
 #include <memory>
 
 #include "apps/malha/commands.hpp"
-#include "io/mesh_io.hpp"
-#include "topology/error.hpp"
-#include "topology/mesh_generators.hpp"
-#include "topology/surface.hpp"
+#include "malha/io/mesh_io.hpp"
+#include "malha/topology/error.hpp"
+#include "malha/topology/mesh_generators.hpp"
+#include "malha/topology/surface.hpp"
 
 namespace malha::app {
 

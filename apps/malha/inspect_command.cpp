@@ -4,11 +4,11 @@
 #include <iostream>
 #include <memory>
 #include <optional>
-#include <nlohmann/json.hpp>
 
 #include "apps/malha/commands.hpp"
-#include "io/mesh_io.hpp"
-#include "topology/mesh_report.hpp"
+#include "malha/io/mesh_io.hpp"
+#include "malha/io/topology_json.hpp"
+#include "malha/topology/mesh_report.hpp"
 
 namespace malha::app {
 
@@ -19,31 +19,6 @@ struct InspectOptions {
   std::optional<std::string> weld;  // not given: no welding; "auto": relative default; else absolute tolerance
   bool json = false;
 };
-
-nlohmann::json to_json(const TopologyReport& r) {
-  nlohmann::json j;
-  j["vertices"] = r.vertices;
-  j["edges"] = r.edges;
-  j["faces"] = r.faces;
-  j["boundary_loops"] = r.boundary_loops;
-  j["components"] = r.components;
-  j["euler_characteristic"] = r.euler_characteristic;
-  j["genus"] = r.genus ? nlohmann::json(*r.genus) : nlohmann::json(nullptr);
-  j["closed"] = r.closed;
-  j["manifold"] = r.manifold;
-  j["orientable"] = r.orientable;
-  j["welded_vertices"] = r.welded_vertices;
-  j["seam_edges"] = r.seam_edges;
-  j["seam_curves"] = r.seam_curves;
-  j["reoriented_faces"] = r.reoriented_faces;
-  j["degenerate_faces"] = r.degenerate_faces;
-  j["repeated_faces"] = r.repeated_faces;
-  j["unreferenced_vertices"] = r.unreferenced_vertices;
-  j["nonmanifold_edges"] = r.nonmanifold_edges;
-  j["nonmanifold_vertices"] = r.nonmanifold_vertices;
-  j["problems"] = r.problems;
-  return j;
-}
 
 void print_human(const std::string& file, const TopologyReport& r) {
   auto yes = [](bool b) { return b ? "yes" : "no"; };
@@ -105,7 +80,7 @@ Command add_inspect_command(CLI::App& app) {
             const PolygonSoup soup = io::read_mesh(opts->file);
             const TopologyReport r = diagnose_surface(soup, b);
             if (opts->json)
-              std::cout << to_json(r).dump(2) << "\n";
+              std::cout << io::format_topology_report(r) << "\n";
             else
               print_human(opts->file, r);
             return 0;

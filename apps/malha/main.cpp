@@ -3,7 +3,7 @@
 #include <vector>
 
 #include "apps/malha/commands.hpp"
-#include "topology/error.hpp"
+#include "malha/topology/error.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{

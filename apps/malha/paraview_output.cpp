@@ -8,7 +8,7 @@
 #include <regex>
 #include <set>
 
-#include "io/mesh_io.hpp"
+#include "malha/io/mesh_io.hpp"
 
 namespace malha::app {
 

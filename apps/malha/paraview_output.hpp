@@ -5,8 +5,8 @@
 // the rest area of the faces around it), the signed distance to the nearest obstacle and
 // whether it is fixed; per face the area ratio; the seams as lines.
 #include "apps/malha/run_directory.hpp"
-#include "io/vtk_io.hpp"
-#include "solver/simulation.hpp"
+#include "malha/io/vtk_io.hpp"
+#include "malha/solver/simulation.hpp"
 
 namespace malha::app {
 

@@ -9,8 +9,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "io/mesh_io.hpp"
-#include "topology/error.hpp"
+#include "malha/io/mesh_io.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha::app {
 

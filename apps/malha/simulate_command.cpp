@@ -17,10 +17,10 @@
 #include "apps/malha/progress.hpp"
 #include "apps/malha/run_directory.hpp"
 #include "apps/malha/sweep.hpp"
-#include "io/mesh_io.hpp"
-#include "io/scene.hpp"
-#include "solver/parallel.hpp"
-#include "solver/simulation.hpp"
+#include "malha/io/mesh_io.hpp"
+#include "malha/io/scene.hpp"
+#include "malha/solver/parallel.hpp"
+#include "malha/solver/simulation.hpp"
 
 namespace malha::app {
 

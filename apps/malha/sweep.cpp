@@ -12,9 +12,9 @@
 #include <tuple>
 #include <sstream>
 
-#include "io/mesh_io.hpp"
-#include "io/scene.hpp"
-#include "solver/simulation.hpp"
+#include "malha/io/mesh_io.hpp"
+#include "malha/io/scene.hpp"
+#include "malha/solver/simulation.hpp"
 
 namespace malha::app {
 

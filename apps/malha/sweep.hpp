@@ -13,8 +13,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "solver/integrators/integrator_options.hpp"
-#include "solver/linear/linear_solver.hpp"
+#include "malha/solver/integrators/integrator_options.hpp"
+#include "malha/solver/linear/linear_solver.hpp"
 
 namespace malha::app {
 

@@ -15,8 +15,8 @@
 
 #include "apps/malha/commands.hpp"
 #include "apps/malha/sweep.hpp"
-#include "io/mesh_io.hpp"
-#include "solver/parallel.hpp"
+#include "malha/io/mesh_io.hpp"
+#include "malha/solver/parallel.hpp"
 #include "sweep_charts_py.hpp"
 
 extern char** environ;

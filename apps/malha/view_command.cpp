@@ -18,8 +18,8 @@
 #include "apps/malha/commands.hpp"
 #include "apps/malha/paraview_output.hpp"
 #include "apps/malha/run_directory.hpp"
-#include "io/mesh_io.hpp"
-#include "io/scene.hpp"
+#include "malha/io/mesh_io.hpp"
+#include "malha/io/scene.hpp"
 #include "viewer_html.hpp"
 
 namespace malha::app {

@@ -1,4 +1,4 @@
-#include "solver/contact/collision.hpp"
+#include "malha/solver/contact/collision.hpp"
 
 #include <algorithm>
 #include <cmath>

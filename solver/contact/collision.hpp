@@ -5,7 +5,7 @@
 // and serves the substep size, the forces and the safety net alike.
 #include <vector>
 
-#include "solver/contact/obstacle.hpp"
+#include "malha/solver/contact/obstacle.hpp"
 
 namespace malha {
 

@@ -1,4 +1,4 @@
-#include "solver/contact/obstacle.hpp"
+#include "malha/solver/contact/obstacle.hpp"
 
 #include <CGAL/Fuzzy_sphere.h>
 #include <CGAL/Orthogonal_k_neighbor_search.h>
@@ -12,7 +12,7 @@
 #include <array>
 #include <cmath>
 
-#include "topology/error.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha {
 

@@ -6,10 +6,10 @@
 #include <optional>
 #include <string>
 
-#include "solver/contact/rigid_motion.hpp"
-#include "solver/types.hpp"
-#include "topology/enum_names.hpp"
-#include "topology/halfedge_mesh.hpp"
+#include "malha/solver/contact/rigid_motion.hpp"
+#include "malha/solver/types.hpp"
+#include "malha/topology/enum_names.hpp"
+#include "malha/topology/halfedge_mesh.hpp"
 
 namespace malha {
 

@@ -1,8 +1,8 @@
-#include "solver/contact/rigid_motion.hpp"
+#include "malha/solver/contact/rigid_motion.hpp"
 
 #include <algorithm>
 
-#include "topology/error.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha {
 

@@ -1,4 +1,4 @@
-#include "solver/discretization/geometry.hpp"
+#include "malha/solver/discretization/geometry.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>

@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "solver/types.hpp"
-#include "topology/halfedge_mesh.hpp"
+#include "malha/solver/types.hpp"
+#include "malha/topology/halfedge_mesh.hpp"
 
 namespace malha {
 

@@ -1,6 +1,6 @@
-#include "solver/discretization/lumping.hpp"
+#include "malha/solver/discretization/lumping.hpp"
 
-#include "solver/discretization/geometry.hpp"
+#include "malha/solver/discretization/geometry.hpp"
 
 namespace malha {
 

@@ -3,8 +3,8 @@
 // for (MODEL.md section 2).
 #include <string>
 
-#include "solver/discretization/operators.hpp"
-#include "topology/enum_names.hpp"
+#include "malha/solver/discretization/operators.hpp"
+#include "malha/topology/enum_names.hpp"
 
 namespace malha {
 

@@ -1,4 +1,4 @@
-#include "solver/discretization/operators.hpp"
+#include "malha/solver/discretization/operators.hpp"
 
 #include <map>
 
@@ -8,7 +8,7 @@
 #include <array>
 #include <cmath>
 
-#include "topology/error.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha {
 

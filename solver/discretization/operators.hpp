@@ -15,8 +15,8 @@
 #include <array>
 #include <vector>
 
-#include "solver/types.hpp"
-#include "topology/grid_walk.hpp"
+#include "malha/solver/types.hpp"
+#include "malha/topology/grid_walk.hpp"
 
 namespace malha {
 

@@ -1,6 +1,6 @@
-#include "solver/integrators/dof_map.hpp"
+#include "malha/solver/integrators/dof_map.hpp"
 
-#include "topology/error.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha {
 

@@ -5,7 +5,7 @@
 // the right-hand side from the fixed DOFs' known positions, solve, scatter back.
 #include <vector>
 
-#include "solver/integrators/fixed_points.hpp"
+#include "malha/solver/integrators/fixed_points.hpp"
 
 namespace malha {
 

@@ -1,8 +1,8 @@
-#include "solver/integrators/fixed_points.hpp"
+#include "malha/solver/integrators/fixed_points.hpp"
 
 #include <algorithm>
 
-#include "topology/error.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha {
 

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "solver/types.hpp"
-#include "topology/enum_names.hpp"
+#include "malha/solver/types.hpp"
+#include "malha/topology/enum_names.hpp"
 
 namespace malha {
 

@@ -1,4 +1,4 @@
-#include "solver/integrators/incremental_potential.hpp"
+#include "malha/solver/integrators/incremental_potential.hpp"
 
 namespace malha {
 

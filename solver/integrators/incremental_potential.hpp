@@ -11,8 +11,8 @@
 // integrators differ only in how they minimize Phi.
 #include <vector>
 
-#include "solver/integrators/dof_map.hpp"
-#include "solver/integrators/integrator.hpp"
+#include "malha/solver/integrators/dof_map.hpp"
+#include "malha/solver/integrators/integrator.hpp"
 
 namespace malha {
 

@@ -1,9 +1,9 @@
-#include "solver/integrators/integrator.hpp"
+#include "malha/solver/integrators/integrator.hpp"
 
-#include "solver/integrators/implicit_newton.hpp"
-#include "solver/integrators/paper_scheme.hpp"
-#include "solver/integrators/quasi_newton.hpp"
-#include "solver/integrators/symplectic_euler.hpp"
+#include "malha/solver/integrators/implicit_newton.hpp"
+#include "malha/solver/integrators/paper_scheme.hpp"
+#include "malha/solver/integrators/quasi_newton.hpp"
+#include "malha/solver/integrators/symplectic_euler.hpp"
 
 namespace malha {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "solver/problem.hpp"
+#include "malha/solver/problem.hpp"
 
 namespace malha {
 

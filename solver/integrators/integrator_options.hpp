@@ -3,8 +3,8 @@
 #include <optional>
 #include <string>
 
-#include "solver/integrators/fixed_points.hpp"
-#include "solver/linear/linear_solver.hpp"
+#include "malha/solver/integrators/fixed_points.hpp"
+#include "malha/solver/linear/linear_solver.hpp"
 
 namespace malha {
 

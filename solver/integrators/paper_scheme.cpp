@@ -1,10 +1,10 @@
-#include "solver/integrators/paper_scheme.hpp"
+#include "malha/solver/integrators/paper_scheme.hpp"
 
 #include <algorithm>
 
-#include "solver/linear/conjugate_gradients.hpp"
-#include "solver/memory_limit.hpp"
-#include "solver/timing.hpp"
+#include "malha/solver/linear/conjugate_gradients.hpp"
+#include "malha/solver/memory_limit.hpp"
+#include "malha/solver/timing.hpp"
 
 namespace malha {
 

@@ -14,8 +14,8 @@
 // throw away the full step's factor.
 #include <memory>
 
-#include "solver/integrators/dof_map.hpp"
-#include "solver/integrators/integrator.hpp"
+#include "malha/solver/integrators/dof_map.hpp"
+#include "malha/solver/integrators/integrator.hpp"
 
 namespace malha {
 

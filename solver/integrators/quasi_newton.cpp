@@ -1,8 +1,8 @@
-#include "solver/integrators/quasi_newton.hpp"
+#include "malha/solver/integrators/quasi_newton.hpp"
 
 #include <algorithm>
 
-#include "solver/timing.hpp"
+#include "malha/solver/timing.hpp"
 
 namespace malha {
 

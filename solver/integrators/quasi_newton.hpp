@@ -20,9 +20,9 @@
 #include <deque>
 #include <memory>
 
-#include "solver/integrators/dof_map.hpp"
-#include "solver/integrators/incremental_potential.hpp"
-#include "solver/integrators/integrator.hpp"
+#include "malha/solver/integrators/dof_map.hpp"
+#include "malha/solver/integrators/incremental_potential.hpp"
+#include "malha/solver/integrators/integrator.hpp"
 
 namespace malha {
 

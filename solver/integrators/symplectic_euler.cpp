@@ -1,9 +1,9 @@
-#include "solver/integrators/symplectic_euler.hpp"
+#include "malha/solver/integrators/symplectic_euler.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "solver/timing.hpp"
+#include "malha/solver/timing.hpp"
 
 namespace malha {
 

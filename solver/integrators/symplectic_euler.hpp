@@ -10,8 +10,8 @@
 // like the paper's scheme does. Fixed points are put on their paths.
 #include <memory>
 
-#include "solver/integrators/dof_map.hpp"
-#include "solver/integrators/integrator.hpp"
+#include "malha/solver/integrators/dof_map.hpp"
+#include "malha/solver/integrators/integrator.hpp"
 
 namespace malha {
 

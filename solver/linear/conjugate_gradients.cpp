@@ -1,4 +1,4 @@
-#include "solver/linear/conjugate_gradients.hpp"
+#include "malha/solver/linear/conjugate_gradients.hpp"
 
 namespace malha {
 

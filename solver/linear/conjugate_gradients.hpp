@@ -3,7 +3,7 @@
 // paper's scheme share A), the preconditioner being a factorization of an earlier matrix on
 // the same pattern. A matrix that changes little from step to step is then solved by a few
 // back-substitutions instead of a new factorization.
-#include "solver/linear/linear_solver.hpp"
+#include "malha/solver/linear/linear_solver.hpp"
 
 namespace malha {
 

@@ -1,4 +1,4 @@
-#include "solver/linear/linear_solver.hpp"
+#include "malha/solver/linear/linear_solver.hpp"
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCholesky>
@@ -7,8 +7,8 @@
 
 #include <cstdio>
 
-#include "solver/memory_limit.hpp"
-#include "topology/error.hpp"
+#include "malha/solver/memory_limit.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha {
 

@@ -4,8 +4,8 @@
 #include <memory>
 #include <string>
 
-#include "solver/types.hpp"
-#include "topology/enum_names.hpp"
+#include "malha/solver/types.hpp"
+#include "malha/topology/enum_names.hpp"
 
 namespace malha {
 

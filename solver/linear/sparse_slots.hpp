@@ -4,7 +4,7 @@
 // slot of (row, col) once, when it precomputes.
 #include <algorithm>
 
-#include "solver/types.hpp"
+#include "malha/solver/types.hpp"
 
 namespace malha {
 

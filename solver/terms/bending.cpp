@@ -1,11 +1,11 @@
-#include "solver/terms/bending.hpp"
+#include "malha/solver/terms/bending.hpp"
 
 #include <algorithm>
 
-#include "solver/discretization/geometry.hpp"
-#include "solver/linear/sparse_slots.hpp"
-#include "solver/terms/row_blocks_impl.hpp"
-#include "topology/error.hpp"
+#include "malha/solver/discretization/geometry.hpp"
+#include "malha/solver/linear/sparse_slots.hpp"
+#include "malha/solver/terms/row_blocks_impl.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha {
 

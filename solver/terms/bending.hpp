@@ -17,12 +17,12 @@
 #include <memory>
 #include <optional>
 
-#include "solver/discretization/operators.hpp"
-#include "solver/terms/operator_products.hpp"
-#include "solver/terms/row_blocks.hpp"
-#include "solver/terms/term.hpp"
-#include "topology/enum_names.hpp"
-#include "topology/polygon_soup.hpp"
+#include "malha/solver/discretization/operators.hpp"
+#include "malha/solver/terms/operator_products.hpp"
+#include "malha/solver/terms/row_blocks.hpp"
+#include "malha/solver/terms/term.hpp"
+#include "malha/topology/enum_names.hpp"
+#include "malha/topology/polygon_soup.hpp"
 
 namespace malha {
 

@@ -1,6 +1,6 @@
-#include "solver/terms/block_hessian.hpp"
+#include "malha/solver/terms/block_hessian.hpp"
 
-#include "solver/linear/sparse_slots.hpp"
+#include "malha/solver/linear/sparse_slots.hpp"
 
 namespace malha {
 

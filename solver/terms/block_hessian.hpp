@@ -5,7 +5,7 @@
 // that touch a fixed DOF are dropped (the fixed unknowns are eliminated).
 #include <vector>
 
-#include "solver/types.hpp"
+#include "malha/solver/types.hpp"
 
 namespace malha {
 

@@ -1,11 +1,11 @@
-#include "solver/terms/elastic_model.hpp"
+#include "malha/solver/terms/elastic_model.hpp"
 
 #include <algorithm>
 #include <cstring>
 #include <string>
 
-#include "solver/linear/sparse_slots.hpp"
-#include "topology/error.hpp"
+#include "malha/solver/linear/sparse_slots.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha {
 

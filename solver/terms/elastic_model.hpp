@@ -8,10 +8,10 @@
 #include <optional>
 #include <vector>
 
-#include "solver/discretization/operators.hpp"
-#include "solver/terms/bending.hpp"
-#include "solver/terms/hinge_bending.hpp"
-#include "solver/terms/stretch.hpp"
+#include "malha/solver/discretization/operators.hpp"
+#include "malha/solver/terms/bending.hpp"
+#include "malha/solver/terms/hinge_bending.hpp"
+#include "malha/solver/terms/stretch.hpp"
 
 namespace malha {
 

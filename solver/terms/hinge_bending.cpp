@@ -1,10 +1,10 @@
-#include "solver/terms/hinge_bending.hpp"
+#include "malha/solver/terms/hinge_bending.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 
-#include "solver/linear/sparse_slots.hpp"
+#include "malha/solver/linear/sparse_slots.hpp"
 
 namespace malha {
 

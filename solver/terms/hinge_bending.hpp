@@ -15,9 +15,9 @@
 #include <array>
 #include <vector>
 
-#include "solver/terms/hinge_set.hpp"
-#include "solver/terms/term.hpp"
-#include "topology/polygon_soup.hpp"
+#include "malha/solver/terms/hinge_set.hpp"
+#include "malha/solver/terms/term.hpp"
+#include "malha/topology/polygon_soup.hpp"
 
 namespace malha {
 

@@ -1,4 +1,4 @@
-#include "solver/terms/hinge_set.hpp"
+#include "malha/solver/terms/hinge_set.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>

@@ -7,8 +7,8 @@
 // their weights), or a diagonal inside one triangulation (its weight).
 #include <vector>
 
-#include "solver/types.hpp"
-#include "topology/polygon_soup.hpp"
+#include "malha/solver/types.hpp"
+#include "malha/topology/polygon_soup.hpp"
 
 namespace malha {
 

@@ -1,6 +1,6 @@
-#include "solver/terms/loads.hpp"
+#include "malha/solver/terms/loads.hpp"
 
-#include "solver/discretization/geometry.hpp"
+#include "malha/solver/discretization/geometry.hpp"
 
 namespace malha {
 

@@ -6,8 +6,8 @@
 #include <utility>
 #include <vector>
 
-#include "solver/terms/term.hpp"
-#include "topology/polygon_soup.hpp"
+#include "malha/solver/terms/term.hpp"
+#include "malha/topology/polygon_soup.hpp"
 
 namespace malha {
 

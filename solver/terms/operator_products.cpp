@@ -1,9 +1,9 @@
-#include "solver/terms/operator_products.hpp"
+#include "malha/solver/terms/operator_products.hpp"
 
 #include <algorithm>
 #include <unordered_map>
 
-#include "solver/linear/sparse_slots.hpp"
+#include "malha/solver/linear/sparse_slots.hpp"
 
 namespace malha {
 

@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "solver/types.hpp"
+#include "malha/solver/types.hpp"
 
 namespace malha {
 

@@ -1,8 +1,8 @@
-#include "solver/terms/row_blocks.hpp"
+#include "malha/solver/terms/row_blocks.hpp"
 
 #include <algorithm>
 
-#include "topology/error.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha {
 

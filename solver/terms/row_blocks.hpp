@@ -15,7 +15,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "solver/types.hpp"
+#include "malha/solver/types.hpp"
 
 namespace malha {
 

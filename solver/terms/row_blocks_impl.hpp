@@ -3,8 +3,8 @@
 // row_blocks.hpp so that a change to the kernel rebuilds only them).
 #include <algorithm>
 
-#include "solver/parallel.hpp"
-#include "solver/terms/row_blocks.hpp"
+#include "malha/solver/parallel.hpp"
+#include "malha/solver/terms/row_blocks.hpp"
 
 namespace malha {
 

@@ -1,13 +1,13 @@
-#include "solver/terms/stretch.hpp"
+#include "malha/solver/terms/stretch.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <cmath>
 
-#include "solver/linear/sparse_slots.hpp"
-#include "solver/terms/row_blocks_impl.hpp"
-#include "topology/error.hpp"
+#include "malha/solver/linear/sparse_slots.hpp"
+#include "malha/solver/terms/row_blocks_impl.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha {
 

@@ -8,10 +8,10 @@
 // (then the force is not the gradient of the energy above).
 #include <memory>
 
-#include "solver/discretization/operators.hpp"
-#include "solver/terms/operator_products.hpp"
-#include "solver/terms/row_blocks.hpp"
-#include "solver/terms/term.hpp"
+#include "malha/solver/discretization/operators.hpp"
+#include "malha/solver/terms/operator_products.hpp"
+#include "malha/solver/terms/row_blocks.hpp"
+#include "malha/solver/terms/term.hpp"
 
 namespace malha {
 

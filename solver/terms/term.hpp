@@ -3,11 +3,11 @@
 // its force; the elastic terms also give the stiffness each integrator needs: the paper's
 // lagged-weight matrix K (eq. 22) and the Hessian of their energy (its positive semi-definite
 // projection where the energy is not convex). A new energy is one new Term and its
-// finite-difference test (tests/solver/term_test.cpp); no integrator changes.
+// finite-difference test (tests/solver/terms/term_test.cpp); no integrator changes.
 #include <string>
 
-#include "solver/types.hpp"
-#include "solver/terms/block_hessian.hpp"
+#include "malha/solver/types.hpp"
+#include "malha/solver/terms/block_hessian.hpp"
 
 namespace malha {
 

@@ -3,8 +3,8 @@
 #include <cstdint>
 #include <string>
 
-#include "io/mesh_io.hpp"
-#include "topology/surface.hpp"
+#include "malha/io/mesh_io.hpp"
+#include "malha/topology/surface.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

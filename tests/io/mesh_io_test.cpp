@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "io/mesh_io.hpp"
+#include "malha/io/mesh_io.hpp"
 
 namespace malha::io {
 namespace {

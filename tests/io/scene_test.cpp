@@ -1,7 +1,7 @@
 // Scene files: defaults, and errors that name the key's path.
 #include <gtest/gtest.h>
 
-#include "io/scene.hpp"
+#include "malha/io/scene.hpp"
 
 namespace malha::io {
 namespace {

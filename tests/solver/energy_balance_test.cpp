@@ -3,8 +3,8 @@
 // energy than it had is stopped, not reported as finite.
 #include <gtest/gtest.h>
 
-#include "io/scene.hpp"
-#include "solver/simulation.hpp"
+#include "malha/io/scene.hpp"
+#include "malha/solver/simulation.hpp"
 #include "tests/solver/problems.hpp"
 
 namespace malha {

@@ -7,9 +7,9 @@
 #include <memory>
 #include <string>
 
-#include "io/scene.hpp"
-#include "solver/problem.hpp"
-#include "solver/simulation.hpp"
+#include "malha/io/scene.hpp"
+#include "malha/solver/problem.hpp"
+#include "malha/solver/simulation.hpp"
 
 namespace malha::testing {
 

@@ -6,8 +6,8 @@
 #include <CGAL/boost/graph/helpers.h>
 #include <gtest/gtest.h>
 
-#include "io/mesh_io.hpp"
-#include "topology/surface.hpp"
+#include "malha/io/mesh_io.hpp"
+#include "malha/topology/surface.hpp"
 
 namespace {
 

@@ -6,9 +6,9 @@
 #include <Eigen/Geometry>
 
 #include "tests/topology/mesh_invariants.hpp"
-#include "topology/error.hpp"
-#include "topology/grid.hpp"
-#include "topology/surface.hpp"
+#include "malha/topology/error.hpp"
+#include "malha/topology/grid.hpp"
+#include "malha/topology/surface.hpp"
 
 namespace malha {
 namespace {

@@ -4,7 +4,7 @@
 
 #include "tests/fixtures.hpp"
 
-#include "topology/grid_walk.hpp"
+#include "malha/topology/grid_walk.hpp"
 
 namespace malha {
 namespace {

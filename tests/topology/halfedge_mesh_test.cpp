@@ -4,8 +4,8 @@
 #include <type_traits>
 
 #include "tests/topology/mesh_invariants.hpp"
-#include "topology/error.hpp"
-#include "topology/halfedge_mesh.hpp"
+#include "malha/topology/error.hpp"
+#include "malha/topology/halfedge_mesh.hpp"
 
 namespace malha {
 namespace {

@@ -10,10 +10,10 @@
 
 #include <Eigen/Geometry>
 
-#include "solver/discretization/geometry.hpp"
-#include "topology/error.hpp"
-#include "topology/mesh_generators.hpp"
-#include "topology/surface.hpp"
+#include "malha/solver/discretization/geometry.hpp"
+#include "malha/topology/error.hpp"
+#include "malha/topology/mesh_generators.hpp"
+#include "malha/topology/surface.hpp"
 
 namespace malha {
 namespace {

@@ -3,7 +3,7 @@
 // topology layer's public validity check.
 #include <gtest/gtest.h>
 
-#include "topology/validity.hpp"
+#include "malha/topology/validity.hpp"
 
 namespace malha::testing {
 

@@ -1,10 +1,10 @@
 // Validation and the topology report on the shared meshes in data/.
 #include <gtest/gtest.h>
 
-#include "io/mesh_io.hpp"
+#include "malha/io/mesh_io.hpp"
 #include "tests/topology/mesh_invariants.hpp"
-#include "topology/error.hpp"
-#include "topology/surface.hpp"
+#include "malha/topology/error.hpp"
+#include "malha/topology/surface.hpp"
 
 namespace malha {
 namespace {

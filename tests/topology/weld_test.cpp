@@ -4,11 +4,11 @@
 #include <cmath>
 #include <functional>
 
-#include "io/mesh_io.hpp"
+#include "malha/io/mesh_io.hpp"
 #include "tests/topology/mesh_invariants.hpp"
-#include "topology/error.hpp"
-#include "topology/surface.hpp"
-#include "topology/weld.hpp"
+#include "malha/topology/error.hpp"
+#include "malha/topology/surface.hpp"
+#include "malha/topology/weld.hpp"
 
 namespace malha {
 namespace {

@@ -6,10 +6,10 @@
 #include <functional>
 #include <filesystem>
 
-#include "io/mesh_io.hpp"
-#include "solver/simulation.hpp"
+#include "malha/io/mesh_io.hpp"
+#include "malha/solver/simulation.hpp"
 #include "tests/solver/problems.hpp"
-#include "topology/surface.hpp"
+#include "malha/topology/surface.hpp"
 
 namespace malha {
 namespace {

@@ -4,9 +4,9 @@
 
 #include <Eigen/Dense>
 
-#include "solver/integrators/dof_map.hpp"
-#include "solver/terms/block_hessian.hpp"
-#include "topology/error.hpp"
+#include "malha/solver/integrators/dof_map.hpp"
+#include "malha/solver/terms/block_hessian.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha {
 namespace {

@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <set>
 
-#include "io/scene.hpp"
-#include "solver/integrators/paper_scheme.hpp"
-#include "solver/simulation.hpp"
+#include "malha/io/scene.hpp"
+#include "malha/solver/integrators/paper_scheme.hpp"
+#include "malha/solver/simulation.hpp"
 #include "tests/solver/problems.hpp"
 
 namespace malha {

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "solver/discretization/geometry.hpp"
-#include "solver/integrators/paper_scheme.hpp"
+#include "malha/solver/discretization/geometry.hpp"
+#include "malha/solver/integrators/paper_scheme.hpp"
 #include "tests/solver/problems.hpp"
 
 namespace malha {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "solver/simulation.hpp"
+#include "malha/solver/simulation.hpp"
 #include "tests/solver/problems.hpp"
 
 namespace malha {

@@ -6,7 +6,7 @@
 #include <Eigen/SVD>
 #include <cmath>
 
-#include "solver/simulation.hpp"
+#include "malha/solver/simulation.hpp"
 #include "tests/solver/problems.hpp"
 
 namespace malha {

@@ -8,8 +8,8 @@
 #include <Eigen/Eigenvalues>
 #include <random>
 
-#include "solver/discretization/operators.hpp"
-#include "solver/terms/elastic_model.hpp"
+#include "malha/solver/discretization/operators.hpp"
+#include "malha/solver/terms/elastic_model.hpp"
 
 namespace malha {
 namespace {

@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "solver/simulation.hpp"
+#include "malha/solver/simulation.hpp"
 #include "tests/solver/problems.hpp"
 
 namespace malha {
@@ -55,7 +55,7 @@ TEST(Membrane, PressurisedSphereStaysASphereOfThePredictedRadius) {
 }  // namespace
 }  // namespace malha
 
-#include "solver/discretization/geometry.hpp"
+#include "malha/solver/discretization/geometry.hpp"
 
 namespace malha {
 namespace {

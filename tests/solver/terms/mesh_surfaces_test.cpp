@@ -12,10 +12,10 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "io/mesh_io.hpp"
-#include "solver/integrators/dof_map.hpp"
+#include "malha/io/mesh_io.hpp"
+#include "malha/solver/integrators/dof_map.hpp"
 #include "tests/solver/problems.hpp"
-#include "topology/mesh_generators.hpp"
+#include "malha/topology/mesh_generators.hpp"
 
 namespace malha {
 namespace {

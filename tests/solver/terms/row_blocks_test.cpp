@@ -7,7 +7,7 @@
 #include <random>
 
 #include "../problems.hpp"
-#include "solver/parallel.hpp"
+#include "malha/solver/parallel.hpp"
 
 namespace malha {
 namespace {

@@ -7,8 +7,8 @@
 #include <Eigen/Geometry>
 #include <random>
 
-#include "solver/discretization/geometry.hpp"
-#include "solver/integrators/dof_map.hpp"
+#include "malha/solver/discretization/geometry.hpp"
+#include "malha/solver/integrators/dof_map.hpp"
 #include "tests/solver/problems.hpp"
 
 namespace malha {
@@ -390,8 +390,8 @@ TEST(Terms, HingeForceStaysBoundedAsATriangleLosesItsArea) {
 }  // namespace
 }  // namespace malha
 
-#include "io/mesh_io.hpp"
-#include "topology/mesh_generators.hpp"
+#include "malha/io/mesh_io.hpp"
+#include "malha/topology/mesh_generators.hpp"
 
 namespace malha {
 namespace {

@@ -9,7 +9,7 @@
 #include <fstream>
 #include <functional>
 
-#include "solver/simulation.hpp"
+#include "malha/solver/simulation.hpp"
 #include "tests/solver/problems.hpp"
 
 namespace malha {
