@@ -145,7 +145,13 @@ add_library(malha_io
   io/vtk_io.cpp
   io/mesh_layout.cpp
   io/scene.cpp
-  io/topology_json.cpp)
+  io/topology_json.cpp
+  io/sweep_results.cpp
+  io/checkpoint.cpp
+  io/run_directory.cpp
+  io/csv_log.cpp
+  io/paraview_output.cpp
+  io/scene_run.cpp)
 add_library(Malha::io ALIAS malha_io)
 target_link_libraries(malha_io PUBLIC Malha::topology Malha::solver
   PRIVATE nlohmann_json::nlohmann_json $<BUILD_INTERFACE:malha_warnings>)
@@ -164,15 +170,11 @@ add_executable(malha
   apps/malha/main.cpp
   apps/malha/inspect_command.cpp
   apps/malha/simulate_command.cpp
-  apps/malha/run_directory.cpp
-  apps/malha/paraview_output.cpp
   apps/malha/progress.cpp
-  apps/malha/csv_log.cpp
   apps/malha/view_command.cpp
   apps/malha/sweep.cpp
   apps/malha/sweep_command.cpp
-  apps/malha/generate_command.cpp
-  apps/malha/checkpoint.cpp)
+  apps/malha/generate_command.cpp)
 target_link_libraries(malha PRIVATE Malha::io Malha::solver nlohmann_json::nlohmann_json CLI11::CLI11 malha_warnings)
 # The viewer page's template, compiled in (apps/malha/viewer.html).
 file(READ ${PROJECT_SOURCE_DIR}/apps/malha/viewer.html MALHA_VIEWER_HTML)

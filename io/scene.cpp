@@ -437,6 +437,9 @@ Scene parse_scene(const std::string& text, const std::string& name, const Polygo
 Scene read_scene(const std::string& path) { return parse_scene(read_file(path), path); }
 
 std::shared_ptr<const Problem> build_problem(const Scene& scene) {
+  if (scene.auto_integrator)
+    throw InputError(scene.file, 0, "integrator: \"auto\" chooses from a sweep's results when the scene runs (io::SceneRun, "
+                                    "malha simulate): resolve it first, or name an integrator");
   try {
     return malha::build_problem(scene.problem);
   } catch (const OptionError& e) {

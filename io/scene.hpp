@@ -47,6 +47,8 @@ Scene parse_scene(const std::string& text, const std::string& name);
 Scene parse_scene(const std::string& text, const std::string& name, const PolygonSoup& surface);
 
 /// build_problem() for the scene: its OptionErrors become `FILE: KEY.PATH: what is wrong`.
+/// Refuses a scene whose "integrator": "auto" is not resolved yet (SceneRun resolves it; a
+/// caller that does not care which integrator runs may reset auto_integrator).
 std::shared_ptr<const Problem> build_problem(const Scene& scene);
 
 }  // namespace malha::io

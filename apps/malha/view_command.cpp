@@ -16,8 +16,8 @@
 #include <sstream>
 
 #include "apps/malha/commands.hpp"
-#include "apps/malha/paraview_output.hpp"
-#include "apps/malha/run_directory.hpp"
+#include "malha/io/paraview_output.hpp"
+#include "malha/io/run_directory.hpp"
 #include "malha/io/mesh_io.hpp"
 #include "malha/io/scene.hpp"
 #include "viewer_html.hpp"
@@ -115,7 +115,9 @@ std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
   std::shared_ptr<const Problem> problem;
   const std::string scene = summary.value("scene", std::string());
   try {
-    problem = io::build_problem(io::read_scene(scene));
+    io::Scene s = io::read_scene(scene);
+    s.auto_integrator.reset();  // the integrator does not change what is drawn
+    problem = io::build_problem(s);
   } catch (const Error& e) {
     notes.push_back("Fixed points, seams and obstacles are not shown: the scene could not be read (" + std::string(e.what()) + ").");
   }
@@ -125,7 +127,7 @@ std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
     notes.push_back("The scene " + scene + " no longer matches the frames; fixed points, seams and obstacles are not shown.");
     problem.reset();
   }
-  std::optional<FrameFields> fields;
+  std::optional<io::FrameFields> fields;
   if (problem) fields.emplace(*problem);
   const std::vector<Obstacle> obstacles = problem ? problem->obstacles : std::vector<Obstacle>{};
 
@@ -164,7 +166,7 @@ std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
     const std::vector<double> stretch = fields ? fields->stretch_ratio(f) : std::vector<double>(n, 1.0);
     for (double s : stretch) values.push_back(static_cast<float>(s));
     if (!obstacles.empty())
-      for (double d : FrameFields::contact_distance(f, obstacles, times[static_cast<std::size_t>(k)])) values.push_back(static_cast<float>(d));
+      for (double d : io::FrameFields::contact_distance(f, obstacles, times[static_cast<std::size_t>(k)])) values.push_back(static_cast<float>(d));
     frame_list.push_back({{"t", times[static_cast<std::size_t>(k)]}, {"data", base64(values)}});
   }
   data["frames"] = frame_list;
@@ -198,7 +200,7 @@ std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
   fill("/*MALHA_THREE*/", three);
   fill("/*MALHA_ORBIT*/", orbit);
   fill("/*MALHA_DATA*/", payload);
-  RunDirectory run(dir, false, true);  // refused while a run writes there; listed in its manifest
+  io::RunDirectory run(dir, false, true);  // refused while a run writes there; listed in its manifest
   const std::string out = run.file("index.html");
   io::write_file_atomically(out, page);
   return out;

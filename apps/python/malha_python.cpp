@@ -15,6 +15,7 @@
 
 #include "malha/io/mesh_io.hpp"
 #include "malha/io/scene.hpp"
+#include "malha/io/scene_run.hpp"
 #include "malha/io/topology_json.hpp"
 #include "malha/solver/parallel.hpp"
 #include "malha/solver/simulation.hpp"
@@ -118,8 +119,6 @@ PyProblem make_problem(const py::object& scene, const py::object& positions, con
   PyProblem p;
   p.scene = positions.is_none() ? io::parse_scene(text, name)
                                 : io::parse_scene(text, name, soup_from(positions, faces));
-  if (p.scene.auto_integrator)
-    throw OptionError("integrator", "\"auto\" is resolved from a sweep's results by `malha simulate`; name an integrator");
   py::gil_scoped_release release;
   p.problem = io::build_problem(p.scene);
   return p;
@@ -177,6 +176,34 @@ long run(PySimulation& s, const py::object& self, long steps, const py::object& 
   return done;
 }
 
+// io::SceneRun, as `malha simulate` runs a scene: frames, logs and summary.json in `out`. The
+// GIL is released while it runs; Ctrl-C stops it after the step in progress (its frame and
+// summary are written) and raises KeyboardInterrupt; a run the solver ends raises SolverError.
+py::object run_scene(const io::RunOptions& options) {
+  bool interrupted = false;
+  std::string summary, error;
+  {
+    py::gil_scoped_release release;
+    io::SceneRun run(options);
+    const auto stop = [&interrupted] {
+      py::gil_scoped_acquire acquire;
+      if (PyErr_CheckSignals() != 0) {
+        PyErr_Clear();
+        interrupted = true;
+      }
+      return interrupted;
+    };
+    if (run.run(stop) == io::SceneRun::Ending::failed) error = run.scene_file() + ": " + run.error();
+    summary = run.summary();
+  }
+  if (interrupted) {
+    PyErr_SetNone(PyExc_KeyboardInterrupt);
+    throw py::error_already_set();
+  }
+  if (!error.empty()) throw SolverError(error + " (summary.json says how far it got)");
+  return py::module_::import("json").attr("loads")(summary);
+}
+
 }  // namespace
 
 }  // namespace malha::python
@@ -221,6 +248,25 @@ PYBIND11_MODULE(_malha, m) {
   m.def("topology_report_json", [](const py::object& positions, const py::object& faces, const py::object& weld) {
     return io::format_topology_report(diagnose_surface(soup_from(positions, faces), weld_options(weld)));
   }, py::arg("positions"), py::arg("faces"), py::arg("weld") = py::none());
+  m.def("run_scene", [](const std::optional<std::string>& scene, const std::optional<std::string>& out,
+                        const std::optional<std::string>& resume, std::optional<long> steps, std::optional<long> every,
+                        std::optional<double> dt, std::optional<long> checkpoint_every, bool overwrite) {
+    io::RunOptions o;
+    o.scene = scene.value_or("");
+    o.out = out.value_or("");
+    o.resume = resume.value_or("");
+    o.steps = steps.value_or(-1);
+    o.every = every.value_or(-1);
+    o.dt = dt.value_or(-1);
+    o.checkpoint_every = checkpoint_every.value_or(0);
+    o.overwrite = overwrite;
+    if (o.steps < -1 || o.every == 0 || o.every < -1 || o.checkpoint_every < 0)
+      throw OptionError("", "steps must be >= 0, every and checkpoint_every > 0");
+    return run_scene(o);
+  }, py::arg("scene") = py::none(), py::arg("out") = py::none(), py::kw_only(), py::arg("resume") = py::none(),
+     py::arg("steps") = py::none(), py::arg("every") = py::none(), py::arg("dt") = py::none(),
+     py::arg("checkpoint_every") = py::none(), py::arg("overwrite") = false,
+     "Runs a scene file into directory `out` as `malha simulate` does; returns its summary as a dict.");
   m.def("set_threads", &set_threads, py::arg("threads"), "Threads the kernels run on (results do not depend on it).");
   m.def("threads", &threads);
 

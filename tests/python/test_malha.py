@@ -153,3 +153,21 @@ def test_views_are_read_only_and_frames_are_copies():
     frame = sim.frame()
     frame[0, 0] = 42.0
     assert sim.frame()[0, 0] != 42.0
+
+
+def test_run_scene_writes_what_the_program_writes(tmp_path):
+    scene = os.path.join(SCENES, "figure1_two_fixed_points.json")
+    subprocess.run([EXE, "simulate", scene, "--out", str(tmp_path / "cli"), "--steps", "30", "--quiet"], check=True)
+    summary = malha.run_scene(scene, str(tmp_path / "py"), steps=30)
+    with open(tmp_path / "cli" / "summary.json") as f:
+        expected = json.load(f)
+    timings = {"wall_seconds", "seconds_per_step", "assembly_seconds", "factorization_seconds", "solve_seconds",
+               "collision_seconds"}
+    assert {k: v for k, v in summary.items() if k not in timings} == {k: v for k, v in expected.items() if k not in timings}
+    assert summary["complete"] and summary["steps"] == 30 and summary["max_fixed_point_drift"] == 0.0
+    for name in ("frame_00005.obj", "frame_00005.off", "energy.csv", "steps.csv"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    with pytest.raises(malha.Error, match="not empty"):
+        malha.run_scene(scene, str(tmp_path / "py"), steps=1)
+    with pytest.raises(malha.InputError, match="bad_scene.json: surface.rows"):
+        malha.run_scene(os.path.join(DATA, "malformed", "bad_scene.json"), str(tmp_path / "bad"))

@@ -9,6 +9,9 @@ operators, fixed points and sampled obstacles), from Python.
     sim.run(100, callback=lambda s: s.t < 0.2)   # returning False stops
     print(sim.positions.max(axis=0), sim.energy["stretch"])
 
+malha.run_scene("scene.json", "out/dir", steps=100) runs a scene as `malha simulate` does (frames,
+logs, summary.json, checkpoints, "integrator": "auto") and returns its summary as a dict.
+
 A scene is a dict (or a path to a JSON file) with the keys of Malha's scene files; errors are
 malha.Error and its kinds (InputError, OptionError, TopologyError, SolverError) with Malha's own
 messages. Stepping releases the GIL; Ctrl-C stops a run between two steps.
@@ -16,10 +19,10 @@ messages. Stepping releases the GIL; Ctrl-C stops a run between two steps.
 import json as _json
 
 from ._malha import (Error, InputError, OptionError, TopologyError, SolverError, Problem, Simulation,
-                     read_mesh, write_mesh, set_threads, threads)
+                     read_mesh, write_mesh, run_scene, set_threads, threads)
 
 __all__ = ["Error", "InputError", "OptionError", "TopologyError", "SolverError", "Problem", "Simulation",
-           "read_mesh", "write_mesh", "topology_report", "inspect", "set_threads", "threads"]
+           "read_mesh", "write_mesh", "run_scene", "topology_report", "inspect", "set_threads", "threads"]
 
 
 def topology_report(positions, faces, weld=None):

@@ -4,11 +4,11 @@
 // surface a frame shows per vertex the velocity, the stretch ratio (sqrt of the deformed over
 // the rest area of the faces around it), the signed distance to the nearest obstacle and
 // whether it is fixed; per face the area ratio; the seams as lines.
-#include "apps/malha/run_directory.hpp"
+#include "malha/io/run_directory.hpp"
 #include "malha/io/vtk_io.hpp"
 #include "malha/solver/simulation.hpp"
 
-namespace malha::app {
+namespace malha::io {
 
 class FrameFields {
  public:
@@ -50,4 +50,4 @@ class ParaViewOutput {
   std::vector<std::pair<double, std::string>> entries_;
 };
 
-}  // namespace malha::app
+}  // namespace malha::io

@@ -1,4 +1,4 @@
-#include "apps/malha/run_directory.hpp"
+#include "malha/io/run_directory.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -12,7 +12,7 @@
 #include "malha/io/mesh_io.hpp"
 #include "malha/topology/error.hpp"
 
-namespace malha::app {
+namespace malha::io {
 
 namespace fs = std::filesystem;
 
@@ -109,4 +109,4 @@ std::string RunDirectory::file(const std::string& name) {
   return (fs::path(dir_) / name).string();
 }
 
-}  // namespace malha::app
+}  // namespace malha::io

@@ -1,4 +1,4 @@
-#include "apps/malha/checkpoint.hpp"
+#include "malha/io/checkpoint.hpp"
 
 #include <cmath>
 #include <limits>
@@ -6,7 +6,7 @@
 
 #include "malha/io/mesh_io.hpp"
 
-namespace malha::app {
+namespace malha::io {
 
 namespace {
 using json = nlohmann::json;
@@ -150,4 +150,4 @@ Checkpoint read_checkpoint(const std::string& path) {
   }
 }
 
-}  // namespace malha::app
+}  // namespace malha::io

@@ -7,7 +7,7 @@
 
 #include "malha/solver/simulation.hpp"
 
-namespace malha::app {
+namespace malha::io {
 
 struct Checkpoint {
   std::string scene_file, scene_text;
@@ -24,4 +24,4 @@ void write_checkpoint(const std::string& path, const Checkpoint& c);
 /// Throws InputError (`FILE: what is wrong`) for a missing or damaged checkpoint.
 Checkpoint read_checkpoint(const std::string& path);
 
-}  // namespace malha::app
+}  // namespace malha::io

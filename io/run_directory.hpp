@@ -10,7 +10,7 @@
 #include <set>
 #include <string>
 
-namespace malha::app {
+namespace malha::io {
 
 class RunDirectory {
  public:
@@ -36,4 +36,4 @@ class RunDirectory {
 /// Whether `name` is one Malha's runs write: frame_NNNNN.obj / .off, summary.json, energy.csv.
 bool is_run_file_name(const std::string& name);
 
-}  // namespace malha::app
+}  // namespace malha::io

@@ -1,4 +1,4 @@
-#include "apps/malha/csv_log.hpp"
+#include "malha/io/csv_log.hpp"
 
 #include <algorithm>
 #include <cstdlib>
@@ -7,7 +7,7 @@
 
 #include "malha/io/mesh_io.hpp"
 
-namespace malha::app {
+namespace malha::io {
 
 CsvLog::CsvLog(std::string path, const std::string& header, long resumed_step, const std::function<bool(long)>& keep)
     : path_(std::move(path)) {
@@ -37,4 +37,4 @@ void CsvLog::flush() {
   pending_.clear();
 }
 
-}  // namespace malha::app
+}  // namespace malha::io

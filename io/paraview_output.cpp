@@ -1,4 +1,4 @@
-#include "apps/malha/paraview_output.hpp"
+#include "malha/io/paraview_output.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 
 #include "malha/io/mesh_io.hpp"
 
-namespace malha::app {
+namespace malha::io {
 
 namespace {
 
@@ -134,4 +134,4 @@ void ParaViewOutput::write(long index, const State& s, const PolygonSoup& frame,
   io::write_file_atomically(dir_.file("frames.pvd"), io::format_pvd(entries_));
 }
 
-}  // namespace malha::app
+}  // namespace malha::io

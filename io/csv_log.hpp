@@ -4,7 +4,7 @@
 #include <functional>
 #include <string>
 
-namespace malha::app {
+namespace malha::io {
 
 class CsvLog {
  public:
@@ -21,4 +21,4 @@ class CsvLog {
   std::string path_, pending_;
 };
 
-}  // namespace malha::app
+}  // namespace malha::io
