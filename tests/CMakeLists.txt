@@ -185,4 +185,9 @@ if(MALHA_PYTHON)
   add_test(NAME python.pytest COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python.pytest PROPERTIES TIMEOUT 300
     ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=${PROJECT_BINARY_DIR}/python;MALHA_EXE=$<TARGET_FILE:malha>;MALHA_DATA=${DATA}")
+  # The README's Python example: a stiffer sheet sags less, and the chart is drawn.
+  add_test(NAME example.eta_sweep_python COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/apps/examples/eta_sweep.py
+    ${CMAKE_CURRENT_BINARY_DIR}/eta_sweep.png)
+  set_tests_properties(example.eta_sweep_python PROPERTIES
+    ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=${PROJECT_BINARY_DIR}/python")
 endif()

@@ -323,6 +323,19 @@ PYBIND11_MODULE(_malha, m) {
         d["residual"] = r.residual;
         return d;
       })
+      .def_property_readonly("min_obstacle_distance", [](const PySimulation& s) {
+        // Smallest signed node-obstacle distance after any substep among nodes in the contact
+        // force's reach (inf while none has been), as the summary reports it.
+        return s.simulation.min_obstacle_distance();
+      })
+      .def_property_readonly("contact", [](const PySimulation& s) {
+        py::dict d;
+        d["obstacles"] = s.simulation.collisions().obstacles().size();
+        d["substeps_taken"] = s.simulation.steps() + s.simulation.extra_substeps();
+        d["most_substeps"] = s.simulation.most_substeps();
+        d["projections"] = s.simulation.projections();
+        return d;
+      })
       .def_property_readonly("max_seam_gap", [](const PySimulation& s) { return s.problem->problem->max_seam_gap(s.state.R); })
       .def_property_readonly("max_fixed_point_drift", [](const PySimulation& s) {
         return s.problem->problem->fixed.max_drift(s.state.R, s.state.t);

@@ -40,3 +40,9 @@ sweep stiff_sheet_64 $scenes/stiff_sheet_64.json \
   --integrators explicit,paper,implicit:bdf2,quasi_newton,quasi_newton:bdf2 \
   --dt 0.00025,0.0005,0.001,0.0025,0.005 --duration 0.5 --samples 2 \
   --reference-method quasi_newton:bdf2 --reference-dt 0.0000625
+
+# The Python example's chart (a sweep of eta from Python; needs the build's Python package).
+if [ -z "$only" ] || [[ " $only " == *" python_eta_sweep "* ]]; then
+  echo "== python_eta_sweep"
+  PYTHONPATH=$build/python /usr/bin/python3 apps/examples/eta_sweep.py data/charts/python_eta_sweep.png
+fi

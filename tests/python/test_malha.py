@@ -171,3 +171,14 @@ def test_run_scene_writes_what_the_program_writes(tmp_path):
         malha.run_scene(scene, str(tmp_path / "py"), steps=1)
     with pytest.raises(malha.InputError, match="bad_scene.json: surface.rows"):
         malha.run_scene(os.path.join(DATA, "malformed", "bad_scene.json"), str(tmp_path / "bad"))
+
+
+def test_contact_data_reads_as_the_summary_reports_it(tmp_path):
+    scene = os.path.join(SCENES, "figure5_plane_onto_sphere.json")
+    summary = malha.run_scene(scene, str(tmp_path / "f5"), steps=60)
+    sim = malha.Simulation(malha.Problem(scene))
+    sim.run(60)
+    assert sim.contact["obstacles"] == summary["obstacles"] == 1
+    assert sim.contact["substeps_taken"] == summary["substeps_taken"]
+    assert sim.contact["projections"] == summary["contact_projections"]
+    assert min(sim.min_obstacle_distance, summary["min_obstacle_distance"]) == summary["min_obstacle_distance"]
