@@ -281,6 +281,27 @@ void read_surface(ObjectReader r, Scene& s) {
   s.problem.surface = g;
 }
 
+// A key the scene's integrator does not read is refused, not silently ignored (a scene that
+// says "time_scheme": "bdf2" under the paper's scheme would otherwise run backward in meaning).
+void refuse_unused_keys(const ObjectReader& top, IntegratorKind kind) {
+  const bool implicit = kind == IntegratorKind::implicit || kind == IntegratorKind::quasi_newton;
+  struct Use {
+    const char* key;
+    bool used;
+    const char* by;
+  };
+  const Use uses[] = {
+      {"time_scheme", implicit, "the implicit and quasi_newton integrators"},
+      {"step_tolerance", implicit, "the implicit and quasi_newton integrators"},
+      {"initial_hessian", kind == IntegratorKind::quasi_newton, "the quasi_newton integrator"},
+      {"linear_tolerance", kind == IntegratorKind::paper, "the paper integrator (conjugate gradients on a reused factor)"},
+      {"solver", kind != IntegratorKind::explicit_euler, "the integrators that solve linear systems"},
+  };
+  for (const Use& u : uses)
+    if (top.has(u.key) && !u.used)
+      top.fail("the " + to_string(kind) + " integrator does not use it (it is read by " + u.by + ")", u.key);
+}
+
 void read_material(ObjectReader r, MaterialOptions& s) {
   s.metric = r.choice("metric", s.metric);
   if (!per_node(r, "eta", s.eta_per_node, false)) s.eta = tensor3(r, "eta", s.eta);
@@ -367,6 +388,8 @@ Scene parse(const std::string& text, const std::string& name, const PolygonSoup*
       if (!p.solver) top.fail(quote_token(solver) + " is not one of: auto, " + choices<LinearSolverKind>(), "solver");
     }
   }
+  // An "auto" scene's keys apply to whichever method the run chooses.
+  if (!s.auto_integrator) refuse_unused_keys(top, p.integrator);
   // Arrays of objects: each element read by its own reader, named "key[i]" in errors.
   auto each = [&](const char* key, auto&& read) {
     if (!top.has(key)) return;

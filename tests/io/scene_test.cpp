@@ -54,6 +54,15 @@ INSTANTIATE_TEST_SUITE_P(
     All, BadScenes,
     ::testing::Values(
         BadScene{R"({"surface": {}, "materail": {}})", "s.json: materail: unknown key"},
+        // Keys the scene's integrator does not read (the paper's scheme is the default).
+        BadScene{R"({"surface": {}, "time_scheme": "bdf2"})", "s.json: time_scheme: the paper integrator does not use it"},
+        BadScene{R"({"surface": {}, "step_tolerance": 1e-9})", "step_tolerance: the paper integrator does not use it"},
+        BadScene{R"({"surface": {}, "integrator": "implicit", "initial_hessian": "newton"})",
+                 "initial_hessian: the implicit integrator does not use it"},
+        BadScene{R"({"surface": {}, "integrator": "quasi_newton", "linear_tolerance": 1e-9})",
+                 "linear_tolerance: the quasi_newton integrator does not use it"},
+        BadScene{R"({"surface": {}, "integrator": "explicit", "solver": "umfpack"})",
+                 "solver: the explicit integrator does not use it"},
         BadScene{R"({"surface": {"rowz": 3}})", "surface.rowz: unknown key"},
         BadScene{R"({"surface": {}, "dt": "fast"})", "dt: expected a number"},
         BadScene{R"({"surface": {}, "dt": -1})", "dt: value -1 out of range"},
