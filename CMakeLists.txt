@@ -82,6 +82,7 @@ endif()
 # ---- topology: half-edge mesh, validation, welding, grid generators and walks --------------
 add_library(malha_topology
   topology/halfedge_mesh.cpp
+  topology/polygon_soup.cpp
   topology/soup_analysis.cpp
   topology/mesh_report.cpp
   topology/weld.cpp

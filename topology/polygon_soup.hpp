@@ -40,4 +40,13 @@ struct PolygonSoup : FaceList {
   std::size_t num_vertices() const { return static_cast<std::size_t>(positions.rows()); }
 };
 
+/// Faces of one size as an array, one row per face (F x 3 triangles, F x 4 quads).
+using FaceArray = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// A soup from a caller's arrays (positions N x 3, faces F x k, counter-clockwise seen from
+/// outside), copied. Throws TopologyError naming the face and corner of an index outside the
+/// positions, or faces of fewer than 3 corners. Everything else (degenerate or repeated faces,
+/// orientation) is the topology report's and build_surface's to find.
+PolygonSoup soup_from_arrays(const Eigen::Ref<const Eigen::MatrixX3d>& positions, const Eigen::Ref<const FaceArray>& faces);
+
 }  // namespace malha

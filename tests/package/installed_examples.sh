@@ -22,10 +22,12 @@ cmake --build "$work/examples" -j 2 > "$work/build.log" || { cat "$work/build.lo
 "$work/examples/topology_report" "$src/data/meshes/uv_sphere.obj" | grep -q '"euler_characteristic": 2'
 "$work/examples/hang_sheet" | grep -Eq '^fixed corners moved by 0 m$'
 
-# pkg-config: one compiler line.
+# pkg-config: one compiler line (a prefix off the loader's path needs its rpath, as pkg-config
+# users of shared libraries give it).
 export PKG_CONFIG_PATH=$prefix/lib/pkgconfig
 # shellcheck disable=SC2046,SC2086
-"$cxx" -std=c++17 $flags "$src/apps/examples/topology_report.cpp" -o "$work/topology_report_pc" $(pkg-config --cflags --libs malha)
+"$cxx" -std=c++17 $flags "$src/apps/examples/topology_report.cpp" -o "$work/topology_report_pc" $(pkg-config --cflags --libs malha) \
+  -Wl,-rpath,"$prefix/lib"
 "$work/topology_report_pc" "$src/data/torus.off" | grep -q '"genus": 1'
 # Python, where the build has it: the installed package imports and runs from its prefix alone.
 if [ -d "$build/python/malha" ]; then

@@ -28,6 +28,37 @@ TEST(Validation, CubeIsClosedGenusZero) {
   EXPECT_TRUE(r.problems.empty());
 }
 
+// A caller's arrays make the same surface as the file they came from: a tetrahedron as an
+// F x 3 array, and the cube's quads as an F x 4 one.
+TEST(Validation, SoupFromArraysIsTheFilesSurface) {
+  Eigen::MatrixX3d tet(4, 3);
+  tet << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  FaceArray tris(4, 3);
+  tris << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
+  const Surface t = build_surface(soup_from_arrays(tet, tris));
+  EXPECT_EQ(t.report.euler_characteristic, 2);
+  EXPECT_TRUE(t.report.closed);
+  EXPECT_EQ(t.report.reoriented_faces, 0u);
+
+  const PolygonSoup cube = io::read_mesh(data("cube.off"));
+  FaceArray quads(static_cast<Eigen::Index>(cube.num_faces()), 4);
+  for (std::size_t f = 0; f < cube.num_faces(); ++f)
+    for (int c = 0; c < 4; ++c) quads(static_cast<Eigen::Index>(f), c) = static_cast<int>(cube.face_begin(f)[c]);
+  const PolygonSoup again = soup_from_arrays(cube.positions, quads);
+  EXPECT_EQ(again.face_vertices, cube.face_vertices);
+  EXPECT_EQ(again.face_start, cube.face_start);
+  EXPECT_EQ(build_surface(again).report.edges, 12u);
+
+  tris(2, 1) = 4;  // one past the last vertex
+  try {
+    soup_from_arrays(tet, tris);
+    FAIL() << "an index outside the positions was taken";
+  } catch (const TopologyError& e) {
+    EXPECT_STREQ(e.what(), "faces[2][1]: vertex 4 is outside 0..3");
+  }
+  EXPECT_THROW(soup_from_arrays(tet, FaceArray::Zero(1, 2)), TopologyError);
+}
+
 TEST(Validation, TorusHasGenusOne) {
   const Surface s = build_surface(io::read_mesh(data("torus.off")));
   testing::expect_halfedge_invariants(s.mesh);
