@@ -55,12 +55,47 @@ Eigen::MatrixX3d positions_from(const py::handle& positions) {
   return R;
 }
 
-PolygonSoup soup_from(const py::handle& positions_array, const py::handle& faces) {
+// Texture coordinates (an (M, 2) array) and each face corner's index into them, shaped as
+// the faces are (-1 for a corner without one), as an OBJ's vt and its v/vt corners.
+void add_uv(PolygonSoup& soup, const py::handle& uv, const py::handle& face_uv) {
+  if (uv.is_none() && face_uv.is_none()) return;
+  if (uv.is_none() || face_uv.is_none()) throw InputError("<uv>", 0, "give both uv and face_uv, or neither");
+  const auto a = py::array_t<double, py::array::forcecast>::ensure(uv);
+  if (!a || a.ndim() != 2 || a.shape(1) != 2) throw InputError("<uv>", 0, "expected an (M, 2) array of numbers");
+  soup.uv.resize(a.shape(0), 2);
+  for (py::ssize_t i = 0; i < a.shape(0); ++i)
+    for (py::ssize_t j = 0; j < 2; ++j) soup.uv(i, j) = a.at(i, j);
+  if (!soup.uv.allFinite()) throw InputError("<uv>", 0, "a texture coordinate is not finite");
+  const long long vts = soup.uv.rows();
+  std::size_t f = 0;
+  for (const py::handle face : face_uv) {
+    if (f >= soup.num_faces()) throw InputError("<face_uv>", 0, "more faces than faces has");
+    std::size_t c = 0;
+    for (const py::handle index : face) {
+      const long long t = py::cast<long long>(index);
+      if (c >= soup.face_size(f) || t < -1 || t >= vts)
+        throw InputError("<face_uv>", 0, "face " + std::to_string(f) + ", corner " + std::to_string(c) +
+                                             ": not a corner of the face with a vt index in -1.." + std::to_string(vts - 1));
+      soup.corner_uv.push_back(static_cast<std::int32_t>(t));
+      ++c;
+    }
+    if (c != soup.face_size(f))
+      throw InputError("<face_uv>", 0, "face " + std::to_string(f) + " has " + std::to_string(c) + " vt corners for " +
+                                           std::to_string(soup.face_size(f)) + " vertices");
+    ++f;
+  }
+  if (f != soup.num_faces())
+    throw InputError("<face_uv>", 0, std::to_string(f) + " faces for the " + std::to_string(soup.num_faces()) + " of faces");
+}
+
+PolygonSoup soup_from(const py::handle& positions_array, const py::handle& faces, const py::handle& uv = py::none(),
+                      const py::handle& face_uv = py::none()) {
   const Eigen::MatrixX3d positions = positions_from(positions_array);
   if (!positions.allFinite()) throw InputError("<positions>", 0, "a coordinate is not finite");
   PolygonSoup soup;
   static_cast<FaceList&>(soup) = faces_from(faces, static_cast<std::size_t>(positions.rows()));
   soup.positions = positions;
+  add_uv(soup, uv, face_uv);
   return soup;
 }
 
@@ -86,6 +121,29 @@ py::object faces_to(const FaceList& f) {
   return std::move(out);
 }
 
+// Each corner's vt index (-1 where none), shaped as faces_to shapes the faces.
+py::object face_uv_to(const PolygonSoup& soup) {
+  const std::size_t n = soup.num_faces();
+  bool uniform = n > 0;
+  for (std::size_t i = 1; i < n && uniform; ++i) uniform = soup.face_size(i) == soup.face_size(0);
+  auto corner = [&](std::size_t f, std::size_t j) { return soup.corner_uv[soup.face_start[f] + j]; };
+  if (uniform) {
+    const std::size_t k = soup.face_size(0);
+    py::array_t<std::int64_t> a({n, k});
+    auto m = a.mutable_unchecked<2>();
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < k; ++j) m(i, j) = corner(i, j);
+    return std::move(a);
+  }
+  py::list out;
+  for (std::size_t i = 0; i < n; ++i) {
+    py::array_t<std::int64_t> a(static_cast<py::ssize_t>(soup.face_size(i)));
+    for (std::size_t j = 0; j < soup.face_size(i); ++j) a.mutable_at(j) = corner(i, j);
+    out.append(a);
+  }
+  return std::move(out);
+}
+
 BuildOptions weld_options(const py::object& weld) {
   BuildOptions b;
   if (weld.is_none()) return b;
@@ -106,7 +164,8 @@ struct PyProblem {
   std::shared_ptr<const Problem> problem;
 };
 
-PyProblem make_problem(const py::object& scene, const py::object& positions, const py::object& faces) {
+PyProblem make_problem(const py::object& scene, const py::object& positions, const py::object& faces, const py::object& uv,
+                       const py::object& face_uv) {
   if (positions.is_none() != faces.is_none()) throw OptionError("", "give both positions and faces, or neither");
   std::string text, name;
   if (py::isinstance<py::str>(scene)) {  // a scene file: mesh paths resolve beside it
@@ -118,7 +177,7 @@ PyProblem make_problem(const py::object& scene, const py::object& positions, con
   }
   PyProblem p;
   p.scene = positions.is_none() ? io::parse_scene(text, name)
-                                : io::parse_scene(text, name, soup_from(positions, faces));
+                                : io::parse_scene(text, name, soup_from(positions, faces, uv, face_uv));
   py::gil_scoped_release release;
   p.problem = io::build_problem(p.scene);
   return p;
@@ -236,15 +295,19 @@ PYBIND11_MODULE(_malha, m) {
     }
   });
 
-  m.def("read_mesh", [](const std::string& path) {
+  m.def("read_mesh", [](const std::string& path, bool uv) -> py::object {
     const PolygonSoup soup = io::read_mesh(path);
-    return py::make_tuple(soup.positions, faces_to(soup));
-  }, py::arg("path"), "An OFF or OBJ file as (positions (N, 3) float64, faces): faces an (F, k) int64 array when "
-                      "every face has k corners, else a list of arrays.");
-  m.def("write_mesh", [](const std::string& path, const py::object& positions, const py::object& faces) {
-    io::write_mesh(path, soup_from(positions, faces));
-  }, py::arg("path"), py::arg("positions"), py::arg("faces"),
-     "Writes OFF or OBJ (by extension) with round-trip precision, atomically.");
+    if (!uv) return py::make_tuple(soup.positions, faces_to(soup));
+    if (soup.corner_uv.empty()) return py::make_tuple(soup.positions, faces_to(soup), py::none(), py::none());
+    return py::make_tuple(soup.positions, faces_to(soup), soup.uv, face_uv_to(soup));
+  }, py::arg("path"), py::arg("uv") = false,
+     "An OFF or OBJ file as (positions (N, 3) float64, faces): faces an (F, k) int64 array when every face has k "
+     "corners, else a list of arrays. uv=True adds (uv (M, 2), face_uv): the OBJ's vt and each corner's vt index "
+     "(-1 where none), shaped as faces; None, None for a file without vt.");
+  m.def("write_mesh", [](const std::string& path, const py::object& positions, const py::object& faces, const py::object& uv,
+                         const py::object& face_uv) { io::write_mesh(path, soup_from(positions, faces, uv, face_uv)); },
+     py::arg("path"), py::arg("positions"), py::arg("faces"), py::arg("uv") = py::none(), py::arg("face_uv") = py::none(),
+     "Writes OFF or OBJ (by extension; OBJ keeps uv) with round-trip precision, atomically.");
   m.def("topology_report_json", [](const py::object& positions, const py::object& faces, const py::object& weld) {
     return io::format_topology_report(diagnose_surface(soup_from(positions, faces), weld_options(weld)));
   }, py::arg("positions"), py::arg("faces"), py::arg("weld") = py::none());
@@ -271,10 +334,13 @@ PYBIND11_MODULE(_malha, m) {
   m.def("threads", &threads);
 
   py::class_<PyProblem, std::shared_ptr<PyProblem>>(m, "Problem")
-      .def(py::init([](const py::object& scene, const py::object& positions, const py::object& faces) {
-             return std::make_shared<PyProblem>(make_problem(scene, positions, faces));
+      .def(py::init([](const py::object& scene, const py::object& positions, const py::object& faces, const py::object& uv,
+                       const py::object& face_uv) {
+             return std::make_shared<PyProblem>(make_problem(scene, positions, faces, uv, face_uv));
            }),
-           py::arg("scene"), py::arg("positions") = py::none(), py::arg("faces") = py::none())
+           py::arg("scene"), py::arg("positions") = py::none(), py::arg("faces") = py::none(), py::arg("uv") = py::none(),
+           py::arg("face_uv") = py::none(), "A problem from a scene (a dict or a file), over its own surface or over "
+           "positions and faces (and uv and face_uv for \"parameters\": \"uv\").")
       .def_property_readonly("description", [](const PyProblem& p) { return p.problem->description; })
       .def_property_readonly("num_dofs", [](const PyProblem& p) { return p.problem->num_dofs(); })
       .def_property_readonly("closed", [](const PyProblem& p) { return p.problem->closed; })

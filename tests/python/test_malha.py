@@ -182,3 +182,29 @@ def test_contact_data_reads_as_the_summary_reports_it(tmp_path):
     assert sim.contact["substeps_taken"] == summary["substeps_taken"]
     assert sim.contact["projections"] == summary["contact_projections"]
     assert min(sim.min_obstacle_distance, summary["min_obstacle_distance"]) == summary["min_obstacle_distance"]
+
+
+def test_uv_parameters_from_arrays_run_as_the_file(tmp_path):
+    mesh = os.path.join(DATA, "meshes", "uv_sphere.obj")
+    positions, faces, uv, face_uv = malha.read_mesh(mesh, uv=True)
+    assert uv.shape[1] == 2 and len(face_uv) == len(faces)
+    path = str(tmp_path / "again.obj")
+    malha.write_mesh(path, positions, faces, uv, face_uv)
+    p2, f2, uv2, fuv2 = malha.read_mesh(path, uv=True)
+    assert np.array_equal(uv2, uv) and all(np.array_equal(a, b) for a, b in zip(fuv2, face_uv))
+    with open(os.path.join(SCENES, "mesh_inflate_uv_sphere.json")) as f:
+        scene = json.load(f)
+    scene["surface"] = {"mesh": mesh, "parameters": "uv"}
+    from_file = malha.Simulation(malha.Problem(scene))
+    scene["surface"] = {"parameters": "uv"}
+    from_arrays = malha.Simulation(malha.Problem(scene, positions=positions, faces=faces, uv=uv, face_uv=face_uv))
+    from_file.run(4)
+    from_arrays.run(4)
+    assert np.array_equal(from_file.positions, from_arrays.positions)
+    with pytest.raises(malha.InputError, match="texture coordinates"):
+        malha.Problem(scene, positions=positions, faces=faces)
+    bad = [list(f) for f in face_uv]
+    bad[3][0] = len(uv)
+    with pytest.raises(malha.InputError, match=r"face 3, corner 0"):
+        malha.Problem(scene, positions=positions, faces=faces, uv=uv, face_uv=bad)
+    assert malha.read_mesh(os.path.join(DATA, "cube.off"), uv=True)[2] is None
