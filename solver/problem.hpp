@@ -1,5 +1,5 @@
 #pragma once
-// A problem the solver owns (DESIGN.md): the surface and its discretization, the elastic
+// A problem the solver owns (solver/DESIGN.md, data flow): the surface and its discretization, the elastic
 // terms, masses and damping, external loads, fixed points and their paths, obstacles and the
 // integrator's options, built once from typed options. A running simulation shares it; nothing
 // in it changes while one runs.

@@ -1,5 +1,5 @@
 #pragma once
-// The typed description of a problem (DESIGN.md: a problem the solver owns): what a scene
+// The typed description of a problem (solver/DESIGN.md, data flow): what a scene
 // file says, with every choice an enum and every reference typed, checked by build_problem().
 // Files are already read: a mesh surface or obstacle arrives as a polygon soup.
 #include <array>

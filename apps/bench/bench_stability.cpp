@@ -1,5 +1,5 @@
-// Where the paper's lagged scheme stops being stable (MODEL.md section 3: "to be measured, not
-// assumed"). For a sheet held at two corners under gravity, bisects the largest dt that runs
+// Where the paper's lagged scheme stops being stable (solver/MODEL.md section 3: a limit measured,
+// not assumed). For a sheet held at two corners under gravity, bisects the largest dt that runs
 // 3 simulated seconds without diverging, per grid size, density and method (the paper's
 // scheme, the same with tension-field compression, and the implicit integrator).
 // Prints CSV: n,density,method,largest_stable_dt,dt_over_h_sqrt_density_over_eta.

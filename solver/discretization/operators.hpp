@@ -1,5 +1,5 @@
 #pragma once
-// Difference operators as sparse matrices over degrees of freedom (DESIGN.md): one row per
+// Difference operators as sparse matrices over degrees of freedom (solver/DESIGN.md): one row per
 // quadrature point, one column per DOF (a mesh vertex). Built once from the topology's grid
 // layout and stencils, so a welded seam's row names the DOF across the seam and an unwelded
 // seam's row is zeroed like any boundary (Terzopoulos's treatment). Nothing here knows about

@@ -1,5 +1,5 @@
 #pragma once
-// A physical term of the model (DESIGN.md: energies as terms). Every term gives its energy and
+// A physical term of the model (solver/DESIGN.md, terms). Every term gives its energy and
 // its force; the elastic terms also give the stiffness each integrator needs: the paper's
 // lagged-weight matrix K (eq. 22) and the Hessian of their energy (its positive semi-definite
 // projection where the energy is not convex). A new energy is one new Term and its

@@ -1,4 +1,4 @@
-// The energy balance (MODEL.md section 6): it closes on well-resolved runs, it shows the
+// The energy balance (solver/MODEL.md section 6): it closes on well-resolved runs, it shows the
 // energy the lagged scheme creates and backward Euler removes, and a run that creates more
 // energy than it had is stopped, not reported as finite.
 #include <gtest/gtest.h>

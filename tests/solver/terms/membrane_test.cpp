@@ -1,4 +1,4 @@
-// The physical metric makes a curved grid one material everywhere (MODEL.md section 6): a free
+// The physical metric makes a curved grid one material everywhere (solver/MODEL.md section 6): a free
 // sphere under uniform pressure inflates into a sphere of the radius the membrane's tension
 // law predicts; the paper's parametric sums do not.
 #include <gtest/gtest.h>

@@ -20,7 +20,7 @@ Points perturbed(const Points& rest, double scale) {
   return R;
 }
 
-// The stretch energy and gradient written out with sparse products (MODEL.md section 2):
+// The stretch energy and gradient written out with sparse products (solver/MODEL.md section 2):
 // E = 1/4 sum_q w sum_ij eta_ij (G_ij - G0_ij)^2, grad = sum_ij D_i^T diag(w alpha_ij) D_j r.
 double stretch_reference(const StretchTerm& t, const DifferenceOperators& ops, const Points& R, Points& G) {
   const Eigen::MatrixX3d d1 = ops.D[0] * R, d2 = ops.D[1] * R;

@@ -1,4 +1,4 @@
-// One finite-difference check for every term (DESIGN.md: energies as terms): the force is
+// One finite-difference check for every term (solver/DESIGN.md, terms): the force is
 // minus the gradient of the energy wherever the term says it is a potential, and is measurably
 // not where it says it is not; an elastic term's lagged matrix gives its force; its Hessian is
 // the Jacobian of its gradient (in tension, where no projection acts).
@@ -258,7 +258,7 @@ TEST(Terms, BendingEnergyRestoresABumpOfEitherSign) {
 }
 
 TEST(Terms, XiBendingSaysItIsNoPotentialAndIsNone) {
-  // MODEL.md section 6: beta = xi (B - B0) in H^T diag(beta) H is not the gradient of any
+  // solver/MODEL.md section 6: beta = xi (B - B0) in H^T diag(beta) H is not the gradient of any
   // energy. The term says so, and the finite differences of its reported energy disagree with
   // its force by a large fraction of the force.
   const ProblemPtr p = testing::problem_from_json(
