@@ -11,9 +11,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const malha::io::Scene scene = malha::io::parse_scene(text, "/nonexistent-malha-fuzz/scene.json");
     // Only small problems without obstacles: the fuzzer looks for crashes, not for scenes that
-    // take memory (a grid or an obstacle's samples up to the limits the solver allows).
+    // take memory or time (a 64 x 64 grid with bending takes 7 s to build under ASan, and its
+    // mutants would then be most of what a 10 s run tries).
     const auto* g = std::get_if<malha::GridSpec>(&scene.problem.surface);
-    if (g && g->rows * g->cols <= 4096 && scene.problem.obstacles.empty()) (void)malha::io::build_problem(scene);
+    if (g && g->rows * g->cols <= 1024 && scene.problem.obstacles.empty()) (void)malha::io::build_problem(scene);
   } catch (const malha::Error&) {
   }
   return 0;
