@@ -281,8 +281,8 @@ void read_surface(ObjectReader r, Scene& s) {
   s.problem.surface = g;
 }
 
-// A key the scene's integrator does not read is refused, not silently ignored (a scene that
-// says "time_scheme": "bdf2" under the paper's scheme would otherwise run backward in meaning).
+// A key the scene's integrator does not read is refused, not silently ignored: a scene that
+// says "time_scheme": "bdf2" under the paper's scheme would otherwise run first order unawares.
 void refuse_unused_keys(const ObjectReader& top, IntegratorKind kind) {
   const bool implicit = kind == IntegratorKind::implicit || kind == IntegratorKind::quasi_newton;
   struct Use {
