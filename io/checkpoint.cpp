@@ -13,7 +13,6 @@ using json = nlohmann::json;
 
 // Infinity (an obstacle never reached) has no JSON number: null stands for it.
 json number(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
-double number(const json& j) { return j.is_null() ? std::numeric_limits<double>::infinity() : j.get<double>(); }
 
 json points(const Points& P) {
   json a = json::array();
@@ -27,6 +26,59 @@ Points points(const json& a) {
     for (int k = 0; k < 3; ++k) P(i, k) = a.at(static_cast<std::size_t>(3 * i + k)).get<double>();
   return P;
 }
+
+// The reader's discipline: every field range-checked by its key path before it is converted
+// or used (a checkpoint is a file anyone can edit), like a scene key.
+class Fields {
+ public:
+  Fields(const json& j, std::string prefix, const std::string& file) : j_(j), prefix_(std::move(prefix)), file_(file) {}
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw InputError(file_, 0, prefix_ + key + ": " + what);
+  }
+  const json& at(const std::string& key) const {
+    if (!j_.is_object() || !j_.contains(key)) fail(key, "missing");
+    return j_.at(key);
+  }
+  long integer(const std::string& key, long lo, long hi) const {
+    const json& v = at(key);
+    if (!v.is_number_integer()) fail(key, "expected an integer");
+    // JSON's non-negative integers come as unsigned: compared as such, they cannot wrap.
+    const bool out = v.is_number_unsigned()
+                         ? v.get<unsigned long long>() > static_cast<unsigned long long>(hi) ||
+                               (lo > 0 && v.get<unsigned long long>() < static_cast<unsigned long long>(lo))
+                         : v.get<long long>() < lo || v.get<long long>() > hi;
+    if (out)
+      fail(key, "outside " + std::to_string(lo) + ".." + std::to_string(hi));
+    return static_cast<long>(v.get<long long>());
+  }
+  double finite(const std::string& key, double lo = -HUGE_VAL) const {
+    const json& v = at(key);
+    if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < lo)
+      fail(key, lo == -HUGE_VAL ? "expected a finite number" : "expected a finite number >= " + std::to_string(lo));
+    return v.get<double>();
+  }
+  /// A finite number, or null for infinity (number() above).
+  double finite_or_null(const std::string& key) const { return at(key).is_null() ? HUGE_VAL : finite(key); }
+  /// N x 3 finite numbers, flattened row by row; `rows` < 0: any N >= 1.
+  Points points(const std::string& key, long rows) const {
+    const json& a = at(key);
+    if (!a.is_array() || a.size() % 3 != 0 || a.empty()) fail(key, "expected 3 N finite numbers");
+    if (rows >= 0 && a.size() != static_cast<std::size_t>(3 * rows))
+      fail(key, std::to_string(a.size() / 3) + " points for the state's " + std::to_string(rows));
+    for (const json& x : a)
+      if (!x.is_number() || !std::isfinite(x.get<double>())) fail(key, "expected 3 N finite numbers");
+    return io::points(a);
+  }
+  Fields sub(const std::string& key) const {
+    if (!at(key).is_object()) fail(key, "expected an object");
+    return Fields(at(key), prefix_ + key + ".", file_);
+  }
+
+ private:
+  const json& j_;
+  std::string prefix_;
+  const std::string& file_;
+};
 
 const char* kLedger[] = {"kinetic", "stretch", "bending", "gravity", "loads_work", "contact_work", "net_work",
                          "handle_work", "damping_dissipated", "residual"};
@@ -90,64 +142,85 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
 
 Checkpoint read_checkpoint(const std::string& path) {
   const std::string text = io::read_file(path);
+  json j;
   try {
-    const json j = json::parse(text);
-    if (j.at("malha_checkpoint").get<int>() != 2) throw InputError(path, 0, "not a checkpoint this version of malha wrote");
-    Checkpoint c;
-    c.scene_file = j.at("scene_file").get<std::string>();
-    c.scene_text = j.at("scene_text").get<std::string>();
-    c.dt = j.at("dt").get<double>();
-    c.steps_requested = j.at("steps_requested").get<long>();
-    c.output_every = j.at("output_every").get<long>();
-    c.checkpoint_every = j.at("checkpoint_every").get<long>();
-    c.step = j.at("step").get<long>();
-    c.frames = j.at("frames").get<long>();
-    c.state.t = j.at("t").get<double>();
-    c.state.R = points(j.at("R"));
-    c.state.V = points(j.at("V"));
-    c.max_drift = j.at("max_drift").get<double>();
-    c.max_gap = j.at("max_gap").get<double>();
-    c.frame_distance = number(j.at("frame_distance"));
-    c.wall_seconds = j.at("wall_seconds").get<double>();
-    const json& s = j.at("simulation");
-    Simulation::Snapshot& n = c.simulation;
-    n.steps = s.at("steps").get<long>();
-    n.extra_substeps = s.at("extra_substeps").get<long>();
-    n.most_substeps = s.at("most_substeps").get<long>();
-    n.projections = s.at("projections").get<long>();
-    n.collision_seconds = s.at("collision_seconds").get<double>();
-    n.min_distance = number(s.at("min_distance"));
-    const json& r = s.at("statistics");
-    n.statistics.assembly = r.at("assembly").get<double>();
-    n.statistics.factorization = r.at("factorization").get<double>();
-    n.statistics.solve = r.at("solve").get<double>();
-    n.statistics.steps = r.at("steps").get<long>();
-    n.statistics.linear_solves = r.at("linear_solves").get<long>();
-    n.statistics.factorizations = r.at("factorizations").get<long>();
-    n.statistics.iterations = r.at("iterations").get<long>();
-    n.statistics.unconverged_steps = r.at("unconverged_steps").get<long>();
-    n.statistics.symbolic_analyses = r.at("symbolic_analyses").get<int>();
-    n.statistics.fallback_step = r.at("fallback_step").get<long>();
-    const auto solver = from_name<LinearSolverKind>(r.at("active_solver").get<std::string>());
-    if (!solver) throw InputError(path, 0, "unknown solver in the checkpoint");
-    n.statistics.active_solver = *solver;
-    const json& h = s.at("history");
-    for (const json& P : h.at("points")) {
-      if (!P.is_array() || P.size() % 3 != 0) throw InputError(path, 0, "the checkpoint is damaged");
-      n.history.points.push_back(points(P));
-    }
-    n.history.numbers = h.at("numbers").get<std::vector<double>>();
-    const json& e = s.at("energy");
-    n.energy.throughput = e.at("throughput").get<double>();
-    n.energy.least_residual = e.at("least_residual").get<double>();
-    n.energy.mechanical_at_least = e.at("mechanical_at_least").get<double>();
-    for (int k = 0; k < 10; ++k) *ledger_field(n.energy.ledger, k) = e.at(kLedger[k]).get<double>();
-    if (c.state.R.rows() != c.state.V.rows() || c.step < 0 || c.frames < 1 || !(c.dt > 0))
-      throw InputError(path, 0, "the checkpoint is damaged");
-    return c;
+    j = json::parse(text, nullptr, true, false);
   } catch (const json::exception& e) {
     throw InputError(path, 0, std::string("not a readable checkpoint: ") + e.what());
   }
+  const Fields f(j, "", path);
+  if (!j.is_object() || f.integer("malha_checkpoint", 0, 1000) != 2)
+    throw InputError(path, 0, "not a checkpoint this version of malha wrote");
+  Checkpoint c;
+  if (!f.at("scene_file").is_string()) f.fail("scene_file", "expected a string");
+  if (!f.at("scene_text").is_string()) f.fail("scene_text", "expected a string");
+  c.scene_file = f.at("scene_file").get<std::string>();
+  c.scene_text = f.at("scene_text").get<std::string>();
+  c.dt = f.finite("dt", 0);
+  if (!(c.dt > 0)) f.fail("dt", "expected a number > 0");
+  c.steps_requested = f.integer("steps_requested", 0, 100000000);
+  c.output_every = f.integer("output_every", 1, 100000000);
+  c.checkpoint_every = f.integer("checkpoint_every", 0, 100000000);
+  c.step = f.integer("step", 0, c.steps_requested);
+  // Frame 0 and one per output_every steps: the extra frame of an interrupted run is not counted.
+  c.frames = f.integer("frames", 1, 1 + c.step / c.output_every);
+  if (c.frames != 1 + c.step / c.output_every)
+    f.fail("frames", std::to_string(c.frames) + " for " + std::to_string(c.step) + " steps of a frame every " +
+                         std::to_string(c.output_every));
+  c.state.t = f.finite("t", 0);
+  // Substeps add up to dt only to rounding.
+  if (std::fabs(c.state.t - static_cast<double>(c.step) * c.dt) > 1e-6 * std::max(c.dt, c.state.t))
+    f.fail("t", "not the time of step " + std::to_string(c.step) + " at dt " + std::to_string(c.dt));
+  c.state.R = f.points("R", -1);
+  c.state.V = f.points("V", c.state.R.rows());
+  c.max_drift = f.finite("max_drift", 0);
+  c.max_gap = f.finite("max_gap", 0);
+  c.frame_distance = f.finite_or_null("frame_distance");
+  c.wall_seconds = f.finite("wall_seconds", 0);
+  const Fields s = f.sub("simulation");
+  Simulation::Snapshot& n = c.simulation;
+  n.steps = s.integer("steps", c.step, c.step);
+  n.extra_substeps = s.integer("extra_substeps", 0, std::numeric_limits<long>::max());
+  n.most_substeps = s.integer("most_substeps", 1, std::numeric_limits<long>::max());
+  n.projections = s.integer("projections", 0, std::numeric_limits<long>::max());
+  n.collision_seconds = s.finite("collision_seconds", 0);
+  n.min_distance = s.finite_or_null("min_distance");
+  const Fields r = s.sub("statistics");
+  n.statistics.assembly = r.finite("assembly", 0);
+  n.statistics.factorization = r.finite("factorization", 0);
+  n.statistics.solve = r.finite("solve", 0);
+  n.statistics.steps = r.integer("steps", 0, std::numeric_limits<long>::max());
+  n.statistics.linear_solves = r.integer("linear_solves", 0, std::numeric_limits<long>::max());
+  n.statistics.factorizations = r.integer("factorizations", 0, std::numeric_limits<long>::max());
+  n.statistics.iterations = r.integer("iterations", 0, std::numeric_limits<long>::max());
+  n.statistics.unconverged_steps = r.integer("unconverged_steps", 0, c.step);
+  n.statistics.symbolic_analyses = static_cast<int>(r.integer("symbolic_analyses", 0, std::numeric_limits<int>::max()));
+  n.statistics.fallback_step = r.integer("fallback_step", -1, c.step);
+  if (!r.at("active_solver").is_string()) r.fail("active_solver", "expected a string");
+  const auto solver = from_name<LinearSolverKind>(r.at("active_solver").get<std::string>());
+  if (!solver) r.fail("active_solver", "not a linear solver malha has");
+  n.statistics.active_solver = *solver;
+  const Fields h = s.sub("history");
+  // The integrator's history holds states of the surface (BDF2's previous step): each is the
+  // state's size, or the integrator would read past it.
+  const json& history = h.at("points");
+  if (!history.is_array() || history.size() > 16) h.fail("points", "expected at most 16 states");
+  for (std::size_t k = 0; k < history.size(); ++k) {
+    const json wrapped = {{std::to_string(k), history[k]}};
+    n.history.points.push_back(Fields(wrapped, "simulation.history.points.", path).points(std::to_string(k), c.state.R.rows()));
+  }
+  const json& numbers = h.at("numbers");
+  if (!numbers.is_array() || numbers.size() > 64) h.fail("numbers", "expected at most 64 numbers");
+  for (const json& x : numbers) {
+    if (!x.is_number() || !std::isfinite(x.get<double>())) h.fail("numbers", "expected finite numbers");
+    n.history.numbers.push_back(x.get<double>());
+  }
+  const Fields e = s.sub("energy");
+  n.energy.throughput = e.finite("throughput", 0);
+  n.energy.least_residual = e.finite("least_residual");
+  n.energy.mechanical_at_least = e.finite("mechanical_at_least");
+  for (int k = 0; k < 10; ++k) *ledger_field(n.energy.ledger, k) = e.finite(kLedger[k]);
+  return c;
 }
 
 }  // namespace malha::io

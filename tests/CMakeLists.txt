@@ -17,8 +17,9 @@ target_compile_definitions(topology_tests PRIVATE MALHA_DATA_DIR="${PROJECT_SOUR
 gtest_discover_tests(topology_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
 
 add_executable(io_tests
-  io/mesh_io_test.cpp)
-target_link_libraries(io_tests PRIVATE Malha::io GTest::gtest_main malha_warnings)
+  io/mesh_io_test.cpp
+  io/checkpoint_test.cpp)
+target_link_libraries(io_tests PRIVATE Malha::io nlohmann_json::nlohmann_json GTest::gtest_main malha_warnings)
 target_compile_definitions(io_tests PRIVATE MALHA_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 gtest_discover_tests(io_tests DISCOVERY_TIMEOUT 60)
 
