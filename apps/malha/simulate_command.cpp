@@ -13,11 +13,9 @@ namespace malha::app {
 namespace {
 
 struct SimulateOptions {
-  std::string scene, out, resume;
-  long steps = -1, every = -1, checkpoint_every = 0;
+  io::RunOptions run;  // what the library's run takes; the rest is the program's own
   int threads = 1;
-  double dt = -1;
-  bool overwrite = false, quiet = false, progress = false;
+  bool quiet = false, progress = false;
 };
 
 // SIGINT and SIGTERM end a run after the step in progress: its frame and a summary that says
@@ -29,16 +27,7 @@ int run(const SimulateOptions& o) {
   // The kernels' results do not depend on the thread count (solver/parallel.hpp): a resumed
   // run may take another.
   set_threads(o.threads);
-  io::RunOptions ro;
-  ro.scene = o.scene;
-  ro.out = o.out;
-  ro.resume = o.resume;
-  ro.steps = o.steps;
-  ro.every = o.every;
-  ro.checkpoint_every = o.checkpoint_every;
-  ro.dt = o.dt;
-  ro.overwrite = o.overwrite;
-  io::SceneRun scene_run(ro);
+  io::SceneRun scene_run(o.run);
   // Runs of more than 2 s say how far they have got (--progress: from the start).
   Progress progress(!o.quiet, o.progress ? 0.0 : 2.0, scene_run.first_step(), scene_run.steps_requested());
   g_signal = 0;
@@ -79,24 +68,24 @@ Command add_simulate_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("simulate",
                                      "Run a scene (JSON): write frames (OBJ/OFF, every k steps, in the surface's\n"
                                      "vertex layout) and DIR/summary.json.");
-  sub->add_option("SCENE", o->scene, "scene file (.json); see data/scenes/");
-  sub->add_option("--out", o->out, "output directory (created; must be empty unless --overwrite)");
-  sub->add_option("--checkpoint-every", o->checkpoint_every,
+  sub->add_option("SCENE", o->run.scene, "scene file (.json); see data/scenes/");
+  sub->add_option("--out", o->run.out, "output directory (created; must be empty unless --overwrite)");
+  sub->add_option("--checkpoint-every", o->run.checkpoint_every,
                   "write DIR/checkpoint.json every K steps (and at the end or on a signal)")
       ->check(CLI::PositiveNumber);
-  sub->add_option("--resume", o->resume,
+  sub->add_option("--resume", o->run.resume,
                   "continue the run in DIR from its checkpoint (--steps may extend it); frames as an\n"
                   "uninterrupted run's")
       ->type_name("DIR");
-  sub->add_option("--steps", o->steps, "number of time steps (overrides the scene)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--dt", o->dt, "time step in seconds (overrides the scene; a scene's duration is kept)")
+  sub->add_option("--steps", o->run.steps, "number of time steps (overrides the scene)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--dt", o->run.dt, "time step in seconds (overrides the scene; a scene's duration is kept)")
       ->check(CLI::PositiveNumber);
-  sub->add_option("--every", o->every, "write a frame every K steps (overrides the scene)")->check(CLI::PositiveNumber);
+  sub->add_option("--every", o->run.every, "write a frame every K steps (overrides the scene)")->check(CLI::PositiveNumber);
   sub->add_option("--threads", o->threads,
                   "threads the kernels run on (default 1; on a busy machine more can be slower); frames are\n"
                   "bit-identical for any count")
       ->check(CLI::Range(1, 1024));
-  sub->add_flag("--overwrite", o->overwrite,
+  sub->add_flag("--overwrite", o->run.overwrite,
                 "replace an earlier run in DIR: exactly the files its manifest lists (a user's files stay)");
   sub->add_flag("--quiet", o->quiet, "print nothing on success, and no progress");
   sub->add_flag("--progress", o->progress,
