@@ -197,12 +197,14 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   std::vector<std::uint32_t> file_to_dof;
   std::vector<std::uint32_t> layout_dof;  // grid nodes or file vertices -> DOF
   DifferenceOperators ops;
-  // An anisotropic xi on a UV-mapped mesh bends by second differences in its vt frame, as a
-  // grid does; otherwise a mesh bends at its hinges.
-  const bool anisotropic_xi = mo.xi[0] != mo.xi[1] || mo.xi[1] != mo.xi[2];
+  // Every surface bends by the grid's energy form on second differences (a mesh's from the
+  // jumps of its first differences, in the vt frame or the edge frame), so that one xi is one
+  // plate rigidity everywhere; the discrete-shell hinges only where a mesh's scene names them.
+  const bool hinges = mo.bending == BendingForm::hinges;
   if (const GridSpec* spec = std::get_if<GridSpec>(&o.surface)) {
     // Closing rows and columns included: at most (rows + 1) x (cols + 1) nodes.
     check_memory(static_cast<double>(spec->rows + 1) * static_cast<double>(spec->cols + 1), bending, "surface");
+    if (hinges) throw OptionError("material.bending", "hinges belong to imported meshes; a grid bends by \"energy\" or \"paper\"");
     try {
       s.grid = make_grid(*spec);
     } catch (const Error& e) {
@@ -223,9 +225,12 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   } else {
     const MeshSurfaceOptions& m = std::get<MeshSurfaceOptions>(o.surface);
     if (mo.constant_beta)
-      throw OptionError("material.constant_beta", "needs a grid's second differences; imported meshes bend by xi (hinges)");
+      throw OptionError("material.constant_beta", "needs a grid's second differences; imported meshes bend by xi");
     if (bending && mo.bending == BendingForm::paper)
-      throw OptionError("material.bending", "the paper's bending needs a grid's second differences; use \"energy\" (hinges) on meshes");
+      throw OptionError("material.bending", "the paper's bending belongs to grids; use \"energy\" (the grid's energy form) or "
+                                            "\"hinges\" on meshes");
+    if (hinges && (mo.xi[0] != mo.xi[1] || mo.xi[1] != mo.xi[2]))
+      throw OptionError("material.xi", "hinges bend isotropically: give one xi for all components, or use \"bending\": \"energy\"");
     if ((mo.xi[0] != mo.xi[1] || mo.xi[1] != mo.xi[2]) && m.parameters != MeshParameters::uv)
       throw OptionError("material.xi", "an imported mesh with \"parameters\": \"intrinsic\" has no parameter directions: give one xi "
                                        "for all components, or use \"uv\" (its texture coordinates)");
@@ -240,9 +245,9 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
       surf = build_surface(m.soup, bo);
       if (m.parameters == MeshParameters::uv) {
         const std::vector<std::vector<Eigen::Vector2d>> face_uv = mesh_texture_coordinates(m, surf);
-        ops = mesh_operators(surf.mesh, surf.positions, &face_uv, anisotropic_xi);
+        ops = mesh_operators(surf.mesh, surf.positions, &face_uv, bending && !hinges);
       } else {
-        ops = mesh_operators(surf.mesh, surf.positions);
+        ops = mesh_operators(surf.mesh, surf.positions, nullptr, bending && !hinges);
       }
     } catch (const InputError&) {
       throw;
@@ -264,7 +269,6 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   // so that a positive pressure inflates and normals point away from the inside.
   if (!s.grid) s.reoriented_components = orient_outward(s.mesh, s.rest, s.faces);
   const std::size_t rows = ops.num_rows(), n = s.mesh.num_vertices();
-  const bool ops_have_bending = ops.has_bending;
   const bool grid = s.grid.has_value();
 
   Material mat;
@@ -280,7 +284,7 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
     mat.xi.colwise() = row_field(dof_field(mo.xi_per_node, layout_dof, n, grid, "material.xi"), ops, grid);
   mat.constant_beta = mo.constant_beta;
   mat.tension_field = mo.compression == Compression::tension_field;
-  mat.bending = mo.bending;
+  mat.bending = hinges ? BendingForm::energy : mo.bending;
   const bool uv = !grid && std::get<MeshSurfaceOptions>(o.surface).parameters == MeshParameters::uv;
   if (!grid && !uv && (mo.eta[0] != mo.eta[1] || mo.eta[1] != mo.eta[2]))
     throw OptionError("material.eta", "an imported mesh with \"parameters\": \"intrinsic\" has no parameter directions: give one eta "
@@ -298,9 +302,9 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   s.damping = lump(damping, mo.mass_lumping, ops, s.faces, s.rest);
   // Meshes are differentiated in orthonormal frames of their rest triangles already.
   if (grid && mo.metric == Metric::physical) to_rest_frame(ops, s.rest);
-  // A mesh without second differences bends at its edges' hinges.
+  // A mesh whose scene names hinges bends at its edges' hinges.
   std::unique_ptr<ElasticTerm> mesh_bending;
-  if (!grid && bending && !ops_have_bending) {
+  if (!grid && bending && hinges) {
     const Eigen::VectorXd xi = mo.xi_per_node.empty() ? Eigen::VectorXd::Constant(static_cast<Eigen::Index>(n), mo.xi[0])
                                                       : dof_field(mo.xi_per_node, layout_dof, n, grid, "material.xi");
     mesh_bending = std::make_unique<HingeBendingTerm>(s.faces, s.rest, xi);

@@ -56,6 +56,7 @@ add_executable(solver_tests
   solver/terms/term_test.cpp
   solver/terms/membrane_test.cpp
   solver/terms/bending_test.cpp
+  solver/terms/cantilever_test.cpp
   solver/terms/row_blocks_test.cpp
   solver/terms/uv_parameters_test.cpp
   solver/terms/mesh_surfaces_test.cpp

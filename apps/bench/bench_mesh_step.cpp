@@ -28,7 +28,9 @@ std::shared_ptr<const Problem> sphere(long vertices, bool bending, IntegratorKin
   o.material.eta = {1.0, 1.0, 1.0};
   o.material.density = 0.05;
   o.material.damping = 0.2;
-  if (bending) o.material.xi = {0.001, 0.001, 0.001};
+  // The README's table was measured with the hinges; the energy form on second differences
+  // (the default since) is not in it yet.
+  if (bending) o.material.xi = {0.001, 0.001, 0.001}, o.material.bending = BendingForm::hinges;
   o.pressure = 0.5;
   FixedOptions top;
   top.at.by = NodeRef::By::nearest;

@@ -42,13 +42,13 @@ def bend_diag(P):
 target = 0.5 * xi * kappa ** 2 * L * L
 base = {"material": {"eta": 1e-9, "xi": xi}, "gravity": [0, 0, 0], "integrator": "explicit", "dt": 1e-4}
 P = grid_pts()
-for name, F in [("right triangles", right_tris()), ("alternating diagonals", right_tris(True)), ("quads", quads())]:
-    pb = malha.Problem(dict(base, surface={"weld": False}), positions=P, faces=F)
-    rest = pb.rest_positions
-    out = []
-    for bend in (bend_x, bend_z, bend_diag):
-        out.append(pb.elastic_energy(bend(rest)) / target)
-    print(f"{name:24s} E / (xi kappa^2 A / 2): along x {out[0]:.3f}, along z {out[1]:.3f}, diagonal {out[2]:.3f}")
+for form in ("energy", "hinges"):
+    material = dict(base["material"], bending=form)
+    for name, F in [("right triangles", right_tris()), ("alternating diagonals", right_tris(True)), ("quads", quads())]:
+        pb = malha.Problem(dict(base, material=material, surface={"weld": False}), positions=P, faces=F)
+        rest = pb.rest_positions
+        out = [pb.elastic_energy(bend(rest)) / target for bend in (bend_x, bend_z, bend_diag)]
+        print(f"{form:7s} {name:22s} E / (xi kappa^2 A / 2): along x {out[0]:.3f}, along z {out[1]:.3f}, diagonal {out[2]:.3f}")
 g = malha.Problem(dict(base, surface={"kind": "plane", "rows": N + 1, "cols": N + 1}))
 rest = g.rest_positions
 print("grid", [round(g.elastic_energy(b(rest)) / target, 3) for b in (bend_x, bend_z, bend_diag)])

@@ -235,7 +235,6 @@ void add_second_differences(DifferenceOperators& ops, const std::vector<RowTrian
 
 DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest,
                                    const std::vector<std::vector<Eigen::Vector2d>>* face_uv, bool with_bending) {
-  if (with_bending && !face_uv) throw Error("mesh second differences need texture coordinates");
   DifferenceOperators ops;
   std::vector<RowTriangle> row_triangles;
   ops.num_dofs = mesh.num_vertices();

@@ -66,12 +66,12 @@ void to_rest_frame(DifferenceOperators& ops, const Points& rest);
 /// first parameter a1 = u grows at constant v, as a grid's a1 row runs: eta_11 and eta_22 then
 /// mean what they mean on a grid, in the physical metric. Throws Error naming the face for
 /// texture coordinates of zero area, or turned the other way than the rest of the mesh's.
-/// With `with_bending` (texture coordinates required), also second differences H11, H12, H22
-/// on every row in its frame, from the jumps of the first differences across the triangle's
-/// edges (operators.cpp says how): a UV-mapped mesh then bends by the grid's energy,
-/// anisotropic xi included. A sliver whose three edges measure curvature ill-conditioned (a UV
-/// sphere's pole triangles) gets empty second-difference rows: no bending there, as a grid's
-/// pole rows have none.
+/// With `with_bending`, also second differences H11, H12, H22 on every row in its frame (the
+/// vt frame with texture coordinates, the edge frame without), from the jumps of the first
+/// differences across the triangle's edges (operators.cpp says how): a mesh then bends by the
+/// grid's energy, anisotropic xi included where the frame is the vt one. A sliver whose three
+/// edges measure curvature ill-conditioned (a UV sphere's pole triangles) gets empty
+/// second-difference rows: no bending there, as a grid's pole rows have none.
 DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest,
                                    const std::vector<std::vector<Eigen::Vector2d>>* face_uv = nullptr, bool with_bending = false);
 

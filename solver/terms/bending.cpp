@@ -39,6 +39,7 @@ BendingTerm::BendingTerm(std::shared_ptr<const DifferenceOperators> ops, Eigen::
                          std::optional<double> constant_beta, BendingForm form, const Points& rest, FaceList faces)
     : ops_(std::move(ops)), xi_(std::move(xi)), constant_beta_(constant_beta), form_(form), faces_(std::move(faces)) {
   if (!ops_->has_bending) throw Error("bending requested but the operators were built without it");
+  if (form_ == BendingForm::hinges) throw Error("hinge bending is HingeBendingTerm's, not the second differences'");
   if (xi_.rows() != static_cast<Eigen::Index>(ops_->num_rows()))
     throw Error("material's bending values do not match the quadrature points");
   B0_ = curvature(rest);

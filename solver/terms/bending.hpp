@@ -26,10 +26,14 @@
 
 namespace malha {
 
-enum class BendingForm { energy, paper };
+/// Which bending: the energy form (grids and meshes alike), the paper's form (grids only), or
+/// the discrete-shell hinges (imported meshes only; HingeBendingTerm, not this class).
+enum class BendingForm { energy, paper, hinges };
 template <>
 struct EnumNames<BendingForm> {
-  static constexpr std::pair<BendingForm, const char*> table[] = {{BendingForm::energy, "energy"}, {BendingForm::paper, "paper"}};
+  static constexpr std::pair<BendingForm, const char*> table[] = {{BendingForm::energy, "energy"},
+                                                                  {BendingForm::paper, "paper"},
+                                                                  {BendingForm::hinges, "hinges"}};
 };
 
 class BendingTerm final : public ElasticTerm {

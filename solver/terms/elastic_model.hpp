@@ -49,8 +49,8 @@ class ElasticModel {
  public:
   /// `rest` gives G0 and B0; `faces` supply normals for curvature. Throws Error when the
   /// material's size does not match the operators or bending is asked of operators without it.
-  /// `mesh_bending`: the bending of an imported mesh, which has no second differences (its
-  /// hinges, or its curvature tensor in the vt frame; null: none).
+  /// `mesh_bending`: an imported mesh's bending other than the second differences (its hinges,
+  /// where its scene names them; null: none).
   ElasticModel(DifferenceOperators ops, Material material, const Points& rest, FaceList faces,
                std::unique_ptr<ElasticTerm> mesh_bending = nullptr);
 
@@ -58,11 +58,11 @@ class ElasticModel {
   const DifferenceOperators& operators() const { return *ops_; }
   bool has_bending() const { return bending_ != nullptr || mesh_bending_ != nullptr; }
   const StretchTerm& stretch() const { return *stretch_; }
-  /// The second-difference bending term (grids, and UV-mapped meshes with an anisotropic xi), or
+  /// The second-difference bending term (grids and imported meshes), or
   /// null when the scene has none (then it costs nothing).
   const BendingTerm* bending() const { return bending_.get(); }
-  /// An imported mesh's hinge-based bending term, or null (a UV-mapped mesh with an anisotropic
-  /// xi bends by second differences: bending()).
+  /// An imported mesh's hinge-based bending term, or null (meshes bend by second differences,
+  /// bending(), unless their scene names the hinges).
   const ElasticTerm* mesh_bending() const { return mesh_bending_.get(); }
   /// An imported mesh's hinge bending, or null.
   const HingeBendingTerm* hinges() const { return dynamic_cast<const HingeBendingTerm*>(mesh_bending_.get()); }

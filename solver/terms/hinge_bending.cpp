@@ -13,7 +13,10 @@ HingeBendingTerm::HingeBendingTerm(const FaceList& faces, const Points& rest, co
   for (const HingeSet::Hinge& h : set_.hinges()) {
     const double a0 = set_.area_vector(h.face[0], rest).norm(), a1 = set_.area_vector(h.face[1], rest).norm();
     const double length2 = (rest.row(h.tip) - rest.row(h.tail)).squaredNorm();
-    stiffness_.push_back(h.weight * 0.5 * (xi[h.tail] + xi[h.tip]) * 3.0 * length2 / (a0 + a1));
+    // |e|^2 / (2 (A + A')): a regular triangle or quad mesh rolled about one of its edge
+    // directions then stores the grid's 1/2 xi kappa^2 per unit area (one bent edge per cell,
+    // theta = kappa h, A + A' = h^2); about other directions it stores more (MODEL.md).
+    stiffness_.push_back(h.weight * 0.5 * (xi[h.tail] + xi[h.tip]) * 0.5 * length2 / (a0 + a1));
     rest_area2_.push_back({a0 * a0, a1 * a1});
   }
 }

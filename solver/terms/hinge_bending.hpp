@@ -1,7 +1,8 @@
 #pragma once
-// Bending of an imported mesh (a general polygon mesh has no second differences): the
-// discrete-shell hinge energy (Grinspun et al. 2003),
-//   E = sum_edges k_e Phi_e (theta_e - theta0_e)^2,   k_e = xi * 3 |e0|^2 / (A0 + A0'),
+// The bending an imported mesh's scene names with "bending": "hinges" (meshes bend by the
+// grid's energy on second differences otherwise): the discrete-shell hinge energy (Grinspun
+// et al. 2003),
+//   E = sum_edges k_e Phi_e (theta_e - theta0_e)^2,   k_e = xi * |e0|^2 / (2 (A0 + A0')),
 // theta_e the signed angle between the unit normals of the edge's two triangles and theta0_e
 // its rest value; Phi_e is 1 unless a triangle has lost most of its area, and then fades the
 // hinge out (hinge_bending.cpp says why). A polygon mesh takes the mean of the energies of its triangulations (a

@@ -69,6 +69,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{R"({"surface": {"rows": 1}})", "surface.rows: value 1 out of range"},
         BadScene{R"({"surface": {"kind": "cube"}})", "surface.kind: 'cube' is not one of"},
         BadScene{R"({"surface": {}, "material": {"eta": -0.3}})", "material.eta: must be >= 0"},
+        BadScene{R"({"surface": {}, "material": {"xi": 0.1, "bending": "hinges"}})",
+                 "s.json: material.bending: hinges belong to imported meshes"},
         BadScene{R"({"surface": {}, "fixed": [{"node": [0, 0]}, {"node": [1]}]})", "fixed[1].node: expected [m, n]"},
         BadScene{R"({"surface": {}, "fixed": [{"node": [40, 0]}]})", "fixed[0].node: [40, 0] is outside"},
         BadScene{R"({"surface": {}, "fixed": [{"vertex": 1, "node": [0, 0]}]})", "fixed[0]: give exactly one of"},

@@ -5,6 +5,8 @@
 
 #include <Eigen/SVD>
 #include <cmath>
+#include <cstdio>
+#include <tuple>
 
 #include "malha/solver/simulation.hpp"
 #include "tests/solver/problems.hpp"
@@ -35,22 +37,23 @@ double cantilever_tip(int n, double xi, const char* integrator, double dt, doubl
   return tip;
 }
 
-TEST(Bending, ClampedPlateIsACantileverThatConvergesToEulerBernoulli) {
+TEST(Bending, ClampedPlateIsACantileverNearEulerBernoulli) {
   // Cylindrical bending along a1 with energy 1/2 xi B11^2 per unit area: a beam of stiffness
-  // D = xi per unit width under q = density * g, clamped at the second row (length L = 1 - h):
-  // tip deflection q L^4 / (8 D).
+  // D = xi per unit width under q = density * g, clamped by two fixed rows (the clamp line
+  // midway between them, L = 1 - h/2): tip deflection q L^4 / (8 D). The same plate as meshes:
+  // tests/solver/terms/cantilever_test.cpp.
   const double xi = 0.25, q = 0.02 * 9.8;
   auto ratio = [&](int n, double tip) {
-    const double L = 1.0 - 1.0 / (n - 1);
+    const double L = 1.0 - 0.5 / (n - 1);
     return tip / (-q * std::pow(L, 4) / (8 * xi));
   };
   const double coarse = ratio(9, cantilever_tip(9, xi, "paper", 0.002, 6.0));
   const double fine = ratio(17, cantilever_tip(17, xi, "paper", 0.002, 6.0));
   RecordProperty("tip_over_euler_bernoulli", std::to_string(coarse) + " " + std::to_string(fine));
-  // Measured 1.313 and 1.150 (and 1.082 at 33 x 33): first order in h toward 1.
-  EXPECT_NEAR(coarse, 1.313, 0.01);
-  EXPECT_NEAR(fine, 1.150, 0.01);
-  EXPECT_NEAR(std::log2((coarse - 1) / (fine - 1)), 1.06, 0.15) << "order in h";
+  // Measured 0.9962 and 1.0090 (1.0150 at 33 x 33), as the implicit integrator's there; the
+  // limit near 1.02 is the 10% sag's and the stretch's, not the discretisation's.
+  EXPECT_NEAR(coarse, 0.9962, 0.001);
+  EXPECT_NEAR(fine, 1.0090, 0.001);
   // Without bending the plate hangs from its clamp like cloth, a metre down.
   EXPECT_LT(cantilever_tip(9, 0.0, "paper", 0.002, 3.0), -0.8);
   // The implicit integrator reaches the same equilibrium.
@@ -86,9 +89,10 @@ namespace malha {
 namespace {
 
 // Height of the imported UV sphere (radius 1) hung from its vertex 0 after 5 s.
-double hung_sphere_height(double xi, const char* integrator, double dt) {
+double hung_sphere_height(double xi, const char* integrator, double dt, const char* form = "energy") {
   const auto p = testing::problem_from_json(std::string(R"({"surface": {"mesh": "uv_sphere_seams.obj"},
-    "material": {"xi": )") + std::to_string(xi) + R"(, "eta": 1.0, "density": 0.02, "damping": 0.2}, "dt": )" +
+    "material": {"xi": )") + std::to_string(xi) + R"(, "bending": ")" + form +
+                                                R"(", "eta": 1.0, "density": 0.02, "damping": 0.2}, "dt": )" +
                                                 std::to_string(dt) + R"(, "integrator": ")" + integrator +
                                                 R"(", "fixed": [{"vertex": 0}]})",
                                             std::string(MALHA_DATA_DIR) + "/t.json");
@@ -99,17 +103,22 @@ double hung_sphere_height(double xi, const char* integrator, double dt) {
   return x.R.col(1).maxCoeff() - x.R.col(1).minCoeff();
 }
 
-TEST(Bending, ImportedMeshBendsAtItsHingesWithBothIntegrators) {
+TEST(Bending, ImportedMeshBendsWithBothIntegrators) {
   // Hung from one vertex the membrane sphere stretches into a 3.26 m bag; bending holds it
-  // rounder (measured 2.83 m at xi = 0.01, 2.40 m at xi = 0.1, its quads bending as the mean
-  // of their two triangulations), and the implicit integrator comes to the same equilibrium
-  // as the paper's scheme.
+  // rounder, its quads bending as the mean of their triangulations: by second differences
+  // (the default) 2.869 m at xi = 0.01 and 2.793 m at xi = 0.1, by hinges 2.866 m and 2.795 m
+  // (one xi, one rigidity: the two models agree within 3 mm). The implicit integrator comes to
+  // the same equilibrium as the paper's scheme.
   const double membrane = hung_sphere_height(0.0, "paper", 0.005);
-  const double soft = hung_sphere_height(0.01, "paper", 0.005), stiff = hung_sphere_height(0.1, "paper", 0.005);
   EXPECT_NEAR(membrane, 3.26, 0.02);
-  EXPECT_NEAR(soft, 2.828, 0.005);
-  EXPECT_NEAR(stiff, 2.399, 0.005);
-  EXPECT_NEAR(hung_sphere_height(0.1, "implicit", 0.02), stiff, 1e-5);
+  for (const auto& [form, soft_height, stiff_height] :
+       {std::tuple<const char*, double, double>{"energy", 2.869, 2.793}, {"hinges", 2.866, 2.795}}) {
+    SCOPED_TRACE(form);
+    const double soft = hung_sphere_height(0.01, "paper", 0.005, form), stiff = hung_sphere_height(0.1, "paper", 0.005, form);
+    EXPECT_NEAR(soft, soft_height, 0.005);
+    EXPECT_NEAR(stiff, stiff_height, 0.005);
+    EXPECT_NEAR(hung_sphere_height(0.1, "implicit", 0.02, form), stiff, 1e-5);
+  }
 }
 
 }  // namespace

@@ -42,7 +42,8 @@ Eigen::VectorXd flat(const Points& P) {
 }
 
 TEST(MeshSurfaces, EveryDataMeshIsForceFreeAtRestAndUnderRigidMotions) {
-  // Stretch and hinge bending, in uv mode (an anisotropic material) where the file has vt.
+  // Stretch and bending (the energy form on second differences, and the hinges by name), in
+  // uv mode (an anisotropic material) where the file has vt.
   // The reference scale is the force of a 1% uniform stretch of the same mesh: at rest the
   // force is below that of a 1e-12 strain, rigidly moved below that of a 1e-10 strain (the
   // rounding of coordinates near 1 on triangles 0.03 across; measured up to 7e-12).
@@ -52,14 +53,17 @@ TEST(MeshSurfaces, EveryDataMeshIsForceFreeAtRestAndUnderRigidMotions) {
     if (entry.path().extension() != ".obj" && entry.path().extension() != ".off") continue;
     SCOPED_TRACE(file);
     const bool uv = has_uv(file);
-    // Hinges (one xi) on every mesh; second differences in the vt frame (xi a tensor) where it has vt.
-    for (const char* xi : {"0.01", "[0.02, 0.004, 0.01]"}) {
+    // One xi on every mesh, by second differences and by hinges; xi a tensor in the vt frame
+    // where it has vt.
+    for (const char* xi : {"0.01", "0.01, \"bending\": \"hinges\"", "[0.02, 0.004, 0.01]"}) {
     if (xi[0] == '[' && !uv) continue;
     SCOPED_TRACE(xi);
     const ProblemPtr p = testing::problem_from_json(R"({"surface": )" + surface_json(file, uv) + R"(, "material": {"eta": )" +
                                                     (uv ? "[0.6, 0.2, 1.4]" : "0.8") + R"(, "xi": )" + xi + "}}");
     ASSERT_TRUE(p->elastic->has_bending());
-    ASSERT_EQ(p->elastic->bending() != nullptr, xi[0] == '[');
+    const bool hinges = std::string(xi).find("hinges") != std::string::npos;
+    ASSERT_EQ(p->elastic->bending() != nullptr, !hinges);
+    ASSERT_EQ(p->elastic->hinges() != nullptr, hinges);
     const ElasticModel& e = *p->elastic;
     const double scale = e.elastic_force(1.01 * p->rest).cwiseAbs().maxCoeff();
     ASSERT_GT(scale, 0);
@@ -77,8 +81,11 @@ TEST(MeshSurfaces, EveryDataMeshIsForceFreeAtRestAndUnderRigidMotions) {
 }
 
 // The eigenvalues of the Hessian of the elastic energy at rest, every DOF free, ascending,
-// over the largest.
-Eigen::VectorXd rest_spectrum(const ProblemPtr& p) {
+// over the largest. With `frozen_normals` (the bending energy's Hessian at the step's frozen
+// normals, which a rotation of a curved rest shape turns away from: n0 . H (w x r0) != 0 where
+// H r0 has a tangential part) only the translations are asserted null, and the rotations'
+// Rayleigh quotients (over the largest eigenvalue) go to `rotation_stiffness`.
+Eigen::VectorXd rest_spectrum(const ProblemPtr& p, bool frozen_normals = false, double* rotation_stiffness = nullptr) {
   const ElasticModel& e = *p->elastic;
   const int n = static_cast<int>(p->rest.rows());
   std::vector<int> all(static_cast<std::size_t>(n));
@@ -96,9 +103,14 @@ Eigen::VectorXd rest_spectrum(const ProblemPtr& p) {
       for (int i = 0; i < n; ++i)
         mode.row(i) = Eigen::Vector3d::Unit(k - 3).cross(Eigen::Vector3d(p->rest.row(i).transpose())).transpose();
     const Eigen::VectorXd v = flat(mode);
+    if (frozen_normals && k >= 3) {
+      *rotation_stiffness = std::max(*rotation_stiffness, v.dot(dense * v) / v.squaredNorm());
+      continue;
+    }
     EXPECT_LT((dense * v).norm(), 1e-10 * dense.norm() * v.norm()) << "rigid mode " << k;
   }
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(dense, Eigen::EigenvaluesOnly);
+  if (rotation_stiffness) *rotation_stiffness /= eig.eigenvalues().maxCoeff();
   return eig.eigenvalues() / eig.eigenvalues().maxCoeff();
 }
 
@@ -125,15 +137,27 @@ TEST(MeshSurfaces, RestStiffnessHasOnlyTheSixRigidModesAsItsNullSpace) {
                                 {"uv_sphere", exported_grid(sphere).soup, true}};
   for (const Case& c : cases) {
     const std::string file = write_temp(std::string(c.name) + (c.uv ? ".obj" : ".off"), c.soup);
-    for (const char* xi : {"0", "0.01"}) {
+    for (const char* xi : {"0", "0.01, \"bending\": \"hinges\"", "0.01"}) {
       SCOPED_TRACE(std::string(c.name) + " xi " + xi);
+      const bool frozen_normals = std::string(xi) == "0.01";
+      double rotation = 0;
       const Eigen::VectorXd s = rest_spectrum(testing::problem_from_json(
           R"({"surface": )" + surface_json(file, c.uv) + R"(, "material": {"eta": )" + (c.uv ? "[0.6, 0.2, 1.4]" : "0.8") +
-          R"(, "xi": )" + xi + "}}"));
+          R"(, "xi": )" + xi + "}}"), frozen_normals, frozen_normals ? &rotation : nullptr);
       const long zero = (s.array() < 1e-10).count();
-      std::printf("%-17s xi %-5s %4ld DOFs: %ld zero, |lambda_1..6| <= %.1e, lambda_7 = %.2e, next %.2e (of the largest)\n", c.name, xi,
-                  static_cast<long>(s.size()), zero, s.head(6).cwiseAbs().maxCoeff(), s[6], s[zero]);
+      std::printf("%-17s xi %-22s %4ld DOFs: %ld zero, |lambda_1..%d| <= %.1e, next %.2e, rotations %.1e (of the largest)\n", c.name,
+                  xi, static_cast<long>(s.size()), zero, frozen_normals ? 3 : 6, s.head(frozen_normals ? 3 : 6).cwiseAbs().maxCoeff(),
+                  s[zero], rotation);
       EXPECT_GT(s.minCoeff(), -1e-12) << "positive semi-definite";
+      if (frozen_normals) {
+        // Translations exact; the rotations' stiffness (measured 5e-5 to 3e-3 of the largest)
+        // is the frozen normals' and falls with refinement
+        // (MeshSurfaces.FrozenNormalsResistRotationLessOnFinerMeshes).
+        EXPECT_LT(s.head(3).cwiseAbs().maxCoeff(), 1e-12);
+        EXPECT_EQ(zero, 3);
+        EXPECT_GT(rotation, 0.0);
+        continue;
+      }
       EXPECT_LT(s.head(6).cwiseAbs().maxCoeff(), 1e-12);
       // A torus of revolution's grid is made of planar trapezoids, and as a membrane it has one
       // infinitesimal flex beyond the rigid motions (lambda_7 = 1e-16, lambda_8 = 1.1e-4):
@@ -391,6 +415,29 @@ TEST(MeshSurfaces, ShellsMayHaveOppositeVtOrientations) {
   const Points a = r.state.R.topRows(n), b = r.state.R.bottomRows(n).rowwise() - Eigen::RowVector3d(3, 0, 0);
   EXPECT_GT((a - r.setup->rest.topRows(n)).cwiseAbs().maxCoeff(), 0.01) << "inflated";
   EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+}  // namespace
+}  // namespace malha
+
+namespace malha {
+namespace {
+
+TEST(MeshSurfaces, FrozenNormalsResistRotationLessOnFinerMeshes) {
+  // The bending energy's Hessian at frozen normals is not zero along a rotation of a curved
+  // rest shape. Against the softest real deformation (lambda_7) that stiffness, measured on an
+  // irregular sphere of 4, 6 and 8 rings: 1.21e-2, 4.36e-3, 3.82e-3 (and 1.7e-3 at 16 rings).
+  std::vector<double> ratio;
+  for (int rings : {4, 8}) {
+    const std::string file = write_temp("frozen_normals_sphere.off", irregular_sphere(rings, 0.5, 7));
+    double rotation = 0;
+    const Eigen::VectorXd s = rest_spectrum(
+        testing::problem_from_json(R"({"surface": )" + surface_json(file, false) + R"(, "material": {"eta": 0.8, "xi": 0.01}})"), true,
+        &rotation);
+    ratio.push_back(rotation / s[6]);
+  }
+  EXPECT_NEAR(ratio[0], 1.21e-2, 0.1e-2);
+  EXPECT_NEAR(ratio[1], 3.82e-3, 0.2e-3);
 }
 
 }  // namespace

@@ -237,6 +237,27 @@ TEST(Terms, BendingEnergyIsAPotentialWithItsNormalsFrozen) {
   }
 }
 
+TEST(Terms, BendingEnergyOfImportedMeshesIsAPotentialWithItsNormalsFrozen) {
+  // The grid's energy form on a mesh's second differences in its edge frames (one xi): closed
+  // triangles (the tetrahedron), an open sheet, quads (the cube, the UV sphere without its vt).
+  for (const char* mesh : {"tetrahedron.obj", "sheet.obj", "cube.off", "uv_sphere_seams.obj"}) {
+    SCOPED_TRACE(mesh);
+    const ProblemPtr p = testing::problem_from_json(std::string(R"({"surface": {"mesh": ")") + mesh + R"("}, "material": {"xi": 0.7}})",
+                                                    std::string(MALHA_DATA_DIR) + "/t.json");
+    ASSERT_NE(p->elastic->bending(), nullptr);
+    EXPECT_EQ(p->elastic->mesh_bending(), nullptr) << "hinges only by name";
+    const BendingTerm& b = *p->elastic->bending();
+    const Points R = perturbed(p->rest, 0.03, 23);
+    expect_step_potential(b, R, b.freeze(perturbed(p->rest, 0.03, 29)));
+    expect_lagged_matrix_gives_force(b, p->elastic->pattern(), R);
+    expect_hessian_is_jacobian(b, p->elastic->pattern(), R);
+    const Eigen::Matrix3d Q = Eigen::AngleAxisd(1.1, Eigen::Vector3d(-1, 2, 3).normalized()).toRotationMatrix();
+    const Points moved = (p->rest * Q.transpose()).rowwise() + Eigen::RowVector3d(0.5, -0.2, 0.3);
+    EXPECT_LT(force_of(b, moved).cwiseAbs().maxCoeff(), 1e-12) << "a rigid motion of the rest shape is not bent";
+    EXPECT_GT(force_of(b, R).cwiseAbs().maxCoeff(), 1e-3) << "a perturbed one is";
+  }
+}
+
 TEST(Terms, BendingEnergyRestoresABumpOfEitherSign) {
   // A flat sheet with its centre node lifted or pushed by 0.01: the paper's xi-bending pushes
   // one sign further out (its force is quadratic in curvature); the energy's force restores both.
@@ -302,10 +323,10 @@ namespace {
 TEST(Terms, HingeBendingOfImportedMeshesIsAPotential) {
   // Triangles (the tetrahedron, the open sheet) and quads (the UV sphere, the cube: each face's
   // normal from its vector area), perturbed away from rest.
-  for (const char* json : {R"({"surface": {"mesh": "tetrahedron.obj"}, "material": {"xi": 0.7}})",
-                           R"({"surface": {"mesh": "sheet.obj"}, "material": {"xi": 0.7}})",
-                           R"({"surface": {"mesh": "uv_sphere_seams.obj"}, "material": {"xi": 0.7}})",
-                           R"({"surface": {"mesh": "cube.off"}, "material": {"xi": 0.7}})"}) {
+  for (const char* json : {R"({"surface": {"mesh": "tetrahedron.obj"}, "material": {"xi": 0.7, "bending": "hinges"}})",
+                           R"({"surface": {"mesh": "sheet.obj"}, "material": {"xi": 0.7, "bending": "hinges"}})",
+                           R"({"surface": {"mesh": "uv_sphere_seams.obj"}, "material": {"xi": 0.7, "bending": "hinges"}})",
+                           R"({"surface": {"mesh": "cube.off"}, "material": {"xi": 0.7, "bending": "hinges"}})"}) {
     SCOPED_TRACE(json);
     const ProblemPtr p = testing::problem_from_json(json, std::string(MALHA_DATA_DIR) + "/t.json");
     ASSERT_NE(p->elastic->hinges(), nullptr);
