@@ -407,6 +407,17 @@ Scene parse(const std::string& text, const std::string& name, const PolygonSoup*
     read_path(r, r.path(), spec.times, spec.offsets);
     p.fixed.push_back(spec);
   });
+  each("clamp", [&](ObjectReader& r) {
+    ProblemOptions::Clamp c;
+    if (r.has("row")) {
+      if (r.has("node") || r.has("vertex") || r.has("nearest")) r.fail("give either 'row': m or one node reference, not both");
+      c.at.key_path = r.path();
+      c.row = r.integer("row", 0, 0, 1L << 31);
+    } else {
+      c.at = node_ref(r, r.path());
+    }
+    p.clamps.push_back(c);
+  });
   each("obstacles", [&](ObjectReader& r) { p.obstacles.push_back(read_obstacle(r)); });
   p.initial_velocity = top.vec3("initial_velocity", p.initial_velocity);
   p.max_substeps = top.integer("max_substeps", p.max_substeps, 1, 1000000000);

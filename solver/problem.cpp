@@ -186,6 +186,44 @@ std::vector<std::vector<Eigen::Vector2d>> mesh_texture_coordinates(const MeshSur
   return out;
 }
 
+// The clamps' nodes and every node they share a face with, held at rest, after the fixed
+// points (a fixed point on a clamped node is refused: one of them would be ignored).
+template <class Resolve>
+void add_clamps(const std::vector<ProblemOptions::Clamp>& clamps, const Problem& s, const Resolve& resolve,
+                std::vector<FixedPoint>& fixed) {
+  if (clamps.empty()) return;
+  const std::size_t n = static_cast<std::size_t>(s.rest.rows());
+  std::vector<std::vector<std::uint32_t>> faces_of(n);
+  for (std::uint32_t f = 0; f < s.faces.num_faces(); ++f)
+    for (const std::uint32_t* v = s.faces.face_begin(f); v != s.faces.face_end(f); ++v) faces_of[*v].push_back(f);
+  std::vector<char> held(n, 0);
+  std::vector<std::string> by(n);  // which clamp holds each node first
+  for (const FixedPoint& q : fixed) held[q.dof] = 1;
+  std::vector<std::uint32_t> named;
+  for (const ProblemOptions::Clamp& c : clamps) {
+    named.clear();
+    if (c.row) {
+      if (!s.grid) throw OptionError(c.at.key_path + ".row", "grid rows need a generated surface; name vertices");
+      const GridSurface& g = *s.grid;
+      if (*c.row >= g.node_rows)
+        throw OptionError(c.at.key_path + ".row", std::to_string(*c.row) + " is outside the grid's " + std::to_string(g.node_rows) + " rows");
+      for (int k = 0; k < g.node_cols; ++k) named.push_back(g.vertex(static_cast<int>(*c.row), k).idx());
+    } else {
+      named.push_back(resolve(c.at));
+    }
+    for (std::uint32_t v : named)
+      for (std::uint32_t f : faces_of[v])
+        for (const std::uint32_t* w = s.faces.face_begin(f); w != s.faces.face_end(f); ++w) {
+          if (by[*w].empty() && held[*w])
+            throw OptionError(c.at.key_path, "holds a vertex (" + std::to_string(*w) + ") that a fixed point already holds");
+          if (held[*w]) continue;
+          held[*w] = 1;
+          by[*w] = c.at.key_path;
+          fixed.push_back({*w, Trajectory(s.rest.row(*w))});
+        }
+  }
+}
+
 }  // namespace
 
 std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
@@ -369,6 +407,7 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
       }
     }
   }
+  add_clamps(o.clamps, s, resolve, fixed);
   s.fixed = FixedPoints(std::move(fixed), n);
   for (const ObstacleOptions& ob : o.obstacles) s.obstacles.push_back(build_obstacle(ob));
   s.initial_velocity = row3(o.initial_velocity);

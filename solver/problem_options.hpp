@@ -128,6 +128,14 @@ struct ProblemOptions {
   double pressure = 0;
   std::vector<ForceOptions> forces;
   std::vector<FixedOptions> fixed;
+  /// Clamps: each node named (or, with `row`, every node of a grid row) is held at rest with
+  /// every node it shares a face with, so that position and tangent are both held (a fixed
+  /// row alone is a hinge). On a grid's edge row the clamp line is half a spacing inward.
+  struct Clamp {
+    NodeRef at;
+    std::optional<long> row;  ///< a whole grid row in place of `at`
+  };
+  std::vector<Clamp> clamps;
   std::vector<ObstacleOptions> obstacles;
   std::array<double, 3> initial_velocity{0, 0, 0};
   IntegratorKind integrator = IntegratorKind::paper;

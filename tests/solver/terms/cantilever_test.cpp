@@ -44,17 +44,28 @@ PolygonSoup plate_soup(int n, Plate kind) {
   return soup;
 }
 
+// How the plate's end is held: rows n-1 and n-2 fixed, row n-1 clamped (the same nodes, by
+// the scene's "clamp"), or row n-1 fixed alone (a hinge).
+enum class Hold { two_rows, clamp, one_row };
+
 // Tip deflection over Euler-Bernoulli's q L^4 / (8 D) after the plate settles.
-double tip_over_euler_bernoulli(int n, Plate kind, const char* bending = "energy") {
+double tip_over_euler_bernoulli(int n, Plate kind, const char* bending = "energy", Hold hold = Hold::two_rows) {
   const double xi = 0.25, q = 0.02 * 9.8, h = 1.0 / (n - 1), L = 1.0 - h / 2;
-  std::string fixed;
-  for (int m : {n - 1, n - 2})
+  std::string held;
+  for (int m : {n - 1, n - 2}) {
+    if (m == n - 2 && hold != Hold::two_rows) continue;
+    if (hold == Hold::clamp && kind == Plate::grid) {
+      held = "{\"row\": " + std::to_string(m) + "}";
+      continue;
+    }
     for (int c = 0; c < n; ++c)
-      fixed += std::string(fixed.empty() ? "" : ", ") +
-               (kind == Plate::grid ? "{\"node\": [" + std::to_string(m) + ", " + std::to_string(c) + "]}"
-                                    : "{\"vertex\": " + std::to_string(m * n + c) + "}");
+      held += std::string(held.empty() ? "" : ", ") +
+              (kind == Plate::grid ? "{\"node\": [" + std::to_string(m) + ", " + std::to_string(c) + "]}"
+                                   : "{\"vertex\": " + std::to_string(m * n + c) + "}");
+  }
   const std::string common = R"(, "material": {"xi": 0.25, "density": 0.02, "damping": 0.2, "bending": ")" + std::string(bending) +
-                             R"("}, "integrator": "implicit", "dt": 0.02, "fixed": [)" + fixed + "]}";
+                             R"("}, "integrator": "implicit", "dt": 0.02, ")" + (hold == Hold::clamp ? "clamp" : "fixed") + R"(": [)" +
+                             held + "]}";
   std::shared_ptr<const Problem> p;
   if (kind == Plate::grid)
     p = testing::problem_from_json(R"({"surface": {"kind": "plane", "rows": )" + std::to_string(n) + R"(, "cols": )" +
@@ -66,7 +77,9 @@ double tip_over_euler_bernoulli(int n, Plate kind, const char* bending = "energy
   Simulation sim(p);
   State x = p->initial_state();
   for (int k = 0; k < 400; ++k) sim.advance(x);  // 8 s
-  EXPECT_LT(testing::kinetic_energy(*p, x.V), 1e-12) << "settled";
+  if (hold != Hold::one_row) {
+    EXPECT_LT(testing::kinetic_energy(*p, x.V), 1e-12) << "settled";
+  }
   double tip = 0;
   if (kind == Plate::grid)
     for (int c = 0; c < n; ++c) tip = std::min(tip, x.R(p->grid->vertex(0, c).idx(), 1));
@@ -90,6 +103,18 @@ TEST(Cantilever, OneXiIsOneRigidityOnGridsAndRegularMeshes) {
     const double coarse = tip_over_euler_bernoulli(9, c.kind), fine = tip_over_euler_bernoulli(17, c.kind);
     EXPECT_NEAR(coarse, c.coarse, 0.001);
     EXPECT_NEAR(fine, c.fine, 0.001);
+  }
+}
+
+TEST(Cantilever, AClampHoldsTheTangentAndAFixedRowIsAHinge) {
+  // "clamp" on the end row holds it and the row beside it, the same nodes as two fixed rows:
+  // the same sag to the last bit, on the grid (by "row") and on a mesh (by vertices). One
+  // fixed row leaves the plate free to turn about it: it swings down and hangs from it (after
+  // 8 s the tip is 1.13 m down, still swinging, 14.9 times Euler-Bernoulli's sag).
+  for (Plate kind : {Plate::grid, Plate::triangles}) {
+    SCOPED_TRACE(static_cast<int>(kind));
+    EXPECT_EQ(tip_over_euler_bernoulli(9, kind, "energy", Hold::clamp), tip_over_euler_bernoulli(9, kind));
+    EXPECT_GT(tip_over_euler_bernoulli(9, kind, "energy", Hold::one_row), 10.0);
   }
 }
 
