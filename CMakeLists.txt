@@ -124,6 +124,7 @@ add_library(malha_solver
   solver/linear/linear_solver.cpp
   solver/linear/conjugate_gradients.cpp
   solver/problem.cpp
+  solver/initial_conditions.cpp
   solver/parallel.cpp
   solver/memory_limit.cpp
   solver/energy_balance.cpp

@@ -322,6 +322,28 @@ void read_material(ObjectReader r, MaterialOptions& s) {
   r.finish();
 }
 
+// "initial": {"velocity": [x, y, z] or {"per_node": [[vx, vy, vz], ...]}, "angular_velocity",
+// "about", "shape": a mesh file}. The shape file is read with the scene's other files, last.
+void read_initial(ObjectReader r, InitialOptions& o, std::string& shape_file) {
+  if (r.has("velocity") && r.get("velocity").is_object()) {
+    const json& v = r.get("velocity");
+    if (v.size() != 1 || !v.contains("per_node") || !v["per_node"].is_array() || v["per_node"].empty())
+      r.fail("expected [vx, vy, vz] or {\"per_node\": [[vx, vy, vz], ...]}", "velocity");
+    for (std::size_t i = 0; i < v["per_node"].size(); ++i)
+      o.velocity_per_node.push_back(r.to_vec3(v["per_node"][i], r.join("velocity.per_node[" + std::to_string(i) + "]")));
+  } else {
+    o.velocity = r.vec3("velocity", o.velocity);
+  }
+  o.angular_velocity = r.vec3("angular_velocity", o.angular_velocity);
+  if (r.has("about")) o.about = r.vec3("about", {});
+  if (r.has("shape")) {
+    const json& f = r.get("shape");
+    if (!f.is_string() || f.get<std::string>().empty()) r.fail("expected a mesh file (.obj or .off) in the surface's vertex layout", "shape");
+    shape_file = beside(r.file(), f.get<std::string>());
+  }
+  r.finish();
+}
+
 }  // namespace
 
 namespace {
@@ -419,7 +441,12 @@ Scene parse(const std::string& text, const std::string& name, const PolygonSoup*
     p.clamps.push_back(c);
   });
   each("obstacles", [&](ObjectReader& r) { p.obstacles.push_back(read_obstacle(r)); });
-  p.initial_velocity = top.vec3("initial_velocity", p.initial_velocity);
+  std::string shape_file;
+  if (top.has("initial")) {
+    if (top.has("initial_velocity")) top.fail("give the initial velocity once: initial.velocity, or initial_velocity (the older name)");
+    read_initial(ObjectReader(top.get("initial"), "initial", name), p.initial, shape_file);
+  }
+  p.initial.velocity = top.vec3("initial_velocity", p.initial.velocity);
   p.max_substeps = top.integer("max_substeps", p.max_substeps, 1, 1000000000);
   each("forces", [&](ObjectReader& r) {
     ForceOptions spec;
@@ -458,6 +485,10 @@ Scene parse(const std::string& text, const std::string& name, const PolygonSoup*
   }
   for (ObstacleOptions& o : p.obstacles)
     if (o.shape == ObstacleShape::mesh) o.mesh = read_mesh(o.mesh_file);
+  if (!shape_file.empty()) {
+    p.initial.shape = read_mesh(shape_file).positions;
+    p.initial.shape_file = shape_file;
+  }
   return s;
 }
 

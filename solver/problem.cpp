@@ -109,8 +109,8 @@ void check_memory(double dofs, bool bending, const std::string& key) {
 }  // namespace
 
 State Problem::initial_state() const {
-  State st{rest, Points::Zero(rest.rows(), 3), 0.0};
-  st.V.rowwise() = initial_velocity;
+  State st{initial_positions.rows() ? initial_positions : rest,
+           initial_velocities.rows() ? initial_velocities : Points::Zero(rest.rows(), 3), 0.0};
   for (const FixedPoint& p : fixed.points()) {
     st.R.row(p.dof) = p.path.at(0.0);
     st.V.row(p.dof).setZero();
@@ -410,7 +410,7 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   add_clamps(o.clamps, s, resolve, fixed);
   s.fixed = FixedPoints(std::move(fixed), n);
   for (const ObstacleOptions& ob : o.obstacles) s.obstacles.push_back(build_obstacle(ob));
-  s.initial_velocity = row3(o.initial_velocity);
+  set_initial_conditions(o.initial, layout_dof, s);
   if (o.max_substeps < 1) throw OptionError("max_substeps", "must be >= 1");
   s.max_substeps = o.max_substeps;
 

@@ -57,14 +57,15 @@ struct Problem {
   FixedPoints fixed;
   std::vector<Obstacle> obstacles;
   long max_substeps = 10000;  ///< most substeps one step may take near obstacles
-  Eigen::RowVector3d initial_velocity = Eigen::RowVector3d::Zero();
+  /// The state at t = 0 (solver/initial_conditions.hpp): the rest shape and no velocity
+  /// unless the scene says otherwise.
+  Points initial_positions, initial_velocities;
 
   // How it is integrated.
   IntegratorOptions integrator;
 
   std::size_t num_dofs() const { return mesh.num_vertices(); }
-  /// Rest positions (fixed points where their paths start) and the initial velocity on every
-  /// free DOF, at t = 0.
+  /// The initial positions and velocities, fixed points where their paths start and still.
   State initial_state() const;
   /// Largest distance between DOFs that coincide at rest (0 when none).
   double max_seam_gap(const Points& R) const;

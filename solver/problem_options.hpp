@@ -10,6 +10,7 @@
 
 #include "malha/solver/contact/obstacle.hpp"
 #include "malha/solver/discretization/lumping.hpp"
+#include "malha/solver/initial_conditions.hpp"
 #include "malha/solver/integrators/integrator_options.hpp"
 #include "malha/solver/terms/bending.hpp"
 #include "malha/topology/grid.hpp"
@@ -137,7 +138,7 @@ struct ProblemOptions {
   };
   std::vector<Clamp> clamps;
   std::vector<ObstacleOptions> obstacles;
-  std::array<double, 3> initial_velocity{0, 0, 0};
+  InitialOptions initial;
   IntegratorKind integrator = IntegratorKind::paper;
   TimeScheme time_scheme = TimeScheme::backward_euler;
   double dt = 0.03;

@@ -57,6 +57,7 @@ add_executable(solver_tests
   solver/terms/membrane_test.cpp
   solver/terms/bending_test.cpp
   solver/terms/cantilever_test.cpp
+  solver/initial_conditions_test.cpp
   solver/terms/row_blocks_test.cpp
   solver/terms/uv_parameters_test.cpp
   solver/terms/mesh_surfaces_test.cpp
