@@ -50,7 +50,7 @@ Points Collisions::forces(const Points& R, const Points& V, const Eigen::VectorX
       const Eigen::Vector3d r = R.row(i).transpose();
       double magnitude = 0;
       Eigen::Vector3d n;
-      if (p.force == ContactForce::samples) {
+      if (p.force != ContactForce::terzopoulos) {
         const SampleContact& c = search.at(k, i);
         if (!c.found) continue;
         // Saturate once the node reaches a sample's centre: deeper makes no sense and would overflow.

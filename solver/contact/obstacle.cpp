@@ -11,6 +11,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iterator>
+#include <vector>
 
 #include "malha/topology/error.hpp"
 
@@ -141,6 +143,32 @@ void Obstacle::set_motion(const std::vector<double>& times, const std::vector<Ei
   motion_ = RigidMotion(times, offsets, rotations, reference_);
 }
 
+bool Obstacle::blend(const Eigen::Vector3d& p, double& distance, Eigen::Vector3d& normal) const {
+  const double radius = std::max(2 * params_.epsilon, 1.1 * (params_.epsilon + params_.cutoff()));
+  std::vector<Index> near;
+  impl_->tree->search(std::back_inserter(near), Ball(Point3(p.x(), p.y(), p.z()), radius, 0.0, Traits(impl_->points.point_map())));
+  if (near.empty()) return false;
+  // Sorted: the sums do not depend on the order the tree reports them in.
+  std::sort(near.begin(), near.end());
+  double weight = 0, sum = 0;
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+  for (const Index& i : near) {
+    const Point3& s = impl_->points.point(i);
+    const Vector3& ns = impl_->points.normal(i);
+    const Eigen::Vector3d d(p.x() - s.x(), p.y() - s.y(), p.z() - s.z()), m(ns.x(), ns.y(), ns.z());
+    const double u = 1 - d.squaredNorm() / (radius * radius);
+    if (u <= 0) continue;
+    const double w = u * u * u * u;
+    weight += w;
+    sum += w * d.dot(m);
+    n += w * m;
+  }
+  if (!(weight > 0) || !(n.norm() > 1e-12 * weight)) return false;
+  distance = sum / weight;
+  normal = n.normalized();
+  return true;
+}
+
 SampleContact Obstacle::nearest(const Eigen::Vector3d& world, double t) const {
   SampleContact c;
   const Eigen::Vector3d p = motion_.to_local(world, t);
@@ -158,6 +186,16 @@ SampleContact Obstacle::nearest(const Eigen::Vector3d& world, double t) const {
   if (it == search.end()) return c;
   const double r = std::sqrt(it->second);
   if (r > reach) return c;
+  if (params_.force == ContactForce::smooth) {
+    double d = 0;
+    Eigen::Vector3d n;
+    if (!blend(p, d, n) || d - params_.epsilon > params_.cutoff()) return c;
+    c.found = true;
+    c.gap = d - params_.epsilon;
+    c.signed_distance = d;
+    c.direction = c.normal = motion_.direction_to_world(n, t);
+    return c;
+  }
   const Point3& s = impl_->points.point(it->first);
   const Vector3& n = impl_->points.normal(it->first);
   c.found = true;
@@ -173,6 +211,9 @@ SampleContact Obstacle::nearest(const Eigen::Vector3d& world, double t) const {
 
 double Obstacle::signed_distance(const Eigen::Vector3d& world, double t) const {
   const Eigen::Vector3d p = motion_.to_local(world, t);
+  double blended = 0;
+  Eigen::Vector3d unused;
+  if (params_.force == ContactForce::smooth && blend(p, blended, unused)) return blended;
   const Distance dist(impl_->points.point_map());
   Neighbour search(*impl_->tree, Point3(p.x(), p.y(), p.z()), 1, 0, true, dist);
   const auto it = search.begin();

@@ -15,18 +15,22 @@ namespace malha {
 
 /// How an obstacle pushes the surface away.
 enum class ContactForce {
+  smooth,       ///< the default: the samples' tangent planes blended (moving least squares) into
+                ///< a smooth distance and normal, the surface offset by epsilon
   samples,      ///< the paper's: a rigid sphere of radius epsilon around every sample
   terzopoulos,  ///< Terzopoulos's: exp(-h(r)/decay) along the deformable surface's own normal,
                 ///< from the implicit function h of an analytic obstacle (sphere, plane)
 };
 template <>
 struct EnumNames<ContactForce> {
-  static constexpr std::pair<ContactForce, const char*> table[] = {{ContactForce::samples, "samples"},
+  static constexpr std::pair<ContactForce, const char*> table[] = {{ContactForce::smooth, "smooth"},
+                                                                   {ContactForce::samples, "samples"},
                                                                    {ContactForce::terzopoulos, "terzopoulos"}};
 };
 
-/// Force constants. Force on a node of mass m at distance d from the nearest sample sphere
-/// (d = |p - s| - epsilon, negative inside it):
+/// Force constants. Force on a node of mass m at distance d from the obstacle offset by
+/// epsilon (`smooth`: d = the blended signed distance - epsilon; `samples`: d = |p - s| -
+/// epsilon from the nearest sample s, negative inside its sphere):
 ///   f = m * strength * (exp(-d / decay) - exp(-cutoff_decays)) along (p - s) / |p - s|
 /// for d < cutoff_decays * decay, zero beyond (the subtraction makes it continuous there).
 /// A node at rest on top of an obstacle sits where f balances gravity:
@@ -37,19 +41,20 @@ struct ContactParameters {
   double decay = 0.0;         ///< exponential length; 0 means epsilon / 10
   double cutoff_decays = 8;   ///< no force beyond this many decay lengths
   double friction = 0;        ///< Coulomb coefficient
-  ContactForce force = ContactForce::samples;
+  ContactForce force = ContactForce::smooth;
 
   double decay_length() const { return decay > 0 ? decay : epsilon / 10; }
   double cutoff() const { return cutoff_decays * decay_length(); }
 };
 
-/// The nearest sample to a query point, within the force's reach.
+/// Where a query point is against the obstacle, within the force's reach: from the nearest
+/// sample s (`samples`), or from the blend of the samples near p (`smooth`).
 struct SampleContact {
   bool found = false;
-  double gap = 0;               ///< |p - s| - epsilon
-  double signed_distance = 0;   ///< (p - s) . n_s: negative behind the sample (inside)
-  Eigen::Vector3d direction{0, 0, 0};  ///< unit vector from the sample towards p
-  Eigen::Vector3d normal{0, 0, 0};
+  double gap = 0;               ///< |p - s| - epsilon, or the blended distance - epsilon
+  double signed_distance = 0;   ///< (p - s) . n_s, or the blend: negative behind (inside)
+  Eigen::Vector3d direction{0, 0, 0};  ///< the force's: from the sample towards p, or the blended normal
+  Eigen::Vector3d normal{0, 0, 0};     ///< n_s, or the blended normal
 };
 
 class Obstacle {
@@ -89,12 +94,15 @@ class Obstacle {
     return motion_.velocity(world, t, dt);
   }
 
-  /// Nearest sample to world point p at time t, if within epsilon + cutoff of its sphere
-  /// (direction and normal in world coordinates).
+  /// Where world point p is at time t, if within epsilon + cutoff of the obstacle (direction
+  /// and normal in world coordinates). `smooth`: every sample within the blend's radius
+  /// (max(2 epsilon, 1.1 reach)) contributes its tangent plane with a compact, smooth weight
+  /// (1 - r^2/radius^2)^4: a plane's blend is the plane itself however it is sampled.
   /// Visits only tree nodes near p; a point outside the bounding box grown by the reach
   /// returns at once.
   SampleContact nearest(const Eigen::Vector3d& p, double t) const;
-  /// Signed distance to the nearest sample's tangent plane (unbounded search), for reports.
+  /// Signed distance (the blend's where samples are near enough, else the nearest sample's
+  /// tangent plane; unbounded search), for reports.
   double signed_distance(const Eigen::Vector3d& p, double t) const;
   /// The implicit function h (signed distance to the analytic surface); nullopt for meshes and boxes.
   std::optional<double> implicit(const Eigen::Vector3d& p, double t) const;
@@ -102,6 +110,9 @@ class Obstacle {
  private:
   struct Impl;
   static Obstacle from_samples(Points samples, Points normals, const ContactParameters& p);
+  /// The blended signed distance and unit normal at local point p; false with no sample within
+  /// the blend's radius (or normals that cancel).
+  bool blend(const Eigen::Vector3d& p, double& distance, Eigen::Vector3d& normal) const;
   std::shared_ptr<const Impl> impl_;
   ContactParameters params_;
   RigidMotion motion_;

@@ -1,0 +1,77 @@
+// A sampled plane is as smooth as a plane: with the default ("smooth") contact force a sheet
+// on a slope obeys Coulomb's law, holding below the friction angle and sliding at
+// g (sin theta - mu cos theta) above it. The paper's nearest-sample force, kept by name, sees
+// the lattice of sample spheres as bumps that act as friction.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+
+#include <Eigen/Core>
+
+#include "malha/solver/simulation.hpp"
+#include "tests/solver/problems.hpp"
+
+namespace malha {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846, kG = 9.8;
+
+// Mean slide down the slope of a 0.3 m sheet resting on a plate (gravity tilted by `degrees`
+// instead, toward `heading` degrees from x in the plate), no air damping: its displacement at
+// 0.2, 0.5 and 0.8 s, and at 0.8 s across the slope.
+std::array<double, 4> slide(double degrees, double friction, const char* force, double heading = 0) {
+  const double th = degrees * kPi / 180, ph = heading * kPi / 180;
+  const Eigen::RowVector3d down(std::cos(ph), 0, std::sin(ph)), across(-std::sin(ph), 0, std::cos(ph));
+  const std::string json = R"({"surface": {"kind": "plane", "rows": 7, "cols": 7, "width": 0.3, "length": 0.3},
+    "material": {"density": 0.02, "damping": 0}, "dt": 0.005,
+    "gravity": [)" + std::to_string(kG * std::sin(th) * down.x()) + ", " + std::to_string(-kG * std::cos(th)) + ", " +
+                           std::to_string(kG * std::sin(th) * down.z()) + R"(],
+    "obstacles": [{"kind": "plane", "point": [0, -0.0292, 0], "normal": [0, 1, 0], "size": 4, "force": ")" + force +
+                           R"(", "epsilon": 0.02, "friction": )" + std::to_string(friction) + "}]}";
+  const auto p = testing::problem_from_json(json);
+  Simulation sim(p);
+  State x = p->initial_state();
+  std::array<double, 4> out{};
+  for (int k = 1, at = 0; at < 3; ++k) {
+    sim.advance(x);
+    if (k != 40 + 60 * at) continue;
+    const Eigen::RowVector3d moved = (x.R - p->rest).colwise().mean();
+    out[static_cast<std::size_t>(at++)] = moved.dot(down);
+    out[3] = moved.dot(across);
+  }
+  EXPECT_GT(sim.min_obstacle_distance(), 0.0) << "never through the plate";
+  return out;
+}
+
+// The acceleration along the slope from three equally spaced displacements.
+double acceleration(const std::array<double, 4>& s) { return (s[2] - 2 * s[1] + s[0]) / (0.3 * 0.3); }
+
+TEST(SampledPlane, ASheetOnASlopeObeysCoulombAtTheDefaults) {
+  // Measured: frictionless at 3 degrees 1.0000 of g sin theta (along the samples' rows and
+  // across them at 30 degrees); at 20 degrees with mu = 0.5 (friction angle 26.6) held to the
+  // bit; at 35 degrees 0.9977 of g (sin theta - mu cos theta).
+  for (double heading : {0.0, 30.0}) {
+    SCOPED_TRACE(heading);
+    const auto free_slide = slide(3, 0, "smooth", heading);
+    EXPECT_NEAR(acceleration(free_slide) / (kG * std::sin(3 * kPi / 180)), 1.0, 0.02);
+    EXPECT_LT(std::abs(free_slide[3]), 1e-6) << "straight down the slope, not along the lattice";
+  }
+  EXPECT_LT(std::abs(slide(20, 0.5, "smooth")[2]), 1e-3) << "held below the friction angle";
+  const double th = 35 * kPi / 180;
+  EXPECT_NEAR(acceleration(slide(35, 0.5, "smooth")) / (kG * (std::sin(th) - 0.5 * std::cos(th))), 1.0, 0.05);
+}
+
+TEST(SampledPlane, ThePapersNearestSampleForceIsRough) {
+  // The same slopes with "force": "samples": the sheet's nodes settle into the hollows between
+  // sample spheres (measured: frictionless 0.0118 of g sin theta; creeping 1.8 mm in 0.8 s when
+  // it should hold; sliding at 0.467 of Coulomb's rate).
+  EXPECT_LT(acceleration(slide(3, 0, "samples")) / (kG * std::sin(3 * kPi / 180)), 0.05);
+  EXPECT_GT(std::abs(slide(20, 0.5, "samples")[2]), 1e-3);
+  const double th = 35 * kPi / 180;
+  EXPECT_LT(acceleration(slide(35, 0.5, "samples")) / (kG * (std::sin(th) - 0.5 * std::cos(th))), 0.6);
+}
+
+}  // namespace
+}  // namespace malha
