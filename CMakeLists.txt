@@ -147,6 +147,7 @@ add_library(malha_io
   io/vtk_io.cpp
   io/mesh_layout.cpp
   io/scene.cpp
+  io/json_text.cpp
   io/topology_json.cpp
   io/sweep_results.cpp
   io/checkpoint.cpp

@@ -4,6 +4,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "malha/io/json_text_impl.hpp"
 #include "malha/io/mesh_io.hpp"
 
 namespace malha::io {
@@ -27,58 +28,20 @@ Points points(const json& a) {
   return P;
 }
 
-// The reader's discipline: every field range-checked by its key path before it is converted
-// or used (a checkpoint is a file anyone can edit), like a scene key.
-class Fields {
- public:
-  Fields(const json& j, std::string prefix, const std::string& file) : j_(j), prefix_(std::move(prefix)), file_(file) {}
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw InputError(file_, 0, prefix_ + key + ": " + what);
-  }
-  const json& at(const std::string& key) const {
-    if (!j_.is_object() || !j_.contains(key)) fail(key, "missing");
-    return j_.at(key);
-  }
-  long integer(const std::string& key, long lo, long hi) const {
-    const json& v = at(key);
-    if (!v.is_number_integer()) fail(key, "expected an integer");
-    // JSON's non-negative integers come as unsigned: compared as such, they cannot wrap.
-    const bool out = v.is_number_unsigned()
-                         ? v.get<unsigned long long>() > static_cast<unsigned long long>(hi) ||
-                               (lo > 0 && v.get<unsigned long long>() < static_cast<unsigned long long>(lo))
-                         : v.get<long long>() < lo || v.get<long long>() > hi;
-    if (out)
-      fail(key, "outside " + std::to_string(lo) + ".." + std::to_string(hi));
-    return static_cast<long>(v.get<long long>());
-  }
-  double finite(const std::string& key, double lo = -HUGE_VAL) const {
-    const json& v = at(key);
-    if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < lo)
-      fail(key, lo == -HUGE_VAL ? "expected a finite number" : "expected a finite number >= " + std::to_string(lo));
-    return v.get<double>();
-  }
-  /// A finite number, or null for infinity (number() above).
-  double finite_or_null(const std::string& key) const { return at(key).is_null() ? HUGE_VAL : finite(key); }
-  /// N x 3 finite numbers, flattened row by row; `rows` < 0: any N >= 1.
-  Points points(const std::string& key, long rows) const {
-    const json& a = at(key);
-    if (!a.is_array() || a.size() % 3 != 0 || a.empty()) fail(key, "expected 3 N finite numbers");
-    if (rows >= 0 && a.size() != static_cast<std::size_t>(3 * rows))
-      fail(key, std::to_string(a.size() / 3) + " points for the state's " + std::to_string(rows));
-    for (const json& x : a)
-      if (!x.is_number() || !std::isfinite(x.get<double>())) fail(key, "expected 3 N finite numbers");
-    return io::points(a);
-  }
-  Fields sub(const std::string& key) const {
-    if (!at(key).is_object()) fail(key, "expected an object");
-    return Fields(at(key), prefix_ + key + ".", file_);
-  }
+// N x 3 finite numbers, flattened row by row, at `key` of `f`; `rows` < 0: any N >= 1.
+Points points(const JsonFields& f, const std::string& key, long rows) {
+  const json& a = f.at(key);
+  if (!a.is_array() || a.size() % 3 != 0 || a.empty()) f.fail(key, "expected 3 N finite numbers");
+  if (rows >= 0 && a.size() != static_cast<std::size_t>(3 * rows))
+    f.fail(key, std::to_string(a.size() / 3) + " points for the state's " + std::to_string(rows));
+  for (const json& x : a)
+    if (!x.is_number() || !std::isfinite(x.get<double>())) f.fail(key, "expected 3 N finite numbers");
+  return points(a);
+}
 
- private:
-  const json& j_;
-  std::string prefix_;
-  const std::string& file_;
-};
+// Every field range-checked by its key path before it is converted or used (a checkpoint is a
+// file anyone can edit), like a scene key.
+using Fields = JsonFields;
 
 const char* kLedger[] = {"kinetic", "stretch", "bending", "gravity", "loads_work", "contact_work", "net_work",
                          "handle_work", "damping_dissipated", "residual"};
@@ -142,12 +105,7 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
 
 Checkpoint read_checkpoint(const std::string& path) {
   const std::string text = io::read_file(path);
-  json j;
-  try {
-    j = json::parse(text, nullptr, true, false);
-  } catch (const json::exception& e) {
-    throw InputError(path, 0, std::string("not a readable checkpoint: ") + e.what());
-  }
+  const json j = parse_json(text, path);
   const Fields f(j, "", path);
   if (!j.is_object() || f.integer("malha_checkpoint", 0, 1000) != 2)
     throw InputError(path, 0, "not a checkpoint this version of malha wrote");
@@ -171,8 +129,8 @@ Checkpoint read_checkpoint(const std::string& path) {
   // Substeps add up to dt only to rounding.
   if (std::fabs(c.state.t - static_cast<double>(c.step) * c.dt) > 1e-6 * std::max(c.dt, c.state.t))
     f.fail("t", "not the time of step " + std::to_string(c.step) + " at dt " + std::to_string(c.dt));
-  c.state.R = f.points("R", -1);
-  c.state.V = f.points("V", c.state.R.rows());
+  c.state.R = points(f, "R", -1);
+  c.state.V = points(f, "V", c.state.R.rows());
   c.max_drift = f.finite("max_drift", 0);
   c.max_gap = f.finite("max_gap", 0);
   c.frame_distance = f.finite_or_null("frame_distance");
@@ -207,7 +165,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   if (!history.is_array() || history.size() > 16) h.fail("points", "expected at most 16 states");
   for (std::size_t k = 0; k < history.size(); ++k) {
     const json wrapped = {{std::to_string(k), history[k]}};
-    n.history.points.push_back(Fields(wrapped, "simulation.history.points.", path).points(std::to_string(k), c.state.R.rows()));
+    n.history.points.push_back(points(Fields(wrapped, "simulation.history.points.", path), std::to_string(k), c.state.R.rows()));
   }
   const json& numbers = h.at("numbers");
   if (!numbers.is_array() || numbers.size() > 64) h.fail("numbers", "expected at most 64 numbers");

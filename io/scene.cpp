@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "malha/io/json_text_impl.hpp"
 #include "malha/io/mesh_io.hpp"
 
 namespace malha {
@@ -349,20 +350,7 @@ void read_initial(ObjectReader r, InitialOptions& o, std::string& shape_file) {
 namespace {
 
 Scene parse(const std::string& text, const std::string& name, const PolygonSoup* given) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    long line = 1;
-    // Lines end at LF, CR LF or a lone CR.
-    for (std::size_t i = 0; i < std::min<std::size_t>(e.byte ? e.byte - 1 : 0, text.size()); ++i)
-      line += text[i] == '\n' || (text[i] == '\r' && (i + 1 >= text.size() || text[i + 1] != '\n'));
-    std::string what = e.what();
-    const auto colon = what.find("syntax error");
-    throw InputError(name, line, "JSON " + (colon != std::string::npos ? what.substr(colon) : what));
-  } catch (const json::exception& e) {  // a number out of range (1e400) and the like
-    throw InputError(name, 0, std::string("JSON: ") + e.what());
-  }
+  const json j = parse_json(text, name);
   Scene s;
   s.file = name;
   ProblemOptions& p = s.problem;

@@ -12,6 +12,7 @@
 #include <tuple>
 #include <sstream>
 
+#include "malha/io/json_text_impl.hpp"
 #include "malha/io/mesh_io.hpp"
 #include "malha/io/scene.hpp"
 #include "malha/solver/simulation.hpp"
@@ -193,8 +194,8 @@ json plan_to_json(const SweepPlan& plan) {
 SweepPlan read_plan(const std::string& dir) {
   const std::string file = (fs::path(dir) / "manifest.json").string();
   const std::string text = io::read_file(file);
+  const json j = io::parse_json(text, file);
   try {
-    const json j = json::parse(text);
     if (!j.is_object() || j.value("malha_sweep", 0) != 1) throw Error("not a sweep manifest (no \"malha_sweep\": 1)");
     SweepPlan p;
     p.scene_file = j.at("scene_file").get<std::string>();
@@ -341,16 +342,19 @@ std::optional<Loaded> load_entry(const std::string& dir, int index) {
   const fs::path d = entry_dir(dir, index);
   Loaded l;
   const std::string file = (d / "result.json").string();
-  try {
-    l.result = json::parse(io::read_file(file));
-  } catch (const json::exception& e) {
-    throw Error(file + ": " + e.what());
-  }
+  l.result = io::parse_json(io::read_file(file), file);
   std::size_t expect = 0;
   try {
-    const std::size_t nodes = l.result.at("nodes").get<std::size_t>();
-    if (l.result.at("node_rows").get<long>() * l.result.at("node_cols").get<long>() != static_cast<long>(nodes))
-      throw Error(file + ": node_rows x node_cols is not nodes");
+    // Sizes and names checked before they index or reach results.csv (a result is a file
+    // anyone can edit): rows and columns as a sweep's grids have them, a known solver.
+    const io::JsonFields f(l.result, "", file);
+    const long rows = f.integer("node_rows", 2, 1L << 20), cols = f.integer("node_cols", 2, 1L << 20);
+    const std::size_t nodes = static_cast<std::size_t>(f.integer("nodes", 4, 1L << 40));
+    if (rows * cols != static_cast<long>(nodes)) f.fail("nodes", "is not node_rows x node_cols");
+    if (!from_name<LinearSolverKind>(f.string("solver"))) f.fail("solver", "not a solver malha has");
+    if (!f.at("sample_times").is_array()) f.fail("sample_times", "expected an array of times");
+    for (const json& t : f.at("sample_times"))
+      if (!t.is_number() || !std::isfinite(t.get<double>())) f.fail("sample_times", "expected an array of finite times");
     for (const char* key : {"finite", "bounded", "energy_checked"}) (void)l.result.at(key).get<bool>();
     for (const char* key : {"wall_seconds", "energy_residual", "energy_throughput", "eta"}) (void)l.result.at(key).get<double>();
     for (const char* key : {"steps", "substeps", "linear_solves", "factorizations", "iterations", "unconverged_steps"})

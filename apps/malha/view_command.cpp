@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "apps/malha/commands.hpp"
+#include "malha/io/json_text_impl.hpp"
 #include "malha/io/paraview_output.hpp"
 #include "malha/io/run_directory.hpp"
 #include "malha/io/mesh_io.hpp"
@@ -94,18 +95,32 @@ std::vector<double> frame_times(const std::string& dir, const json& summary, lon
 
 }  // namespace
 
+// The summary's fields the page uses, checked before any is used (a summary is a file anyone
+// can edit): the frame count, and that its last frame is there before anything is allocated
+// for them all. Returns the frame count.
+long checked_summary(const json& summary, const std::string& file, const std::string& dir) {
+  const io::JsonFields f(summary, "", file);
+  if (!summary.is_object()) throw InputError(file, 0, "not a run summary (a JSON object)");
+  const long frames = f.integer("frames", 0, 100000000);
+  if (frames < 1) throw Error(dir + ": the run wrote no frames");
+  if (!f.at("frame_formats").is_array()) f.fail("frame_formats", "expected an array of format names");
+  for (const json& x : f.at("frame_formats"))
+    if (!x.is_string()) f.fail("frame_formats", "expected an array of format names");
+  f.finite("dt", 0);
+  f.finite("simulated_seconds", 0);
+  if (f.has("output_every")) f.integer("output_every", 1, 1000000000);
+  if (f.has("scene")) f.string("scene");
+  const std::string last = frame_path(dir, summary, frames - 1);
+  if (!fs::is_regular_file(last)) f.fail("frames", std::to_string(frames) + ", but " + last + " is missing");
+  return frames;
+}
+
 /// Writes DIR/index.html; returns its path. `frames`, when given, receives the run's frame count.
 std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
   const fs::path summary_path = fs::path(dir) / "summary.json";
   if (!fs::is_regular_file(summary_path)) throw Error(dir + ": no summary.json: not a malha run directory");
-  json summary;
-  try {
-    summary = json::parse(io::read_file(summary_path.string()));
-  } catch (const json::exception& e) {
-    throw Error(summary_path.string() + ": not readable JSON: " + e.what());
-  }
-  const long frames = summary.at("frames").get<long>();
-  if (frames < 1) throw Error(dir + ": the run wrote no frames");
+  const json summary = io::parse_json(io::read_file(summary_path.string()), summary_path.string());
+  const long frames = checked_summary(summary, summary_path.string(), dir);
   if (frame_count) *frame_count = frames;
   const std::string three = read_script(three_dir() + "/three.min.js");
   const std::string orbit = read_script(three_dir() + "/examples/js/controls/OrbitControls.js");
