@@ -233,6 +233,9 @@ void add_second_differences(DifferenceOperators& ops, const std::vector<RowTrian
 
 }  // namespace
 
+// Larger polygons are refused: each is k (k - 2) triangles.
+constexpr std::size_t kMostPolygonCorners = 512;
+
 DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest,
                                    const std::vector<std::vector<Eigen::Vector2d>>* face_uv, bool with_bending) {
   DifferenceOperators ops;
@@ -264,17 +267,27 @@ DifferenceOperators mesh_operators(const HalfedgeMesh& mesh, const Points& rest,
     // A k-gon is the mean of its k fan triangulations (a quad: both diagonals at half weight),
     // so no diagonal is preferred. Each distinct triangle is one row, its vertices in index
     // order: the rows do not depend on where the face starts or which way it runs.
-    std::vector<std::pair<std::array<std::uint32_t, 3>, double>> triangles;
+    // A polygon of k corners has k (k - 2) fan triangles: sorted and merged, not searched
+    // one by one (a 400-gon took a minute that way).
+    if (k > kMostPolygonCorners)
+      throw Error("face " + std::to_string(f.idx() + 1) + " has " + std::to_string(k) + " corners, more than " +
+                  std::to_string(kMostPolygonCorners) + ": a polygon is the mean of its fan triangulations (k (k - 2) " +
+                  "triangles), so triangulate a polygon this large first");
+    std::vector<std::array<std::uint32_t, 3>> fans;
+    fans.reserve(k == 3 ? 1 : k * (k - 2));
     for (std::size_t s = 0; s < (k == 3 ? 1 : k); ++s)
       for (std::size_t i = 1; i + 1 < k; ++i) {
         std::array<std::uint32_t, 3> t = {vs[s].idx(), vs[(s + i) % k].idx(), vs[(s + i + 1) % k].idx()};
         std::sort(t.begin(), t.end());
-        const double share = k == 3 ? 1.0 : 1.0 / static_cast<double>(k);
-        auto it = std::find_if(triangles.begin(), triangles.end(), [&](const auto& e) { return e.first == t; });
-        if (it == triangles.end()) triangles.push_back({t, share});
-        else it->second += share;
+        fans.push_back(t);
       }
-    std::sort(triangles.begin(), triangles.end());
+    std::sort(fans.begin(), fans.end());
+    const double fan_share = k == 3 ? 1.0 : 1.0 / static_cast<double>(k);
+    std::vector<std::pair<std::array<std::uint32_t, 3>, double>> triangles;
+    for (const std::array<std::uint32_t, 3>& t : fans) {
+      if (!triangles.empty() && triangles.back().first == t) triangles.back().second += fan_share;
+      else triangles.push_back({t, fan_share});
+    }
     double face_area = 0;
     for (const auto& [tri, share] : triangles) {
       const Eigen::Vector3d a = rest.row(tri[0]), b = rest.row(tri[1]), c = rest.row(tri[2]);

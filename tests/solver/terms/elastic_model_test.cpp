@@ -10,6 +10,8 @@
 
 #include "malha/solver/discretization/operators.hpp"
 #include "malha/solver/terms/elastic_model.hpp"
+#include "malha/topology/error.hpp"
+#include "malha/topology/surface.hpp"
 
 namespace malha {
 namespace {
@@ -98,6 +100,35 @@ TEST(ElasticModel, MeshOperatorsHaveIdentityRestMetric) {
   EXPECT_NEAR((G0.col(2).array() - 1).abs().maxCoeff(), 0.0, 1e-12);
   EXPECT_NEAR(ops.weight.sum(), 4 * 3.14159265358979 * 0.25, 0.2);
   EXPECT_LT(m.elastic_force(rigid_motion(g.positions)).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+// A regular k-gon in the x-y plane, one face.
+Surface polygon(std::size_t k) {
+  PolygonSoup soup;
+  soup.positions.resize(static_cast<Eigen::Index>(k), 3);
+  std::vector<std::uint32_t> face;
+  for (std::size_t i = 0; i < k; ++i) {
+    const double a = 2 * 3.14159265358979323846 * static_cast<double>(i) / static_cast<double>(k);
+    soup.positions.row(static_cast<Eigen::Index>(i)) << std::cos(a), std::sin(a), 0;
+    face.push_back(static_cast<std::uint32_t>(i));
+  }
+  soup.add_face(face);
+  return build_surface(soup);
+}
+
+TEST(ElasticModel, ALargePolygonIsTheMeanOfItsFansAndAHugeOneIsRefused) {
+  // The fans of a 300-gon: 300 x 298 triangles, 89,400 of them distinct but for the 300 that
+  // two fans share; their weights sum to the polygon's area and the rows' shares to 1 each.
+  const Surface s = polygon(300);
+  const DifferenceOperators ops = mesh_operators(s.mesh, s.positions);
+  EXPECT_EQ(ops.num_rows(), 300u * 298u - 300u);
+  EXPECT_NEAR(ops.weight.sum(), 0.5 * 300 * std::sin(2 * 3.14159265358979323846 / 300), 1e-12);
+  try {
+    mesh_operators(polygon(513).mesh, polygon(513).positions);
+    FAIL() << "a 513-gon is k (k - 2) triangles";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("face 1 has 513 corners, more than 512"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
