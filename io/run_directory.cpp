@@ -41,27 +41,36 @@ RunDirectory::RunDirectory(std::string dir, bool overwrite, bool resume) : dir_(
   fs::create_directories(dir_, ec);
   if (ec) throw Error(dir_ + ": cannot create directory: " + ec.message());
   // The lock first: nothing is looked at, let alone removed, while another run writes here.
-  const std::string lock = (fs::path(dir_) / kLock).string();
-  lock_fd_ = ::open(lock.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0666);
+  // It is the directory's own flock: deleting a lock file (by hand, or an --overwrite whose
+  // manifest was edited to list it) cannot release it.
+  lock_fd_ = ::open(dir_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (lock_fd_ < 0) throw Error(dir_ + ": cannot lock: " + std::strerror(errno));
+  const std::string pid_file = (fs::path(dir_) / kLock).string();
   if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
-    char pid[32] = {0};
-    const ssize_t n = ::pread(lock_fd_, pid, sizeof pid - 1, 0);
     ::close(lock_fd_);
     lock_fd_ = -1;
-    throw Error(dir_ + ": another malha run (process " + std::string(pid, n > 0 ? static_cast<std::size_t>(n) : 0) +
-                ") is writing into this directory");
+    std::string pid;
+    std::ifstream in(pid_file);
+    std::getline(in, pid);
+    if (pid.empty() || pid.size() > 20 || pid.find_first_not_of("0123456789") != std::string::npos) pid = "unknown";
+    throw Error(dir_ + ": another malha run (process " + pid + ") is writing into this directory");
   }
-  const std::string me = std::to_string(::getpid());
-  if (::ftruncate(lock_fd_, 0) != 0 || ::pwrite(lock_fd_, me.data(), me.size(), 0) < 0)
-    throw Error(dir_ + ": cannot write its lock: " + std::strerror(errno));
+  {
+    const int fd = ::open(pid_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0666);
+    const std::string me = std::to_string(::getpid());
+    const bool ok = fd >= 0 && ::write(fd, me.data(), me.size()) == static_cast<ssize_t>(me.size());
+    if (fd >= 0) ::close(fd);
+    if (!ok) throw Error(dir_ + ": cannot write " + pid_file + ": " + std::strerror(errno));
+  }
 
   std::set<std::string> earlier;
   {
     std::ifstream in(fs::path(dir_) / kManifest);
     std::string line;
     while (std::getline(in, line))
-      if (!line.empty() && line[0] != '#' && line.find('/') == std::string::npos && line != "." && line != "..") earlier.insert(line);
+      if (!line.empty() && line[0] != '#' && line.find('/') == std::string::npos && line != "." && line != ".." && line != kLock &&
+          line != kManifest)
+        earlier.insert(line);
   }
   if (resume) {  // the earlier run's files are this run's: keep listing onto its manifest
     written_ = earlier;
@@ -94,7 +103,7 @@ RunDirectory::RunDirectory(std::string dir, bool overwrite, bool resume) : dir_(
 }
 
 RunDirectory::~RunDirectory() {
-  if (lock_fd_ >= 0) ::close(lock_fd_);  // releases the flock; the lock file stays, unlocked
+  if (lock_fd_ >= 0) ::close(lock_fd_);  // releases the flock; the pid file stays
 }
 
 std::string RunDirectory::file(const std::string& name) {

@@ -1,8 +1,9 @@
 #pragma once
 // The output directory of a run: nothing a user has there is lost, and two runs never write
 // into one directory at once.
-//  - A lock (`DIR/.malha-lock`, flock) is held for the whole run; a second run into the same
-//    directory is refused with the first one's process id.
+//  - The directory itself is locked (flock on it, not on a file in it that could be deleted)
+//    for the whole run; a second run into the same directory is refused with the first one's
+//    process id, which `DIR/.malha-lock` records for that message.
 //  - Every file the run writes is listed in `DIR/.malha-manifest`; `--overwrite` removes
 //    exactly the files an earlier run listed there (and temporaries a killed run left behind),
 //    never a user's file, however it is named. A file of someone else's where this run would
@@ -29,7 +30,7 @@ class RunDirectory {
 
  private:
   std::string dir_;
-  int lock_fd_ = -1;
+  int lock_fd_ = -1;  // the directory, flocked
   std::set<std::string> written_;
 };
 

@@ -5,7 +5,8 @@
 #   no_manifest    a file of someone else's where a frame would go is refused, not replaced
 #   planted_tmp    a symlink planted at a temporary's old fixed name is never followed
 #   killed_tmp     a temporary left by a killed run is removed by --overwrite
-#   lock           a second run into a directory in use is refused with the first one's pid
+#   lock           a second run into a directory in use is refused with the first one's pid, also
+#                  with the pid file deleted mid-run or listed in the manifest
 #   signal         SIGTERM ends the run after a step: frame, summary "interrupted": true, exit 143
 #   resume         runs stopped at several steps and resumed give frames and energy log
 #                  bit-identical to an uninterrupted run's
@@ -71,6 +72,18 @@ case $case_ in
     kill -TERM $first; wait $first
     [ $rc -eq 2 ] || fail "expected exit 2, got $rc: $out"
     grep -q "another malha run (process $first)" <<<"$out" || fail "message: $out"
+    # The lock is the directory's own: deleting the pid file mid-run, or a manifest edited to
+    # list it, lets no second run in.
+    "$malha" simulate "$fig1" --out "$work/e" --steps 400000 --every 100000 --quiet & first=$!
+    sleep 1
+    rm -f "$work/e/.malha-lock"
+    out=$(run "$fig1" --out "$work/e" --steps 1 --overwrite 2>&1); rc=$?
+    echo .malha-lock >> "$work/e/.malha-manifest"
+    out2=$(run "$fig1" --out "$work/e" --steps 1 --overwrite 2>&1); rc2=$?
+    kill -TERM $first; wait $first
+    [ $rc -eq 2 ] && [ $rc2 -eq 2 ] || fail "with the pid file deleted or listed: exits $rc, $rc2: $out $out2"
+    grep -q "another malha run" <<<"$out" || fail "message: $out"
+    [ -e "$work/e/frame_00000.obj" ] || fail "the running run's first frame was removed"
     ;;
   signal)
     "$malha" simulate "$fig1" --out "$work/d" --steps 400000 --every 100000 --quiet 2>/dev/null & pid=$!
