@@ -62,10 +62,13 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
   for (int k = 0; k < 10; ++k) energy[kLedger[k]] = *ledger_field(ledger, k);
   json history = {{"points", json::array()}, {"numbers", s.history.numbers}};
   for (const Points& P : s.history.points) history["points"].push_back(points(P));
+  json inputs = json::array();
+  for (const InputFile& in : c.inputs) inputs.push_back({{"file", in.path}, {"hash", in.hash}});
   const json j = {
-      {"malha_checkpoint", 2},
+      {"malha_checkpoint", 3},
       {"scene_file", c.scene_file},
       {"scene_text", c.scene_text},
+      {"inputs", inputs},
       {"dt", c.dt},
       {"steps_requested", c.steps_requested},
       {"output_every", c.output_every},
@@ -107,13 +110,18 @@ Checkpoint read_checkpoint(const std::string& path) {
   const std::string text = io::read_file(path);
   const json j = parse_json(text, path);
   const Fields f(j, "", path);
-  if (!j.is_object() || f.integer("malha_checkpoint", 0, 1000) != 2)
+  if (!j.is_object() || f.integer("malha_checkpoint", 0, 1000) != 3)
     throw InputError(path, 0, "not a checkpoint this version of malha wrote");
   Checkpoint c;
-  if (!f.at("scene_file").is_string()) f.fail("scene_file", "expected a string");
-  if (!f.at("scene_text").is_string()) f.fail("scene_text", "expected a string");
-  c.scene_file = f.at("scene_file").get<std::string>();
-  c.scene_text = f.at("scene_text").get<std::string>();
+  c.scene_file = f.string("scene_file");
+  c.scene_text = f.string("scene_text");
+  if (!f.at("inputs").is_array() || f.at("inputs").size() > 10000) f.fail("inputs", "expected an array of {file, hash}");
+  for (std::size_t k = 0; k < f.at("inputs").size(); ++k) {
+    const Fields in(f.at("inputs")[k], "inputs[" + std::to_string(k) + "].", path);
+    c.inputs.push_back({in.string("file"), in.string("hash")});
+    if (c.inputs.back().hash.size() != 16 || c.inputs.back().hash.find_first_not_of("0123456789abcdef") != std::string::npos)
+      in.fail("hash", "expected 16 hexadecimal digits");
+  }
   c.dt = f.finite("dt", 0);
   if (!(c.dt > 0)) f.fail("dt", "expected a number > 0");
   c.steps_requested = f.integer("steps_requested", 0, 100000000);

@@ -1,16 +1,20 @@
 #pragma once
 // A run's checkpoint (`DIR/checkpoint.json`): everything the next step depends on, so that
 // `malha simulate --resume DIR` continues with frames bit-identical to an uninterrupted run.
-// The scene's text is kept in it (a later edit of the file does not change the run); doubles
-// are written with enough digits to read back exactly.
+// The scene's text is kept in it (a later edit of the file does not change the run), and
+// every file the scene read with a hash of its contents (a resume over a changed mesh is
+// refused); doubles are written with enough digits to read back exactly.
 #include <string>
 
+#include "malha/io/scene.hpp"
 #include "malha/solver/simulation.hpp"
 
 namespace malha::io {
 
 struct Checkpoint {
   std::string scene_file, scene_text;
+  /// The files the scene read when the run started, with their contents' hashes.
+  std::vector<InputFile> inputs;
   double dt = 0;
   long steps_requested = 0, output_every = 0, checkpoint_every = 0;
   long step = 0, frames = 0;  ///< steps done; frames written (the next frame's number)

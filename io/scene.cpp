@@ -1,6 +1,8 @@
 #include "malha/io/scene.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -464,23 +466,41 @@ Scene parse(const std::string& text, const std::string& name, const PolygonSoup*
   }
   top.finish();
   // The files the scene names, read last so that a bad key is reported before a bad mesh.
+  // Each read once, hashed as read.
+  auto read_input = [&s](const std::string& file) {
+    std::string contents = read_file(file);
+    s.inputs.push_back({file, content_hash(contents)});
+    return contents;
+  };
+  auto read_soup = [&](const std::string& file) {
+    const std::string contents = read_input(file);
+    return format_from_path(file) == MeshFormat::off ? parse_off(contents, file) : parse_obj(contents, file);
+  };
   auto* mesh = std::get_if<MeshSurfaceOptions>(&p.surface);
   if (mesh && !given) {
-    const std::string mesh_text = read_file(mesh->file);  // read once: the soup and its layout
+    const std::string mesh_text = read_input(mesh->file);  // read once: the soup and its layout
     const MeshFormat format = format_from_path(mesh->file);
     mesh->soup = format == MeshFormat::off ? parse_off(mesh_text, mesh->file) : parse_obj(mesh_text, mesh->file);
     s.surface_layout = std::make_shared<const MeshLayout>(MeshLayout::from_text(mesh_text, format));
   }
   for (ObstacleOptions& o : p.obstacles)
-    if (o.shape == ObstacleShape::mesh) o.mesh = read_mesh(o.mesh_file);
+    if (o.shape == ObstacleShape::mesh) o.mesh = read_soup(o.mesh_file);
   if (!shape_file.empty()) {
-    p.initial.shape = read_mesh(shape_file).positions;
+    p.initial.shape = read_soup(shape_file).positions;
     p.initial.shape_file = shape_file;
   }
   return s;
 }
 
 }  // namespace
+
+std::string content_hash(const std::string& text) {
+  std::uint64_t h = 14695981039346656037ull;  // FNV-1a, 64 bits
+  for (const unsigned char c : text) h = (h ^ c) * 1099511628211ull;
+  char out[17];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
 
 Scene parse_scene(const std::string& text, const std::string& name) { return parse(text, name, nullptr); }
 Scene parse_scene(const std::string& text, const std::string& name, const PolygonSoup& surface) {

@@ -13,8 +13,19 @@
 
 namespace malha::io {
 
+/// A file a scene reads (its surface mesh, obstacle meshes, initial shape) and a hash of the
+/// contents it read (64-bit FNV-1a, hexadecimal): a checkpoint records them, so that a resume
+/// over a changed file is refused instead of continuing another run.
+struct InputFile {
+  std::string path, hash;
+};
+
+/// The hash InputFile records.
+std::string content_hash(const std::string& text);
+
 struct Scene {
   std::string file;  ///< the scene file, for messages; relative mesh paths resolve beside it
+  std::vector<InputFile> inputs;  ///< every file read, in the order read
   ProblemOptions problem;
   // Time.
   long steps = 200;

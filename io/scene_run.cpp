@@ -137,6 +137,22 @@ SceneRun::Impl::Impl(const RunOptions& o) : options(o) {
   start_directory();  // only now, with the scene read and its problem built, may an earlier run's files go
 }
 
+namespace {
+
+// A resume continues the run only over the files it started with: a mesh scaled since, or
+// an obstacle swapped, would give frames of another run.
+void check_inputs(const Checkpoint& c, const std::vector<InputFile>& now, const std::string& checkpoint) {
+  for (std::size_t k = 0; k < std::max(c.inputs.size(), now.size()); ++k) {
+    if (k >= c.inputs.size() || k >= now.size() || c.inputs[k].path != now[k].path)
+      throw InputError(checkpoint, 0, "inputs: the scene now reads other files than when the run started");
+    if (c.inputs[k].hash != now[k].hash)
+      throw InputError(checkpoint, 0, "inputs: " + now[k].path + " changed since the run started (content hash " + c.inputs[k].hash +
+                                          ", now " + now[k].hash + "): resuming would not continue the same run");
+  }
+}
+
+}  // namespace
+
 // A fresh run reads its scene; a resumed one takes the scene's text and its run options from
 // the checkpoint, so it continues the same run even if the file changed since.
 void SceneRun::Impl::read_scene() {
@@ -150,9 +166,11 @@ void SceneRun::Impl::read_scene() {
   } else if (o.scene.empty() || o.out.empty()) {
     throw Error("give SCENE and --out DIR (or --resume DIR)");
   }
-  scene_file = resumed ? resumed->scene_file : o.scene;
+  // Absolute from the start: a resume from another working directory finds the same files.
+  scene_file = resumed ? resumed->scene_file : fs::absolute(o.scene).lexically_normal().string();
   scene_text = resumed ? resumed->scene_text : read_file(o.scene);  // read once
   scene = parse_scene(scene_text, scene_file);
+  if (resumed) check_inputs(*resumed, scene.inputs, (fs::path(out) / "checkpoint.json").string());
   if (resumed) {
     scene.problem.dt = resumed->dt;
     scene.steps = resumed->steps_requested;
@@ -252,6 +270,7 @@ void SceneRun::Impl::checkpoint(long step) {
   Checkpoint c;
   c.scene_file = scene_file;
   c.scene_text = scene_text;
+  c.inputs = scene.inputs;
   c.dt = scene.problem.dt;
   c.steps_requested = scene.steps;
   c.output_every = scene.output_every;

@@ -118,7 +118,7 @@ add_test(NAME cli.simulate_bad_threads_exits_2 COMMAND ${EXPECT} 2 "--threads"
   $<TARGET_FILE:malha> simulate ${SCENES}/figure1_two_fixed_points.json --out ${SIMOUT}/threads0 --threads 0)
 
 # The output directory: nothing a user has there is lost, no two runs share one.
-foreach(case setup_failure user_files no_manifest planted_tmp killed_tmp lock signal resume)
+foreach(case setup_failure user_files no_manifest planted_tmp killed_tmp lock signal resume inputs)
   add_test(NAME cli.run_directory_${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_directory.sh ${case}
     $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/run_directory)
 endforeach()

@@ -8,6 +8,8 @@
 #   lock           a second run into a directory in use is refused with the first one's pid, also
 #                  with the pid file deleted mid-run or listed in the manifest
 #   signal         SIGTERM ends the run after a step: frame, summary "interrupted": true, exit 143
+#   inputs         a resume works from another working directory, and is refused once the mesh
+#                  changed since the run started
 #   resume         runs stopped at several steps and resumed give frames and energy log
 #                  bit-identical to an uninterrupted run's
 #   resume_implicit  the same with BDF2 and the implicit integrator named by the fifth argument
@@ -121,6 +123,20 @@ case $case_ in
     done
     out=$(run --resume "$work/nothing_here" 2>&1); rc=$?
     [ $rc -eq 2 ] || fail "resume without a checkpoint: expected exit 2, got $rc: $out"
+    ;;
+  inputs)
+    # A resume runs over the files the run started with, from any working directory.
+    mkdir -p "$work/scene"
+    cp "$scenes/../uv_sphere_seams.obj" "$work/scene/mesh.obj"
+    printf '{"surface": {"mesh": "mesh.obj"}, "fixed": [{"vertex": 0}], "material": {"eta": 1, "density": 0.02}, "dt": 0.005}\n' \
+      > "$work/scene/s.json"
+    (cd "$work/scene" && run s.json --out "$work/r" --steps 10 --checkpoint-every 5) || fail "first part"
+    (cd / && run --resume "$work/r" --steps 20) || fail "resume from another working directory"
+    run "$work/scene/s.json" --out "$work/r2" --steps 10 --checkpoint-every 5 || fail "second run"
+    sed -i 's/^v \([-0-9.e]*\) /v 1.01 /' "$work/scene/mesh.obj"
+    out=$(run --resume "$work/r2" --steps 20 2>&1); rc=$?
+    [ $rc -eq 2 ] || fail "resume over a changed mesh: expected exit 2, got $rc: $out"
+    grep -q "mesh.obj changed since the run started" <<<"$out" || fail "message: $out"
     ;;
   *) fail "unknown case" ;;
 esac

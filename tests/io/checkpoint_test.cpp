@@ -80,6 +80,9 @@ TEST_F(Checkpoints, RefuseEditedFieldsByTheirKeyPath) {
     const std::string got = refusal(edit);
     EXPECT_EQ(got.rfind(path_ + ": " + message, 0), 0u) << "got: " << got;
   };
+  expect([](J& j) { j.erase("inputs"); }, "inputs: missing");
+  expect([](J& j) { j["inputs"] = J::array({J{{"file", "mesh.obj"}, {"hash", "xyz"}}}); }, "inputs[0].hash: expected 16 hexadecimal digits");
+  expect([](J& j) { j["inputs"] = J::array({J{{"hash", "0123456789abcdef"}}}); }, "inputs[0].file: missing");
   expect([](J& j) { j["output_every"] = 0; }, "output_every: outside 1..100000000");
   expect([](J& j) { j["output_every"] = -1; }, "output_every: outside 1..");
   expect([](J& j) { j["step"] = 1e300; }, "step: expected an integer");
