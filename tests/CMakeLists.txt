@@ -132,6 +132,8 @@ set_tests_properties(cli.viewer_browser PROPERTIES TIMEOUT 300)
 # Progress lines and the partial summary.
 add_test(NAME cli.mesh_layout COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/mesh_layout.py
   $<TARGET_FILE:malha> ${CMAKE_CURRENT_BINARY_DIR}/mesh_layout)
+add_test(NAME cli.sweep_signal_stops_its_entries COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_signal.sh
+  $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/sweep_signal)
 add_test(NAME cli.read_back_refuses_edited_files COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/read_back.py
   $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/read_back)
 add_test(NAME cli.sweep COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep.py

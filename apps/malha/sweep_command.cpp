@@ -1,10 +1,13 @@
 // `malha sweep`: plan, run and collect a sweep (sweep.hpp); `malha collect DIR`: its
 // results.csv, charts and the cheapest configuration within a tolerance.
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <csignal>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -89,8 +92,35 @@ void say_choice(const std::string& dir, double tolerance) {
               best->index);
 }
 
+// SIGTERM or SIGINT to a sweep running entries in processes of their own: the signal's
+// number, passed on to every entry running (which ends after its step, as simulate does).
+volatile std::sig_atomic_t stop_signal = 0;
+extern "C" void on_stop_signal(int sig) { stop_signal = sig; }
+
+// Handlers installed for the life of a scope (no SA_RESTART: waitpid returns on a signal).
+class StopSignals {
+ public:
+  StopSignals() {
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGTERM, &sa, &term_);
+    sigaction(SIGINT, &sa, &int_);
+  }
+  ~StopSignals() {
+    sigaction(SIGTERM, &term_, nullptr);
+    sigaction(SIGINT, &int_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  struct sigaction term_ {}, int_ {};
+};
+
 // Runs every entry without a result, `jobs` at a time (each in its own process when jobs > 1).
-void run_missing(const SweepPlan& plan, const std::string& dir, int jobs, bool quiet) {
+// Returns 0, or 128 + the signal that stopped it (its running entries stopped with it).
+int run_missing(const SweepPlan& plan, const std::string& dir, int jobs, bool quiet) {
   std::vector<int> todo;
   for (const SweepEntry& e : plan.entries)
     if (!sweep_entry_done(dir, e.index)) todo.push_back(e.index);
@@ -111,14 +141,21 @@ void run_missing(const SweepPlan& plan, const std::string& dir, int jobs, bool q
       run_sweep_entry(plan, dir, k);
       report(k, 0);
     }
-    return;
+    return 0;
   }
   const std::string self = fs::read_symlink("/proc/self/exe").string();
   std::map<pid_t, int> running;
   std::size_t next = 0;
   int failures = 0;
-  while (next < todo.size() || !running.empty()) {
-    while (next < todo.size() && static_cast<int>(running.size()) < jobs) {
+  stop_signal = 0;
+  const StopSignals handlers;
+  bool passed_on = false;
+  while ((next < todo.size() && !stop_signal) || !running.empty()) {
+    if (stop_signal && !passed_on) {  // no new entries; the running ones told once
+      for (const auto& [pid, index] : running) kill(pid, stop_signal);
+      passed_on = true;
+    }
+    while (!stop_signal && next < todo.size() && static_cast<int>(running.size()) < jobs) {
       pid_t pid = 0;
       // The threads shared among the jobs: oversubscribed threads would time each other.
       const std::string per_job = std::to_string(std::max(1, malha::threads() / jobs));
@@ -127,17 +164,27 @@ void run_missing(const SweepPlan& plan, const std::string& dir, int jobs, bool q
         throw Error("sweep: could not start " + self);
       running[pid] = todo[next++];
     }
+    if (running.empty()) continue;
     int status = 0;
     const pid_t pid = waitpid(-1, &status, 0);
-    if (pid < 0) break;
+    if (pid < 0) {
+      if (errno == EINTR) continue;  // a signal: pass it on first
+      break;
+    }
     const auto it = running.find(pid);
     if (it == running.end()) continue;
     const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    if (rc != 0) ++failures;
-    report(it->second, rc);
+    if (rc != 0 && !stop_signal) ++failures;
+    if (!stop_signal) report(it->second, rc);
     running.erase(it);
   }
+  if (stop_signal) {
+    std::fprintf(stderr, "malha: sweep interrupted by signal %d: its running entries were stopped; `malha sweep --run %s` "
+                         "runs the rest\n", static_cast<int>(stop_signal), dir.c_str());
+    return 128 + stop_signal;
+  }
   if (failures) throw Error("sweep: " + std::to_string(failures) + " entries could not be run (their messages are above)");
+  return 0;
 }
 
 int collect(const std::string& dir, const std::string& title, bool charts, double tolerance, bool quiet) {
@@ -157,7 +204,7 @@ int run_sweep(const SweepOptions& o) {
       run_sweep_entry(plan, o.run_dir, o.index);
       return 0;
     }
-    run_missing(plan, o.run_dir, o.jobs, o.quiet);
+    if (const int stopped = run_missing(plan, o.run_dir, o.jobs, o.quiet)) return stopped;
     return collect(o.run_dir, "", !o.no_charts, o.tolerance, o.quiet);
   }
   if (o.index >= 0) throw Error("--index K runs one entry of a planned sweep: give --run DIR");
@@ -190,7 +237,7 @@ int run_sweep(const SweepOptions& o) {
                 o.out.c_str(), plan.entries.size(), o.out.c_str(), plan.entries.size() - 1, o.out.c_str());
     return 0;
   }
-  run_missing(plan, o.out, o.jobs, o.quiet);
+  if (const int stopped = run_missing(plan, o.out, o.jobs, o.quiet)) return stopped;
   return collect(o.out, "", !o.no_charts, o.tolerance, o.quiet);
 }
 
