@@ -152,6 +152,13 @@ add_test(NAME cli.simulate_tiny_epsilon_exits_2 COMMAND ${EXPECT} 2 "obstacles\\
   $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/tiny_epsilon.json --out ${SIMOUT}/tiny)
 add_test(NAME cli.simulate_grid_beyond_memory_exits_2 COMMAND ${EXPECT} 2 "surface: 16785409 DOFs need about .* GB, more than"
   $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/grid_too_big.json --out ${SIMOUT}/big)
+# 1500^2 nodes (14.7 GB estimated) under a 3 GB address-space limit: refused at once, not an
+# out-of-memory death after the allocation (MemAvailable alone would let it start). Not under
+# AddressSanitizer, whose shadow memory alone is terabytes of address space.
+if(NOT MALHA_SANITIZE)
+  add_test(NAME cli.simulate_over_the_rlimit_exits_2 COMMAND ${EXPECT} 2 "more than the [0-3]\\.[0-9] GB available"
+    /bin/bash -c "ulimit -v 3000000 && exec $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/grid_over_rlimit.json --out ${SIMOUT}/rlimit")
+endif()
 add_test(NAME cli.simulate_memory_limit_is_settable COMMAND ${EXPECT} 2 "more than the 0.0 GB available"
   env MALHA_MAX_MEMORY_BYTES=1e6 $<TARGET_FILE:malha> simulate ${SCENES}/figure1_two_fixed_points.json --out ${SIMOUT}/limit)
 # Set-up errors raised past the scene reader (an integrator's refusal, the DOF map) name the
