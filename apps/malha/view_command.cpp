@@ -203,8 +203,14 @@ std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
   }
   data["obstacles"] = obstacle_list;
   data["notes"] = notes;
-  std::string payload = data.dump();
-  for (std::size_t p = 0; (p = payload.find("</", p)) != std::string::npos;) payload.replace(p, 2, "<\\/");
+  // Inside <script>, "</script" ends the element and "<!--" followed by "<script" changes how
+  // the rest is read: every < and > goes as a JSON escape (they can only be inside strings).
+  std::string payload;
+  for (const char c : data.dump()) {
+    if (c == '<') payload += "\\u003c";
+    else if (c == '>') payload += "\\u003e";
+    else payload += c;
+  }
 
   std::string page = kViewerHtml;
   auto fill = [&page](const std::string& mark, const std::string& text) {

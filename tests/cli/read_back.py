@@ -6,7 +6,8 @@
 A short run's summary.json and checkpoint.json and a small sweep's result.json, each edited as
 a hostile user would: nested 100,000 levels deep, sizes out of range, wrong types, a solver
 name that would forge a row of results.csv. Every edit must end in exit 2 with a message that
-names the file and the key, never a crash (a signal), an internal error (exit 1) or exit 0.
+names the file and the key, never a crash (a signal), an internal error (exit 1) or exit 0. And
+a scene named with "<!--<script>" reaches the viewer's page escaped.
 """
 import json
 import os
@@ -97,6 +98,20 @@ with open(result, "w") as f:
 r = run(["collect", sweep])
 if r.returncode != 0:
     failures.append(f"collect on the restored result: exit {r.returncode}: {r.stderr[-600:]}")
+
+# A scene whose name holds "<!--<script>": the viewer's page carries it escaped, so the
+# page's data script is not read as a comment (the page used to come out blank).
+odd = os.path.join(work, "y<!--<script>.json")
+shutil.copy(fig1, odd)
+odd_run = os.path.join(work, "odd_run")
+r = run(["simulate", odd, "--out", odd_run, "--steps", "10", "--quiet"])
+if r.returncode != 0:
+    failures.append(f"simulate of an oddly named scene: exit {r.returncode}: {r.stderr[-600:]}")
+else:
+    r = run(["view", odd_run])
+    page = open(os.path.join(odd_run, "index.html"), encoding="utf-8").read()
+    if r.returncode != 0 or "y\\u003c!--\\u003cscript\\u003e.json" not in page or "y<!--<script>" in page:
+        failures.append(f"view of an oddly named scene: exit {r.returncode}, the name not escaped in the page")
 
 if failures:
     print("\n".join(failures))
