@@ -152,6 +152,12 @@ add_test(NAME cli.simulate_tiny_epsilon_exits_2 COMMAND ${EXPECT} 2 "obstacles\\
   $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/tiny_epsilon.json --out ${SIMOUT}/tiny)
 add_test(NAME cli.simulate_grid_beyond_memory_exits_2 COMMAND ${EXPECT} 2 "surface: 16785409 DOFs need about .* GB, more than"
   $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/grid_too_big.json --out ${SIMOUT}/big)
+# A sweep directory that cannot be made (under a plain file) is the user's to fix: exit 2.
+add_test(NAME cli.sweep_out_under_a_file_exits_2 COMMAND ${EXPECT} 2 "plain_file/sweep: Not a directory"
+  /bin/bash -c "mkdir -p ${SIMOUT} && touch ${SIMOUT}/plain_file && exec $<TARGET_FILE:malha> sweep ${SCENES}/figure1_two_fixed_points.json --out ${SIMOUT}/plain_file/sweep --integrators paper --no-reference --duration 0.24 --dt 0.03")
+# An ESC and a newline in a file name reach the terminal as \\x1b and \\x0a.
+add_test(NAME cli.control_bytes_in_a_path_are_escaped COMMAND ${EXPECT} 2 "a\\\\x1b\\[31mred\\\\x0a\\.json: cannot open"
+  /bin/bash -c "exec $<TARGET_FILE:malha> simulate \"$(printf '${SIMOUT}/a\\033[31mred\\n.json')\" --out ${SIMOUT}/escaped")
 # 1500^2 nodes (14.7 GB estimated) under a 3 GB address-space limit: refused at once, not an
 # out-of-memory death after the allocation (MemAvailable alone would let it start). Not under
 # AddressSanitizer, whose shadow memory alone is terabytes of address space.
