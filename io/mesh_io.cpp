@@ -383,7 +383,13 @@ void write_file_atomically(const std::string& path, const std::string& text) {
   // A temporary of our own in the destination's directory, created exclusively under a unique
   // name (mkstemps: O_CREAT | O_EXCL, so nothing planted there, a symlink included, is ever
   // opened), then renamed over the destination: an existing file is never half-written.
-  std::string tmp = path + ".XXXXXX.tmp-malha";
+  // The temporary's name is the destination's with 17 bytes added; a name too long for that
+  // (255 bytes is the most a file system takes) is cut first, only in the temporary's name.
+  const std::filesystem::path dest(path);
+  std::string stem = dest.filename().string();
+  constexpr std::size_t kNameMax = 255, kAdded = 17;  // ".XXXXXX.tmp-malha"
+  if (stem.size() + kAdded > kNameMax) stem.resize(kNameMax - kAdded);
+  std::string tmp = (dest.parent_path() / (stem + ".XXXXXX.tmp-malha")).string();
   const int fd = ::mkstemps(tmp.data(), static_cast<int>(std::strlen(".tmp-malha")));
   if (fd < 0) throw Error(path + ": cannot write: " + std::strerror(errno));
   std::size_t done = 0;

@@ -152,6 +152,9 @@ add_test(NAME cli.simulate_tiny_epsilon_exits_2 COMMAND ${EXPECT} 2 "obstacles\\
   $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/tiny_epsilon.json --out ${SIMOUT}/tiny)
 add_test(NAME cli.simulate_grid_beyond_memory_exits_2 COMMAND ${EXPECT} 2 "surface: 16785409 DOFs need about .* GB, more than"
   $<TARGET_FILE:malha> simulate ${PROJECT_SOURCE_DIR}/data/malformed/grid_too_big.json --out ${SIMOUT}/big)
+# A value repeated in a sweep's lists is planned once.
+add_test(NAME cli.sweep_repeated_values_plan_once COMMAND ${EXPECT} 0 "manifest.json: 1 entries"
+  /bin/bash -c "rm -rf ${SIMOUT}/repeated && exec $<TARGET_FILE:malha> sweep ${SCENES}/figure1_two_fixed_points.json --out ${SIMOUT}/repeated --integrators paper paper --dt 0.03 0.03 0.03 --no-reference --duration 0.24 --plan-only")
 # A sweep directory that cannot be made (under a plain file) is the user's to fix: exit 2.
 add_test(NAME cli.sweep_out_under_a_file_exits_2 COMMAND ${EXPECT} 2 "plain_file/sweep: Not a directory"
   /bin/bash -c "mkdir -p ${SIMOUT} && touch ${SIMOUT}/plain_file && exec $<TARGET_FILE:malha> sweep ${SCENES}/figure1_two_fixed_points.json --out ${SIMOUT}/plain_file/sweep --integrators paper --no-reference --duration 0.24 --dt 0.03")

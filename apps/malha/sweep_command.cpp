@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -195,6 +196,14 @@ int collect(const std::string& dir, const std::string& title, bool charts, doubl
   return 0;
 }
 
+template <class T, class Same>
+std::vector<T> first_of_each(const std::vector<T>& values, Same same) {
+  std::vector<T> out;
+  for (const T& v : values)
+    if (std::none_of(out.begin(), out.end(), [&](const T& u) { return same(u, v); })) out.push_back(v);
+  return out;
+}
+
 int run_sweep(const SweepOptions& o) {
   set_threads(o.threads);
   if (!o.run_dir.empty()) {
@@ -214,15 +223,18 @@ int run_sweep(const SweepOptions& o) {
     throw Error("--out " + o.out + ": exists and is not an empty directory (a sweep never replaces files)");
   SweepChoices c;
   for (const std::string& m : o.integrators) c.methods.push_back(parse_sweep_method(m));
-  c.dts = o.dts;
-  c.etas = o.etas;
-  c.grids = o.grids;
+  // Each value once, in the order first given: a list that repeats one is one run, not many.
+  c.methods = first_of_each(c.methods, [](const SweepMethod& a, const SweepMethod& b) { return a.name() == b.name(); });
+  c.dts = first_of_each(o.dts, std::equal_to<>());
+  c.etas = first_of_each(o.etas, std::equal_to<>());
+  c.grids = first_of_each(o.grids, std::equal_to<>());
   for (const std::string& s : o.solvers) {
     bool found = false;
     for (const auto& [kind, name] : EnumNames<LinearSolverKind>::table)
       if (s == name) c.solvers.push_back(kind), found = true;
     if (!found) throw Error("--solver: '" + s.substr(0, 40) + "' is not a linear solver's name");
   }
+  c.solvers = first_of_each(c.solvers, std::equal_to<>());
   if (o.duration > 0) c.duration = o.duration;
   c.samples = o.samples;
   c.reference = !o.no_reference;

@@ -151,6 +151,18 @@ TEST(MeshIO, FailedWriteLeavesTheOldFileWhole) {
   EXPECT_EQ(read_mesh(path).num_faces(), 6u);
 }
 
+TEST(MeshIO, ANameOfTheLongestLengthIsWritten) {
+  // 255 bytes, the most a file system takes: the temporary's name, 17 bytes longer, is cut.
+  const auto dir = std::filesystem::temp_directory_path() / "malha_io_long";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / (std::string(251, 'f') + ".off")).string();
+  write_mesh(path, read_mesh(data("cube.off")));
+  EXPECT_EQ(read_mesh(path).num_faces(), 6u);
+  std::size_t files = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++files;
+  EXPECT_EQ(files, 1u) << "the file, and no temporary left behind";
+}
+
 TEST(MeshIO, ByteOrderMarkAndEveryLineEndingAreRead) {
   for (const std::string& eol : {std::string("\n"), std::string("\r\n"), std::string("\r")}) {
     const std::string obj = "\xEF\xBB\xBFv 0 0 0" + eol + "v 1 0 0" + eol + "v 0 1 0" + eol + "f 1 2 3" + eol;
