@@ -1,10 +1,12 @@
 // A sampled plane is as smooth as a plane: with the default ("smooth") contact force a sheet
 // on a slope obeys Coulomb's law, holding below the friction angle and sliding at
 // g (sin theta - mu cos theta) above it. The paper's nearest-sample force, kept by name, sees
-// the lattice of sample spheres as bumps that act as friction.
+// the lattice of sample spheres as bumps that act as friction. On a sampled sphere the blend
+// keeps a little roughness: how far turning the sample lattice moves a drape says how much.
 #include <gtest/gtest.h>
 
 #include <array>
+#include <string>
 #include <cmath>
 #include <cstdio>
 
@@ -71,6 +73,35 @@ TEST(SampledPlane, ThePapersNearestSampleForceIsRough) {
   EXPECT_GT(std::abs(slide(20, 0.5, "samples")[2]), 1e-3);
   const double th = 35 * kPi / 180;
   EXPECT_LT(acceleration(slide(35, 0.5, "samples")) / (kG * (std::sin(th) - 0.5 * std::cos(th))), 0.6);
+}
+
+// Figure 5's sheet, free, dropped for 3 s onto its sampled sphere, whose samples are turned
+// about its centre by `turn` (radians about a fixed axis; the sphere stays the same sphere).
+Points drape(const char* force, double turn, double nudge = 0) {
+  const std::string json = R"({"surface": {"kind": "plane", "rows": 17, "cols": 17},
+    "material": {"eta": 0.3, "density": 0.02, "damping": 0.04}, "dt": 0.005, "initial": {"velocity": [)" +
+                           std::to_string(nudge) + R"(, 0, 0]},
+    "obstacles": [{"kind": "sphere", "center": [0, -0.35, 0], "radius": 0.3, "epsilon": 0.02, "friction": 0.5,
+                   "force": ")" + force + R"(", "path": [[0, 0, 0, 0, )" + std::to_string(0.7 * turn) + ", " +
+                           std::to_string(0.4 * turn) + ", " + std::to_string(-0.3 * turn) + "]]}]}";
+  const auto p = testing::problem_from_json(json);
+  Simulation sim(p);
+  State x = p->initial_state();
+  for (int k = 0; k < 600; ++k) sim.advance(x);
+  return x.R;
+}
+
+double rms(const Points& a, const Points& b) { return std::sqrt((a - b).rowwise().squaredNorm().mean()); }
+
+TEST(SampledObstacle, TurningASpheresSamplesMovesADrapeLittle) {
+  // Measured: the turned lattice moves the drape by 5.7 mm RMS with the blend, 17.7 mm with the
+  // paper's force; a 1e-6 m/s nudge moves it by 5.6 um, so the gap is the samples', not chaos:
+  // the blend of tangent planes on a sphere of radius R keeps a bias of order
+  // |p| (rho / R)^2 / 2 that varies with where the samples lie (rho its radius, 2 epsilon).
+  const Points smooth = drape("smooth", 0), samples = drape("samples", 0);
+  EXPECT_NEAR(rms(smooth, drape("smooth", 1)), 5.70e-3, 0.5e-3);
+  EXPECT_NEAR(rms(samples, drape("samples", 1)), 1.77e-2, 0.2e-2);
+  EXPECT_LT(rms(smooth, drape("smooth", 0, 1e-6)), 2e-5);
 }
 
 }  // namespace
