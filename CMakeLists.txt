@@ -154,8 +154,10 @@ add_library(malha_io
   io/run_directory.cpp
   io/csv_log.cpp
   io/paraview_output.cpp
-  io/scene_run.cpp)
+  io/scene_run.cpp
+  io/version.cpp)
 add_library(Malha::io ALIAS malha_io)
+set_source_files_properties(io/version.cpp PROPERTIES COMPILE_DEFINITIONS MALHA_VERSION_STRING="${PROJECT_VERSION}")
 target_link_libraries(malha_io PUBLIC Malha::topology Malha::solver
   PRIVATE nlohmann_json::nlohmann_json $<BUILD_INTERFACE:malha_warnings>)
 foreach(layer topology solver io)

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "malha/io/checkpoint.hpp"
+#include "malha/io/version.hpp"
 #include "malha/io/csv_log.hpp"
 #include "malha/io/mesh_io.hpp"
 #include "malha/io/paraview_output.hpp"
@@ -296,6 +297,7 @@ void SceneRun::Impl::write_summary(bool complete) {
   const RunStatistics& tm = sm.statistics();
   const double w = wall();
   json j;
+  j["malha_version"] = version();
   j["scene"] = scene_file;
   j["resumed_from_step"] = resumed ? json(resumed->step) : json(nullptr);
   j["surface"] = s.description;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "malha/io/version.hpp"
 #include "malha/topology/error.hpp"
 
 namespace malha::io {
@@ -42,7 +43,8 @@ std::string format_vtu(const VtkFrame& frame) {
   const std::size_t cells = faces + frame.lines.size();
   std::string out;
   out.reserve(64 * (points + cells));
-  out += "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n";
+  out += std::string("<?xml version=\"1.0\"?>\n<!-- written by malha ") + version() +
+         " -->\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n";
   out += "  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"" + std::to_string(points) + "\" NumberOfCells=\"" +
          std::to_string(cells) + "\">\n";
   out += "      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
@@ -81,7 +83,8 @@ std::string format_vtu(const VtkFrame& frame) {
 }
 
 std::string format_pvd(const std::vector<std::pair<double, std::string>>& entries) {
-  std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
+  std::string out = std::string("<?xml version=\"1.0\"?>\n<!-- written by malha ") + version() +
+                    " -->\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
   for (const auto& [t, file] : entries) {
     out += "    <DataSet timestep=\"";
     put(out, t);

@@ -49,6 +49,7 @@ add_test(NAME cli.inspect_hex_weld_exits_2 COMMAND ${EXPECT} 2 "--weld: '0x10' i
 add_test(NAME cli.inspect_help COMMAND ${EXPECT} 0 "--weld"
   $<TARGET_FILE:malha> inspect --help)
 add_test(NAME cli.help COMMAND ${EXPECT} 0 "inspect" $<TARGET_FILE:malha> --help)
+add_test(NAME cli.version COMMAND ${EXPECT} 0 "^malha ${PROJECT_VERSION}$" $<TARGET_FILE:malha> --version)
 add_test(NAME cli.no_command_exits_2 COMMAND ${EXPECT} 2 "subcommand" $<TARGET_FILE:malha>)
 
 add_executable(solver_tests

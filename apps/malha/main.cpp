@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "apps/malha/commands.hpp"
+#include "malha/io/version.hpp"
 #include "malha/topology/error.hpp"
 
 namespace {
@@ -28,6 +29,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "malha - elastically deformable surfaces: Terzopoulos's simplified model with fixed\n"
       "points, seam-correct discontinuities and collisions against sampled obstacles."};
+  app.set_version_flag("--version", std::string("malha ") + malha::io::version());
   app.require_subcommand(1);
   const std::vector<malha::app::Command> commands = {
       malha::app::add_inspect_command(app),
