@@ -39,10 +39,6 @@ Points points(const JsonFields& f, const std::string& key, long rows) {
   return points(a);
 }
 
-// Every field range-checked by its key path before it is converted or used (a checkpoint is a
-// file anyone can edit), like a scene key.
-using Fields = JsonFields;
-
 const char* kLedger[] = {"kinetic", "stretch", "bending", "gravity", "loads_work", "contact_work", "net_work",
                          "handle_work", "damping_dissipated", "residual"};
 double* ledger_field(EnergyLedger& e, int k) {
@@ -109,7 +105,9 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
 Checkpoint read_checkpoint(const std::string& path) {
   const std::string text = io::read_file(path);
   const json j = parse_json(text, path);
-  const Fields f(j, "", path);
+  // Every field range-checked by its key path before it is converted or used (a checkpoint is
+  // a file anyone can edit), like a scene key.
+  const JsonFields f(j, "", path);
   if (!j.is_object() || f.integer("malha_checkpoint", 0, 1000) != 3)
     throw InputError(path, 0, "not a checkpoint this version of malha wrote");
   Checkpoint c;
@@ -117,7 +115,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   c.scene_text = f.string("scene_text");
   if (!f.at("inputs").is_array() || f.at("inputs").size() > 10000) f.fail("inputs", "expected an array of {file, hash}");
   for (std::size_t k = 0; k < f.at("inputs").size(); ++k) {
-    const Fields in(f.at("inputs")[k], "inputs[" + std::to_string(k) + "].", path);
+    const JsonFields in(f.at("inputs")[k], "inputs[" + std::to_string(k) + "].", path);
     c.inputs.push_back({in.string("file"), in.string("hash")});
     if (c.inputs.back().hash.size() != 16 || c.inputs.back().hash.find_first_not_of("0123456789abcdef") != std::string::npos)
       in.fail("hash", "expected 16 hexadecimal digits");
@@ -143,7 +141,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   c.max_gap = f.finite("max_gap", 0);
   c.frame_distance = f.finite_or_null("frame_distance");
   c.wall_seconds = f.finite("wall_seconds", 0);
-  const Fields s = f.sub("simulation");
+  const JsonFields s = f.sub("simulation");
   Simulation::Snapshot& n = c.simulation;
   n.steps = s.integer("steps", c.step, c.step);
   n.extra_substeps = s.integer("extra_substeps", 0, std::numeric_limits<long>::max());
@@ -151,7 +149,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   n.projections = s.integer("projections", 0, std::numeric_limits<long>::max());
   n.collision_seconds = s.finite("collision_seconds", 0);
   n.min_distance = s.finite_or_null("min_distance");
-  const Fields r = s.sub("statistics");
+  const JsonFields r = s.sub("statistics");
   n.statistics.assembly = r.finite("assembly", 0);
   n.statistics.factorization = r.finite("factorization", 0);
   n.statistics.solve = r.finite("solve", 0);
@@ -162,18 +160,17 @@ Checkpoint read_checkpoint(const std::string& path) {
   n.statistics.unconverged_steps = r.integer("unconverged_steps", 0, c.step);
   n.statistics.symbolic_analyses = static_cast<int>(r.integer("symbolic_analyses", 0, std::numeric_limits<int>::max()));
   n.statistics.fallback_step = r.integer("fallback_step", -1, c.step);
-  if (!r.at("active_solver").is_string()) r.fail("active_solver", "expected a string");
-  const auto solver = from_name<LinearSolverKind>(r.at("active_solver").get<std::string>());
+  const auto solver = from_name<LinearSolverKind>(r.string("active_solver"));
   if (!solver) r.fail("active_solver", "not a linear solver malha has");
   n.statistics.active_solver = *solver;
-  const Fields h = s.sub("history");
+  const JsonFields h = s.sub("history");
   // The integrator's history holds states of the surface (BDF2's previous step): each is the
   // state's size, or the integrator would read past it.
   const json& history = h.at("points");
   if (!history.is_array() || history.size() > 16) h.fail("points", "expected at most 16 states");
   for (std::size_t k = 0; k < history.size(); ++k) {
     const json wrapped = {{std::to_string(k), history[k]}};
-    n.history.points.push_back(points(Fields(wrapped, "simulation.history.points.", path), std::to_string(k), c.state.R.rows()));
+    n.history.points.push_back(points(JsonFields(wrapped, "simulation.history.points.", path), std::to_string(k), c.state.R.rows()));
   }
   const json& numbers = h.at("numbers");
   if (!numbers.is_array() || numbers.size() > 64) h.fail("numbers", "expected at most 64 numbers");
@@ -181,7 +178,7 @@ Checkpoint read_checkpoint(const std::string& path) {
     if (!x.is_number() || !std::isfinite(x.get<double>())) h.fail("numbers", "expected finite numbers");
     n.history.numbers.push_back(x.get<double>());
   }
-  const Fields e = s.sub("energy");
+  const JsonFields e = s.sub("energy");
   n.energy.throughput = e.finite("throughput", 0);
   n.energy.least_residual = e.finite("least_residual");
   n.energy.mechanical_at_least = e.finite("mechanical_at_least");

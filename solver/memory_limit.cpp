@@ -27,14 +27,16 @@ double number_in(const std::string& path) {
   return end != word.c_str() && v > 0 && v < 1e18 ? v : kNone;
 }
 
-// A "Key: N kB" line of a /proc file, in bytes; none when absent.
+// A "Key: N kB" line of a /proc file, in bytes; none when absent. Line by line: other lines
+// need not hold numbers (/proc/self/status starts with "Name:").
 double proc_kb(const std::string& path, const std::string& key) {
   std::ifstream in(path);
-  std::string k, unit;
-  double kb = 0;
-  while (in >> k >> kb) {
-    std::getline(in, unit);
-    if (k == key) return kb * 1024;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind(key, 0) != 0) continue;
+    std::istringstream fields(line.substr(key.size()));
+    double kb = 0;
+    return fields >> kb ? kb * 1024 : kNone;
   }
   return kNone;
 }

@@ -196,9 +196,9 @@ void add_clamps(const std::vector<ProblemOptions::Clamp>& clamps, const Problem&
   std::vector<std::vector<std::uint32_t>> faces_of(n);
   for (std::uint32_t f = 0; f < s.faces.num_faces(); ++f)
     for (const std::uint32_t* v = s.faces.face_begin(f); v != s.faces.face_end(f); ++v) faces_of[*v].push_back(f);
-  std::vector<char> held(n, 0);
-  std::vector<std::string> by(n);  // which clamp holds each node first
-  for (const FixedPoint& q : fixed) held[q.dof] = 1;
+  enum : char { free_node, fixed_point, clamped };
+  std::vector<char> held(n, free_node);
+  for (const FixedPoint& q : fixed) held[q.dof] = fixed_point;
   std::vector<std::uint32_t> named;
   for (const ProblemOptions::Clamp& c : clamps) {
     named.clear();
@@ -214,11 +214,10 @@ void add_clamps(const std::vector<ProblemOptions::Clamp>& clamps, const Problem&
     for (std::uint32_t v : named)
       for (std::uint32_t f : faces_of[v])
         for (const std::uint32_t* w = s.faces.face_begin(f); w != s.faces.face_end(f); ++w) {
-          if (by[*w].empty() && held[*w])
+          if (held[*w] == fixed_point)
             throw OptionError(c.at.key_path, "holds a vertex (" + std::to_string(*w) + ") that a fixed point already holds");
-          if (held[*w]) continue;
-          held[*w] = 1;
-          by[*w] = c.at.key_path;
+          if (held[*w] == clamped) continue;
+          held[*w] = clamped;
           fixed.push_back({*w, Trajectory(s.rest.row(*w))});
         }
   }

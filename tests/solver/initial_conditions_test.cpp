@@ -110,8 +110,8 @@ TEST(InitialConditions, ASceneTurnedWithItsStartRunsTurned) {
   // Each integrator at its default tolerance; measured 5.5e-16 (explicit), 2.6e-10 (paper),
   // 1.5e-8 (implicit), 1.9e-15 (quasi-Newton) of the size: rounding, and the stopping tests of
   // the paper's conjugate gradients and of Newton, which a turned scene meets at other iterates.
-  for (const auto& [integrator, dt, bound] : {std::tuple<const char*, double, double>{"explicit", 0.001, 1e-14},
-                                              {"paper", 0.005, 3e-9}, {"implicit", 0.005, 1.5e-7}, {"quasi_newton", 0.005, 2e-14}}) {
+  for (const auto& [integrator, dt, bound] : {std::tuple<const char*, double, double>{"explicit", 0.001, 2e-15},
+                                              {"paper", 0.005, 8e-10}, {"implicit", 0.005, 5e-8}, {"quasi_newton", 0.005, 6e-15}}) {
     SCOPED_TRACE(integrator);
     EXPECT_LT(turned_gap(integrator, dt), bound);
   }
@@ -160,15 +160,23 @@ TEST(InitialConditions, AShapeMustFitTheSurfaceAndItsFixedPoints) {
 }
 
 TEST(InitialConditions, APerNodeVelocityAddsToTheUniformOne) {
-  // A 2 x 2 sheet: node 3 (the last) gets 1 m/s more along z; every node moves at 0.5 along x.
+  // A 2 x 2 sheet: node 3 (the last) gets 1 m/s more along z on top of the uniform 0.2 along
+  // y; every node moves at 0.5 along x. Then, free and undamped, the sheet carries exactly the
+  // momentum the field gave it while its elastic forces shake node 3's push through it.
   const auto p = testing::problem_from_json(R"({"surface": {"kind": "plane", "rows": 2, "cols": 2}, "gravity": [0, 0, 0],
-    "initial": {"velocity": {"per_node": [[0.5, 0, 0], [0.5, 0, 0], [0.5, 0, 0], [0.5, 0, 1]]}}})");
+    "material": {"damping": 0}, "integrator": "explicit", "dt": 0.001, "initial": {"velocity": {"per_node": [[0.5, 0.2, 0],
+    [0.5, 0.2, 0], [0.5, 0.2, 0], [0.5, 0.2, 1]]}}})");
   const State s = p->initial_state();
   const Eigen::Index last = p->grid->vertex(1, 1).idx();
   for (Eigen::Index i = 0; i < 4; ++i) {
     EXPECT_EQ(s.V(i, 0), 0.5);
     EXPECT_EQ(s.V(i, 2), i == last ? 1.0 : 0.0);
   }
+  const State later = run_for(p, 200);
+  const Eigen::RowVector3d given = momentum(*p, s);
+  EXPECT_NEAR(given.z(), p->mass[last], 1e-15);
+  EXPECT_LT((momentum(*p, later) - given).norm(), 1e-14);
+  EXPECT_GT((later.V.col(2).array() - later.V(last, 2)).abs().maxCoeff(), 0.01) << "the push spread to other nodes";
 }
 
 }  // namespace
