@@ -103,7 +103,9 @@ add_library(malha_solver
   solver/discretization/lumping.cpp
   solver/terms/block_hessian.cpp
   solver/terms/operator_products.cpp
+  solver/terms/block_scatter.cpp
   solver/terms/row_blocks.cpp
+  solver/terms/grid_kernels.cpp
   solver/terms/stretch.cpp
   solver/terms/bending.cpp
   solver/terms/hinge_set.cpp
@@ -132,6 +134,8 @@ add_library(malha_solver
 add_library(Malha::solver ALIAS malha_solver)
 target_link_libraries(malha_solver PUBLIC Malha::topology
   PRIVATE malha_suitesparse CGAL::CGAL $<BUILD_INTERFACE:malha_warnings>)
+# The grid kernels' SIMD versions must round as the baseline does: no contraction into FMA.
+set_source_files_properties(solver/terms/grid_kernels.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 # The kernels' threads (solver/parallel.hpp): OpenMP's persistent team and static schedules
 # cost a few microseconds a loop, which a 0.1 ms kernel can afford; results do not depend on
 # the thread count (solver/terms/row_blocks.hpp).

@@ -3,11 +3,11 @@
 // by default: on a machine whose cores are busy with other work a kernel's threads wait on each
 // other at every loop's end (bench_kernels measured a 16^2 step 8-80 times slower on two threads
 // than on one while two other processes ran), so more is asked for, not assumed; and a kernel
-// with too little work for the threads to pay (fewer than RowBlocks::kMinParallelChunks chunks)
+// with too little work for the threads to pay (fewer than BlockScatter::kMinParallelChunks chunks)
 // runs on one whatever the count. Every kernel gives bit-identical results for any count:
 // elements are evaluated in parallel, but their contributions are added per DOF in one fixed
 // order, and sums of energies are taken over fixed chunks in a fixed order
-// (solver/terms/row_blocks.hpp).
+// (solver/terms/block_scatter.hpp).
 namespace malha {
 
 /// Threads the kernels use from now on; 0 restores the default, 1. Not to be called while a

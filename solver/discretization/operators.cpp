@@ -29,6 +29,38 @@ RowSparseMatrix from_triplets(std::size_t rows, std::size_t cols, const Triplets
   m.makeCompressed();
   return m;
 }
+// The rows of grid_operators in the grid's terms (GridLayout), in its row order.
+std::shared_ptr<const GridLayout> grid_layout(const GridSurface& g, const std::vector<NodeStencil>& stencil, std::size_t rows) {
+  auto layout = std::make_shared<GridLayout>();
+  layout->h1 = g.h1;
+  layout->h2 = g.h2;
+  const int cell_cols = g.node_cols - 1;
+  for (int m = 0; m + 1 < g.node_rows; ++m)
+    for (int n = 0; n < cell_cols; ++n)
+      layout->cell.push_back({g.node_vertex[g.node(m, n)], g.node_vertex[g.node(m + 1, n)], g.node_vertex[g.node(m, n + 1)],
+                              g.node_vertex[g.node(m + 1, n + 1)]});
+  layout->nodes.resize(g.num_nodes());
+  for (int m = 0; m < g.node_rows; ++m)
+    for (int n = 0; n < g.node_cols; ++n) {
+      GridLayout::Node& node = layout->nodes[g.node(m, n)];
+      for (int i = 0; i < 2; ++i)
+        for (int j = 0; j < 2; ++j) {
+          // The node is corner (i, j) of cell (m - i, n - j).
+          const int cm = m - i, cn = n - j;
+          if (cm < 0 || cn < 0 || cm + 1 >= g.node_rows || cn + 1 >= g.node_cols) continue;
+          node.rows[static_cast<std::size_t>(2 * i + j)] = 4 * (cm * cell_cols + cn) + 2 * i + j;
+        }
+      if (stencil.empty()) continue;
+      const NodeStencil& s = stencil[g.node(m, n)];
+      for (int k = 0; k < 2; ++k) {
+        node.has[k] = s.prev[k].valid() && s.next[k].valid();
+        if (node.has[k]) node.along[k] = {s.prev[k].idx(), s.center.idx(), s.next[k].idx()};
+      }
+    }
+  layout->frame.assign(rows, {1.0, 0.0, 1.0});
+  return layout;
+}
+
 }  // namespace
 
 DifferenceOperators grid_operators(const GridSurface& g, bool with_bending) {
@@ -67,6 +99,7 @@ DifferenceOperators grid_operators(const GridSurface& g, bool with_bending) {
         }
     }
   const std::size_t rows = ops.row_dof.size();
+  ops.grid = grid_layout(g, stencil, rows);
   ops.weight = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(rows), 0.25 * h1 * h2);
   for (int k = 0; k < 2; ++k) ops.D[k] = from_triplets(rows, ops.num_dofs, d[k]);
   if (with_bending) {
@@ -81,6 +114,7 @@ void to_rest_frame(DifferenceOperators& ops, const Points& rest) {
   const std::size_t rows = ops.num_rows();
   const Eigen::MatrixX3d g1 = ops.D[0] * rest, g2 = ops.D[1] * rest;
   Triplets d[2], h11, h12, h22;
+  std::shared_ptr<GridLayout> layout = ops.grid ? std::make_shared<GridLayout>(*ops.grid) : nullptr;
   auto add = [](Triplets& t, int q, const RowSparseMatrix& A, double c) {
     if (c == 0.0) return;
     for (RowSparseMatrix::InnerIterator it(A, q); it; ++it) t.emplace_back(q, static_cast<int>(it.col()), c * it.value());
@@ -90,10 +124,16 @@ void to_rest_frame(DifferenceOperators& ops, const Points& rest) {
     const double det = G11 * G22 - G12 * G12;
     if (!(G11 > 0) || !(det > 1e-12 * G11 * G22)) {
       ops.weight[q] = 0;  // a cell corner with no rest area: the cell's other corners carry it
+      if (layout) layout->frame[static_cast<std::size_t>(q)] = {0.0, 0.0, 0.0};
       continue;
     }
     const double L11 = std::sqrt(G11), L21 = G12 / L11, L22 = std::sqrt(det) / L11;
     const double m11 = 1 / L11, m21 = -L21 / (L11 * L22), m22 = 1 / L22;  // L^-1
+    if (layout) {
+      // Composed with the frame the rows had (the identity from grid_operators).
+      const auto& f = layout->frame[static_cast<std::size_t>(q)];
+      layout->frame[static_cast<std::size_t>(q)] = {m11 * f[0], m21 * f[0] + m22 * f[1], m22 * f[2]};
+    }
     ops.weight[q] *= L11 * L22;                                               // sqrt(det G0)
     add(d[0], q, ops.D[0], m11);
     add(d[1], q, ops.D[0], m21);
@@ -107,6 +147,7 @@ void to_rest_frame(DifferenceOperators& ops, const Points& rest) {
       add(h22, q, ops.H22, m22 * m22);
     }
   }
+  ops.grid = layout;
   for (int k = 0; k < 2; ++k) ops.D[k] = from_triplets(rows, ops.num_dofs, d[k]);
   if (ops.has_bending) {
     ops.H11 = from_triplets(rows, ops.num_dofs, h11);
@@ -216,8 +257,8 @@ void add_second_differences(DifferenceOperators& ops, const std::vector<RowTrian
     // A sliver (a UV sphere's pole triangles, ever thinner as its columns multiply) measures
     // curvature ill-conditioned, with an error that grows with refinement: its rows stay empty
     // and it carries no bending (its area's bending energy is lost, as at a grid's pole rows).
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(P);
-    if (!(svd.singularValues()[2] > svd.singularValues()[0] / kMostIllConditioned)) continue;
+    const Eigen::Vector3d sigma = Eigen::JacobiSVD<Eigen::Matrix3d>(P).singularValues();
+    if (!(sigma[2] > sigma[0] / kMostIllConditioned)) continue;
     const Eigen::Matrix3d Pi = P.inverse();
     for (int c = 0; c < 3; ++c)
       for (int i = 0; i < 3; ++i)

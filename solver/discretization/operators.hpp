@@ -13,12 +13,39 @@
 // each node keeps the scheme mirror-symmetric (a symmetric scene stays symmetric) and weighs
 // boundary edges by the half cell they border, which the paper's node-only sampling does not.
 #include <array>
+#include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "malha/solver/types.hpp"
 #include "malha/topology/grid_walk.hpp"
 
 namespace malha {
+
+/// A grid's rows in the grid's own terms, for the kernels that share among rows what they have
+/// in common (solver/terms/grid_blocks.hpp). Row 4 c + 2 i + j is corner (i, j) of cell c: its
+/// D1 is the cell's a1 edge on side j, its D2 the a2 edge on side i, its H11 and H22 the central
+/// second differences at its node, its H12 the cell's cross difference; the operators' rows
+/// are these raw differences taken into the row's frame by L^-1 = [m11 0; m21 m22]
+/// (to_rest_frame), D' = L^-1 [D1; D2] and H' = L^-1 [H11 H12; H12 H22] L^-T.
+struct GridLayout {
+  double h1 = 0, h2 = 0;
+  /// Each cell's corners v00, v10, v01, v11 (DOFs; a pole's may repeat).
+  std::vector<std::array<std::uint32_t, 4>> cell;
+  /// A node of the layout: the rows that sit on it (-1 for a cell beyond the boundary), ordered
+  /// by the corner the node is of its cell (cell (m, n), (m, n - 1), (m - 1, n), (m - 1, n - 1)),
+  /// and its second-difference stencils along a1 and a2 (prev, center, next) where both
+  /// neighbours exist (the natural boundary condition zeroes them otherwise).
+  struct Node {
+    std::array<std::int32_t, 4> rows{-1, -1, -1, -1};
+    std::array<std::uint32_t, 3> along[2]{};
+    bool has[2]{false, false};
+  };
+  std::vector<Node> nodes;
+  /// Per row: m11, m21, m22 (1, 0, 1 in the paper's parametric metric; 0, 0, 0 where the rest
+  /// cell has no area at the corner).
+  std::vector<std::array<double, 3>> frame;
+};
 
 struct DifferenceOperators {
   /// First (forward) differences D1+, D2+ (MODEL.md section 2): rows x DOFs.
@@ -35,6 +62,8 @@ struct DifferenceOperators {
   /// differences are (a corner's normal is h off, a first-order error on a curved surface).
   std::vector<std::array<std::uint32_t, 3>> row_triangle;
   std::size_t num_dofs = 0;
+  /// The rows' grid layout (grid_operators only; empty for meshes).
+  std::shared_ptr<const GridLayout> grid;
 
   std::size_t num_rows() const { return row_dof.size(); }
 };

@@ -48,9 +48,10 @@ BendingTerm::BendingTerm(std::shared_ptr<const DifferenceOperators> ops, Eigen::
                                 {&ops_->H22, &ops_->H22, 2, kMultiplicity[2]}});
   s_.resize(xi_.rows(), 3);
   for (int c = 0; c < 3; ++c) s_.col(c) = kMultiplicity[c] * ops_->weight.cwiseProduct(xi_.col(c));
-  // A grid cell's four corners, whose second differences reach one node beyond the cell
-  // along each parameter: twelve DOFs.
-  blocks_ = RowBlocks<3>({&ops_->H11, &ops_->H12, &ops_->H22}, 12);
+  if (ops_->grid)
+    grid_ = GridBendingKernel(*ops_->grid, s_, B0_, ops_->num_dofs);
+  else
+    blocks_ = RowBlocks<3>({&ops_->H11, &ops_->H12, &ops_->H22}, 12);  // a polygon's triangles
 }
 
 Points BendingTerm::row_normals(const Points& R) const {
@@ -169,6 +170,7 @@ struct BendingRow {
 }  // namespace
 
 double BendingTerm::frozen_energy(const Points& R, const Points& n, double sign, Points* G) const {
+  if (!grid_.empty()) return grid_.evaluate(R, n, G, sign);
   const BendingRow row{{s_.col(0).data(), s_.col(1).data(), s_.col(2).data()},
                        {B0_.col(0).data(), B0_.col(1).data(), B0_.col(2).data()},
                        {n.col(0).data(), n.col(1).data(), n.col(2).data()},
@@ -177,7 +179,7 @@ double BendingTerm::frozen_energy(const Points& R, const Points& n, double sign,
 }
 
 // BendingRow: per component the curvature 6, its weight 1, energy 3, forces 3.
-double BendingTerm::evaluation_flops() const { return blocks_.flops(39); }
+double BendingTerm::evaluation_flops() const { return grid_.empty() ? blocks_.flops(39) : grid_.flops(); }
 
 double BendingTerm::step_energy(const Points& R, const Points& n) const {
   if (linear() || form_ == BendingForm::paper) return energy(R);

@@ -19,6 +19,7 @@
 
 #include "malha/solver/discretization/operators.hpp"
 #include "malha/solver/terms/operator_products.hpp"
+#include "malha/solver/terms/grid_kernels.hpp"
 #include "malha/solver/terms/row_blocks.hpp"
 #include "malha/solver/terms/term.hpp"
 #include "malha/topology/enum_names.hpp"
@@ -93,7 +94,8 @@ class BendingTerm final : public ElasticTerm {
   FaceList faces_;
   OperatorProducts products_;
   Eigen::MatrixX3d s_;    // multiplicity w xi_ij per row, the energy form's row weights
-  RowBlocks<3> blocks_;   // the fused energy and gradient over H11, H12, H22
+  RowBlocks<3> blocks_;   // the fused energy and gradient over H11, H12, H22 (meshes)
+  GridBendingKernel grid_;  // the same over a grid's nodes (grids)
   SparseMatrix pattern_;
   // The constant matrix: K of a constant beta, or sum_ij H_ij^T diag(w xi_ij) H_ij of the
   // energy form, in pattern order.

@@ -22,13 +22,13 @@ RowBlocks<Ops>::RowBlocks(const std::array<const RowSparseMatrix*, Ops>& ops, in
       }
   };
   std::vector<std::uint32_t> block;  // the open block's DOFs
+  std::vector<std::uint32_t> block_start{0}, dofs;
   block_row_.push_back(0);
-  block_dof_.push_back(0);
   entry_start_.push_back(0);
   auto close_block = [&](std::uint32_t next_row) {
-    dofs_.insert(dofs_.end(), block.begin(), block.end());
+    dofs.insert(dofs.end(), block.begin(), block.end());
     block_row_.push_back(next_row);
-    block_dof_.push_back(static_cast<std::uint32_t>(dofs_.size()));
+    block_start.push_back(static_cast<std::uint32_t>(dofs.size()));
     block.clear();
   };
   for (Eigen::Index q = 0; q < rows; ++q) {
@@ -47,19 +47,12 @@ RowBlocks<Ops>::RowBlocks(const std::array<const RowSparseMatrix*, Ops>& ops, in
     }
   }
   if (rows > 0) close_block(static_cast<std::uint32_t>(rows));
-  // The gather order: every DOF's positions in dofs_, in block order.
-  slot_start_.assign(static_cast<std::size_t>(cols) + 1, 0);
-  for (std::uint32_t d : dofs_) ++slot_start_[d + 1];
-  for (std::size_t d = 0; d < static_cast<std::size_t>(cols); ++d) slot_start_[d + 1] += slot_start_[d];
-  slots_.resize(dofs_.size());
-  std::vector<std::uint32_t> next(slot_start_.begin(), slot_start_.end() - 1);
-  for (std::size_t s = 0; s < dofs_.size(); ++s) slots_[next[dofs_[s]]++] = static_cast<std::uint32_t>(s);
+  scatter_ = BlockScatter(std::move(block_start), std::move(dofs), static_cast<std::size_t>(cols));
 }
 
 template <int Ops>
 std::size_t RowBlocks<Ops>::bytes() const {
-  return sizeof(std::uint32_t) * (block_row_.size() + block_dof_.size() + dofs_.size() + entry_start_.size()) +
-         sizeof(Entry) * entries_.size();
+  return scatter_.bytes() + sizeof(std::uint32_t) * (block_row_.size() + entry_start_.size()) + sizeof(Entry) * entries_.size();
 }
 
 template class RowBlocks<2>;

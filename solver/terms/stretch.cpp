@@ -27,7 +27,12 @@ StretchTerm::StretchTerm(std::shared_ptr<const DifferenceOperators> ops, Eigen::
                                 {&ops_->D[0], &ops_->D[1], 1, 1.0},
                                 {&ops_->D[1], &ops_->D[0], 1, 1.0},  // D2^T alpha21 D1, alpha21 = alpha12
                                 {&ops_->D[1], &ops_->D[1], 2, 1.0}});
-  blocks_ = RowBlocks<2>({&ops_->D[0], &ops_->D[1]}, 4);  // a grid cell's four corners
+  // A grid's cells have their own kernel; the tension field's projection, a branch per row,
+  // stays with the general one.
+  if (ops_->grid && !tension_field_)
+    grid_ = GridStretchKernel(*ops_->grid, ops_->weight, eta_, G0_, ops_->num_dofs);
+  else
+    blocks_ = RowBlocks<2>({&ops_->D[0], &ops_->D[1]}, 4);  // a grid cell's corners, a polygon's triangles
 }
 
 Eigen::MatrixX3d StretchTerm::metric(const Points& R) const {
@@ -112,16 +117,17 @@ struct StretchRow {
 
 double StretchTerm::add_gradient(const Points& R, double sign, Points* G) const {
   // e = sum_ij D_i^T diag(w alpha_ij) D_j r without assembling K: per row, f_i = w sum_j
-  // alpha_ij D_j r, then D_i^T f_i, a grid cell's four corners at once.
+  // alpha_ij D_j r, then D_i^T f_i, a grid cell's four corners or a polygon's triangles at once.
   const StretchRow row{eta_.col(0).data(), eta_.col(1).data(), eta_.col(2).data(), G0_.col(0).data(), G0_.col(1).data(),
                        G0_.col(2).data(), ops_->weight.data(), tension_field_, G != nullptr};
+  if (!grid_.empty()) return grid_.evaluate(R, G, sign);
   return blocks_.evaluate(R, G, sign, row);
 }
 
 double StretchTerm::energy(const Points& R) const { return add_gradient(R, 1.0, nullptr); }
 
 // StretchRow: the metric 15, strain 3, alpha 3, forces 24, energy 8.
-double StretchTerm::evaluation_flops() const { return blocks_.flops(53); }
+double StretchTerm::evaluation_flops() const { return grid_.empty() ? blocks_.flops(53) : grid_.flops(); }
 
 void StretchTerm::bind(const SparseMatrix& pattern) {
   // alpha11 depends only on the row of D1 (and eta11), alpha22 on D2's: equal keys mean

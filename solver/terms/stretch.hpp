@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "malha/solver/discretization/operators.hpp"
+#include "malha/solver/terms/grid_kernels.hpp"
 #include "malha/solver/terms/operator_products.hpp"
 #include "malha/solver/terms/row_blocks.hpp"
 #include "malha/solver/terms/term.hpp"
@@ -58,7 +59,8 @@ class StretchTerm final : public ElasticTerm {
   Eigen::MatrixX3d eta_, G0_;
   bool tension_field_;
   OperatorProducts products_;
-  RowBlocks<2> blocks_;  // the fused energy and gradient over D1, D2
+  RowBlocks<2> blocks_;    // the fused energy and gradient over D1, D2 (meshes)
+  GridStretchKernel grid_;  // the same over a grid's cells (grids without the tension field)
   // Per quadrature row for the Hessian: its DOFs, their D1 and D2 coefficients, and the
   // pattern slots between every pair of them.
   std::vector<int> row_start_, row_dofs_, row_pairs_, pair_start_;

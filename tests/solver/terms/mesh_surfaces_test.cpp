@@ -192,7 +192,7 @@ double grid_mesh_gap(GridSpec spec, const std::string& material, const std::stri
     }
   // The same integrator and step on both: their time errors are alike and leave the spatial gap.
   const std::string common = R"(, "material": )" + material + ", " + loads +
-                             R"(, "integrator": "quasi_newton", "time_scheme": "bdf2", "dt": 0.005, "step_tolerance": 1e-10)";
+                             R"(, "integrator": "quasi_newton", "time_scheme": "bdf2", "dt": 0.005, "step_tolerance": 1e-11)";
   char grid[256];
   std::snprintf(grid, sizeof grid, R"({"kind": "%s", "rows": %d, "cols": %d, "radius": %.17g, "tube": %.17g, "height": %.17g})",
                 name_of(spec.kind).c_str(), spec.rows, spec.cols, spec.radius, spec.tube, spec.height);
@@ -218,8 +218,10 @@ TEST(MeshSurfaces, UvMappedGridGivesTheGridStencilResultAtEveryResolution) {
   // energies) and anisotropic, so the vt directions matter. Sheet and cylinder hang from a row
   // of nodes under gravity for 0.3 s; sphere and torus inflate for 0.3 s. The quads' two
   // diagonals at half weight in frames along dx/du are the grid's stencil: the two agree at
-  // every resolution to the step tolerance (gaps measured 0 for the sheet and 6e-11 to 1.4e-9
-  // of the size otherwise), so there is no discretization gap between them to converge.
+  // every resolution to the step tolerance, so there is no discretization gap between them to
+  // converge. The grid's own kernel (solver/terms/grid_kernels.hpp) rounds otherwise than the
+  // mesh's rows, and at a step tolerance of 1e-10 one sheet's minimizations stopped at other
+  // iterates (a gap of 1.9e-6); at 1e-11 the gaps measured 1.6e-11 to 3.3e-10 of the size.
   const std::string material = R"({"eta": [1.0, 0.2, 0.4], "density": 0.05, "damping": 0.5})";
   const std::string gravity = R"("gravity": [0, -9.8, 0])", pressure = R"("gravity": [0, 0, 0], "pressure": 0.6)";
   std::array<double, 3> plane{}, cylinder{}, sphere{}, torus{};
@@ -245,7 +247,7 @@ TEST(MeshSurfaces, UvMappedGridGivesTheGridStencilResultAtEveryResolution) {
   for (const auto& [name, gap] : {std::pair<const char*, std::array<double, 3>>{"plane", plane}, {"cylinder", cylinder},
                                   {"sphere", sphere}, {"torus", torus}}) {
     std::printf("%-8s gap at h, h/2, h/4: %.2e %.2e %.2e of the size\n", name, gap[0], gap[1], gap[2]);
-    for (double g : gap) EXPECT_LT(g, 5e-9) << name;
+    for (double g : gap) EXPECT_LT(g, 1e-9) << name;
   }
   GridSpec s;
   s.kind = GridKind::sphere;
