@@ -135,7 +135,8 @@ add_library(Malha::solver ALIAS malha_solver)
 target_link_libraries(malha_solver PUBLIC Malha::topology
   PRIVATE malha_suitesparse CGAL::CGAL $<BUILD_INTERFACE:malha_warnings>)
 # The grid kernels' SIMD versions must round as the baseline does: no contraction into FMA.
-set_source_files_properties(solver/terms/grid_kernels.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# Their staging copies stay vector loops: as memcpy calls (rep movsq) they cost 13% of bending.
+set_source_files_properties(solver/terms/grid_kernels.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-tree-loop-distribute-patterns")
 # The kernels' threads (solver/parallel.hpp): OpenMP's persistent team and static schedules
 # cost a few microseconds a loop, which a 0.1 ms kernel can afford; results do not depend on
 # the thread count (solver/terms/row_blocks.hpp).

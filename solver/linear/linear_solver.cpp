@@ -5,6 +5,7 @@
 #include <Eigen/SparseLU>
 #include <Eigen/UmfPackSupport>
 
+#include <algorithm>
 #include <cstdio>
 
 #include "malha/solver/memory_limit.hpp"
@@ -30,7 +31,42 @@ double cholmod_factor_entries(const cholmod_factor* L) {
   return n;
 }
 
-class SupernodalLLT : public Eigen::CholmodSupernodalLLT<SparseMatrix> {
+// Solves on a CHOLMOD factor through cholmod_solve2 with its result and workspaces kept from
+// one solve to the next: Eigen's solve lets cholmod_solve allocate, permute into and free
+// three dense matrices every time, which on a 64^2 sheet's quasi-Newton iterations cost as much
+// as the triangular solves themselves.
+template <class Base>
+class ReusingCholmod : public Base {
+ public:
+  ReusingCholmod() = default;
+  ReusingCholmod(const ReusingCholmod&) = delete;
+  ReusingCholmod& operator=(const ReusingCholmod&) = delete;
+  ~ReusingCholmod() {
+    for (cholmod_dense** d : {&x_, &y_, &e_}) cholmod_free_dense(d, &this->cholmod());
+  }
+  /// X = A^-1 B; false where CHOLMOD fails.
+  bool solve_reusing(const Eigen::MatrixXd& B, Eigen::MatrixXd& X) {
+    if (!this->m_cholmodFactor || this->info() != Eigen::Success) return false;
+    cholmod_dense b{};
+    b.nrow = static_cast<std::size_t>(B.rows());
+    b.ncol = static_cast<std::size_t>(B.cols());
+    b.nzmax = b.nrow * b.ncol;
+    b.d = b.nrow;
+    b.x = const_cast<double*>(B.data());  // read only: CHOLMOD copies B before it permutes
+    b.xtype = CHOLMOD_REAL;
+    b.dtype = CHOLMOD_DOUBLE;
+    if (!cholmod_solve2(CHOLMOD_A, this->m_cholmodFactor, &b, nullptr, &x_, nullptr, &y_, &e_, &this->cholmod())) return false;
+    X.resize(B.rows(), B.cols());
+    for (Eigen::Index c = 0; c < B.cols(); ++c)
+      std::copy_n(static_cast<const double*>(x_->x) + static_cast<std::size_t>(c) * x_->d, B.rows(), X.col(c).data());
+    return true;
+  }
+
+ private:
+  cholmod_dense *x_ = nullptr, *y_ = nullptr, *e_ = nullptr;
+};
+
+class SupernodalLLT : public ReusingCholmod<Eigen::CholmodSupernodalLLT<SparseMatrix>> {
  public:
   double factor_entries() const { return cholmod_factor_entries(this->m_cholmodFactor); }
 };
@@ -38,7 +74,7 @@ class SupernodalLLT : public Eigen::CholmodSupernodalLLT<SparseMatrix> {
 // CHOLMOD's simplicial LDL^T factors an indefinite matrix without complaint (no pivoting, D
 // may turn negative); reading D lets it report "not positive definite" like LL^T does, so the
 // stepper can switch to LU, which pivots, instead of trusting an unstable factorization.
-class CheckedCholmodLDLT : public Eigen::CholmodSimplicialLDLT<SparseMatrix> {
+class CheckedCholmodLDLT : public ReusingCholmod<Eigen::CholmodSimplicialLDLT<SparseMatrix>> {
  public:
   bool positive_pivots() const {
     const cholmod_factor* L = this->m_cholmodFactor;
@@ -109,8 +145,13 @@ class EigenStyleSolver final : public LinearSolver {
     return Cholesky ? FactorStatus::not_positive_definite : FactorStatus::singular;
   }
   bool solve(const Eigen::MatrixXd& B, Eigen::MatrixXd& X) override {
-    X = impl_.solve(B);
-    return impl_.info() == Eigen::Success && X.allFinite();
+    if constexpr (Kind == LinearSolverKind::cholmod_supernodal || Kind == LinearSolverKind::cholmod_simplicial) {
+      if (!impl_.solve_reusing(B, X)) return false;
+    } else {
+      X = impl_.solve(B);
+      if (impl_.info() != Eigen::Success) return false;
+    }
+    return X.allFinite();
   }
   double factor_entries() const override { return malha::factor_entries(impl_); }
   double factor_bytes() const override { return malha::factor_bytes(impl_); }

@@ -19,6 +19,13 @@ namespace malha {
 #endif
 
 namespace {
+// The passes take kLanes cells (kLanes16 nodes) at a time, and the rows' values are stored in
+// blocks of as many, value after value (an array of structures of arrays): one block is one
+// contiguous run of memory, where 36 separate arrays would be 36 streams for the prefetcher.
+constexpr std::size_t kLanes = 64, kLanes16 = 16, kRowValues = 36;
+std::size_t blocked(std::size_t e, std::size_t v, std::size_t lanes) { return ((e / lanes) * kRowValues + v) * lanes + e % lanes; }
+std::size_t padded(std::size_t n, std::size_t lanes) { return (n + lanes - 1) / lanes * lanes; }
+
 // Fewer elements than this run on one thread (BlockScatter's 8 chunks of 128).
 constexpr std::size_t kMinParallel = 1024;
 
@@ -84,7 +91,7 @@ GridStretchKernel::GridStretchKernel(const GridLayout& layout, const Eigen::Vect
   if (static_cast<std::size_t>(weight.size()) != 4 * cells_ || static_cast<std::size_t>(eta.rows()) != 4 * cells_)
     throw Error("grid stretch kernel: rows do not match the grid's cells");
   corner_.resize(4 * cells_);
-  row_.resize(36 * cells_);
+  row_.assign(kRowValues * padded(cells_, kLanes), 0.0);
   std::vector<std::uint32_t> dof, entry;
   for (std::size_t c = 0; c < cells_; ++c)
     for (std::size_t k = 0; k < 4; ++k) {
@@ -93,7 +100,7 @@ GridStretchKernel::GridStretchKernel(const GridLayout& layout, const Eigen::Vect
       const auto& m = layout.frame[static_cast<std::size_t>(q)];
       const double values[9] = {m[0], m[1], m[2], weight[q] * eta(q, 0), weight[q] * eta(q, 1), weight[q] * eta(q, 2),
                                 G0(q, 0), G0(q, 1), G0(q, 2)};
-      for (std::size_t v = 0; v < 9; ++v) row_[(9 * k + v) * cells_ + c] = values[v];
+      for (std::size_t v = 0; v < 9; ++v) row_[blocked(c, 9 * k + v, kLanes)] = values[v];
       dof.push_back(layout.cell[c][k]);
       entry.push_back(static_cast<std::uint32_t>(3 * k * cells_ + c));
     }
@@ -110,11 +117,11 @@ namespace {
 // The row at corner (I, J) of cell c: the a1 edge on side J and the a2 edge on side I, in the
 // row's frame; adds its energy to e and its forces on the edges to f1[J] and f2[I].
 template <int I, int J, bool Gradient>
-inline __attribute__((always_inline)) void stretch_row(const double* __restrict row, std::size_t cells, std::size_t c,
+inline __attribute__((always_inline)) void stretch_row(const double* __restrict row, std::size_t l,
                                                        const double (&e1)[2][3], const double (&e2)[2][3], double (&f1)[2][3],
                                                        double (&f2)[2][3], double& e) {
   constexpr int k = 2 * I + J;
-  auto at = [&](int v) { return row[static_cast<std::size_t>(9 * k + v) * cells + c]; };
+  auto at = [&](int v) { return row[static_cast<std::size_t>(9 * k + v) * kLanes + l]; };
   const double m11 = at(0), m21 = at(1), m22 = at(2);
   const double d1[3] = {m11 * e1[J][0], m11 * e1[J][1], m11 * e1[J][2]};
   const double d2[3] = {m21 * e1[J][0] + m22 * e2[I][0], m21 * e1[J][1] + m22 * e2[I][1], m21 * e1[J][2] + m22 * e2[I][2]};
@@ -135,8 +142,6 @@ inline __attribute__((always_inline)) void stretch_row(const double* __restrict 
 // Cells c0 .. c1 of stretch, kLanes at a time: a first loop gathers each cell's edges into a
 // small local array (indexed loads, which the vectorizer does not take), a second runs the
 // rows over contiguous arrays, with no branches and no calls, on SIMD lanes.
-constexpr std::size_t kLanes = 64;
-constexpr std::size_t kLanes16 = 16;
 template <bool Gradient>
 inline __attribute__((always_inline)) void stretch_cells(std::size_t c0, std::size_t c1, std::size_t cells,
                                                          const double* __restrict x, Eigen::Index n,
@@ -158,8 +163,8 @@ inline __attribute__((always_inline)) void stretch_cells(std::size_t c0, std::si
       }
     }
     double out[12][kLanes], en[kLanes];  // the corners' forces and the energy, stored below
+    const double* block = row + (s0 / kLanes) * kRowValues * kLanes;
     for (std::size_t l = 0; l < lanes; ++l) {
-      const std::size_t c = s0 + l;
       double e1[2][3], e2[2][3], f1[2][3] = {}, f2[2][3] = {};
 #pragma GCC unroll 3
       for (int t = 0; t < 3; ++t) {
@@ -169,10 +174,10 @@ inline __attribute__((always_inline)) void stretch_cells(std::size_t c0, std::si
         e2[1][t] = edge[9 + t][l];
       }
       double e = 0;
-      stretch_row<0, 0, Gradient>(row, cells, c, e1, e2, f1, f2, e);
-      stretch_row<0, 1, Gradient>(row, cells, c, e1, e2, f1, f2, e);
-      stretch_row<1, 0, Gradient>(row, cells, c, e1, e2, f1, f2, e);
-      stretch_row<1, 1, Gradient>(row, cells, c, e1, e2, f1, f2, e);
+      stretch_row<0, 0, Gradient>(block, l, e1, e2, f1, f2, e);
+      stretch_row<0, 1, Gradient>(block, l, e1, e2, f1, f2, e);
+      stretch_row<1, 0, Gradient>(block, l, e1, e2, f1, f2, e);
+      stretch_row<1, 1, Gradient>(block, l, e1, e2, f1, f2, e);
       en[l] = e;
       if (!Gradient) continue;
 #pragma GCC unroll 3
@@ -232,7 +237,10 @@ GridBendingKernel::GridBendingKernel(const GridLayout& layout, const Eigen::Matr
   if (static_cast<std::size_t>(s.rows()) != 4 * cells_) throw Error("grid bending kernel: rows do not match the grid's cells");
   const std::size_t N = nodes_, S = nodes_;  // the buffer's stride: nodes outnumber cells
   index_.resize(kNodeIndices * N);
-  row_.assign(36 * N, 0.0);
+  cell_corner_.resize(4 * cells_);
+  for (std::size_t c = 0; c < cells_; ++c)
+    for (std::size_t v = 0; v < 4; ++v) cell_corner_[4 * c + v] = layout.cell[c][v];
+  row_.assign(kRowValues * padded(N, kLanes16), 0.0);
   cell_rows_.resize(4 * cells_);
   // The gather's entries: each node's stencils (prev +1, center -2, next +1), then each cell's
   // summed cross forces (v00 +1, v10 -1, v01 -1, v11 +1).
@@ -261,13 +269,12 @@ GridBendingKernel::GridBendingKernel(const GridLayout& layout, const Eigen::Matr
     for (std::size_t r = 0; r < 4; ++r) {
       const std::int32_t q = node.rows[r];
       index_[kNodeIndices * p + 6 + r] = q >= 0 ? static_cast<std::uint32_t>(q) : some_row;
-      for (std::size_t v = 0; v < 4; ++v)
-        index_[kNodeIndices * p + 10 + 4 * r + v] = q >= 0 ? layout.cell[static_cast<std::size_t>(q) / 4][v] : center;
+      index_[kNodeIndices * p + 10 + r] = q >= 0 ? static_cast<std::uint32_t>(q) / 4 : 0;
       if (q < 0) continue;  // zero weights: the slot contributes exactly nothing
       const auto qi = static_cast<Eigen::Index>(q);
       const auto& m = layout.frame[static_cast<std::size_t>(q)];
       const double values[9] = {m[0], m[1], m[2], s(qi, 0), s(qi, 1), s(qi, 2), B0(qi, 0), B0(qi, 1), B0(qi, 2)};
-      for (std::size_t v = 0; v < 9; ++v) row_[(9 * r + v) * N + p] = values[v];
+      for (std::size_t v = 0; v < 9; ++v) row_[blocked(p, 9 * r + v, kLanes16)] = values[v];
       node_of_row[static_cast<std::size_t>(q)] = static_cast<std::uint32_t>(p);
     }
   }
@@ -284,6 +291,7 @@ GridBendingKernel::GridBendingKernel(const GridLayout& layout, const Eigen::Matr
   gather_ = make_gather(num_dofs, S, dof, entry, coef);
   force_.assign(21 * S, 0.0);
   energy_.assign(nodes_, 0.0);
+  cross_.assign(3 * cells_, 0.0);
 }
 
 // Per node: two stencils 24; per slot the cross difference 12, projections 15, the frame 14,
@@ -293,21 +301,23 @@ double GridBendingKernel::flops() const {
 }
 
 namespace {
-constexpr std::size_t kNodeIndices = 26;  // GridBendingKernel::kNodeIndices
+constexpr std::size_t kNodeIndices = 14;  // GridBendingKernel::kNodeIndices
 struct BendingArrays {
   const std::uint32_t* index;  // kNodeIndices per node
   const double* row;
+  const double* cross;         // per cell, its raw cross difference, x y z arrays of `cells`
+  std::size_t cells;
 };
 
 // Slot R of a node: its row's curvatures from the node's second differences a, b and its cell's
 // cross difference w (gathered, raw), in the row's frame; adds its energy to e and its forces
 // along the normal to ga and gb (the stencils'), and returns its cross force in v.
 template <int R, bool Gradient>
-inline __attribute__((always_inline)) void bending_slot(const double* __restrict row, std::size_t N, std::size_t p, double i12,
+inline __attribute__((always_inline)) void bending_slot(const double* __restrict row, std::size_t l, double i12,
                                                         const double (&nv)[3], const double (&w)[3], const double (&a)[3],
                                                         const double (&b)[3], double (&ga)[3], double (&gb)[3], double (&v)[3],
                                                         double& e) {
-  auto at = [&](int k) { return row[static_cast<std::size_t>(9 * R + k) * N + p]; };
+  auto at = [&](int k) { return row[static_cast<std::size_t>(9 * R + k) * kLanes16 + l]; };
   const double A = nv[0] * a[0] + nv[1] * a[1] + nv[2] * a[2], B = nv[0] * b[0] + nv[1] * b[1] + nv[2] * b[2];
   const double X = (nv[0] * w[0] + nv[1] * w[1] + nv[2] * w[2]) * i12;
   // The row's frame: H' = L^-1 [H11 H12; H12 H22] L^-T.
@@ -349,19 +359,17 @@ inline __attribute__((always_inline)) void bending_nodes(std::size_t p0, std::si
       }
 #pragma GCC unroll 4
       for (std::size_t r = 0; r < 4; ++r) {
-        const std::uint32_t q = ix[6 + r];
-        const std::uint32_t* cr = ix + 10 + 4 * r;
+        const std::uint32_t q = ix[6 + r], c = ix[10 + r];
 #pragma GCC unroll 3
         for (int t = 0; t < 3; ++t) {
-          const Eigen::Index o = t * n;
           in[6 + 6 * r + t][l] = nrm[q + t * rows];
-          in[9 + 6 * r + t][l] = x[cr[3] + o] - x[cr[1] + o] - x[cr[2] + o] + x[cr[0] + o];
+          in[9 + 6 * r + t][l] = arr.cross[c + static_cast<std::size_t>(t) * arr.cells];
         }
       }
     }
     double out[18][kLanes16], en[kLanes16];  // the stencils' forces, each slot's cross force; the energy
+    const double* block = arr.row + (s0 / kLanes16) * kRowValues * kLanes16;
     for (std::size_t l = 0; l < lanes; ++l) {
-      const std::size_t p = s0 + l;
       double a[3], b[3], ga[3] = {0, 0, 0}, gb[3] = {0, 0, 0}, nv[4][3], w[4][3], v[4][3];
 #pragma GCC unroll 3
       for (int t = 0; t < 3; ++t) {
@@ -374,10 +382,10 @@ inline __attribute__((always_inline)) void bending_nodes(std::size_t p0, std::si
         }
       }
       double e = 0;
-      bending_slot<0, Gradient>(arr.row, N, p, i12, nv[0], w[0], a, b, ga, gb, v[0], e);
-      bending_slot<1, Gradient>(arr.row, N, p, i12, nv[1], w[1], a, b, ga, gb, v[1], e);
-      bending_slot<2, Gradient>(arr.row, N, p, i12, nv[2], w[2], a, b, ga, gb, v[2], e);
-      bending_slot<3, Gradient>(arr.row, N, p, i12, nv[3], w[3], a, b, ga, gb, v[3], e);
+      bending_slot<0, Gradient>(block, l, i12, nv[0], w[0], a, b, ga, gb, v[0], e);
+      bending_slot<1, Gradient>(block, l, i12, nv[1], w[1], a, b, ga, gb, v[1], e);
+      bending_slot<2, Gradient>(block, l, i12, nv[2], w[2], a, b, ga, gb, v[2], e);
+      bending_slot<3, Gradient>(block, l, i12, nv[3], w[3], a, b, ga, gb, v[3], e);
       en[l] = e;
       if (!Gradient) continue;
 #pragma GCC unroll 3
@@ -408,7 +416,23 @@ MALHA_SIMD_CLONES void bending_nodes_energy(std::size_t p0, std::size_t p1, std:
 }  // namespace
 
 double GridBendingKernel::evaluate(const Points& R, const Points& n, Points* G, double sign) const {
-  const BendingArrays arr{index_.data(), row_.data()};
+  // Each cell's cross difference v11 - v10 - v01 + v00 once, for the four rows that share it.
+  {
+    const double* x = R.data();
+    const Eigen::Index rn = R.rows();
+    double* w = cross_.data();
+    const auto cells = static_cast<long>(cells_);
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) num_threads(threads()) if (threaded(cells_))
+#endif
+    for (long c = 0; c < cells; ++c) {
+      const std::uint32_t* v = cell_corner_.data() + 4 * c;
+      for (Eigen::Index t = 0; t < 3; ++t)
+        w[static_cast<std::size_t>(c) + static_cast<std::size_t>(t) * cells_] =
+            x[v[3] + t * rn] - x[v[1] + t * rn] - x[v[2] + t * rn] + x[v[0] + t * rn];
+    }
+  }
+  const BendingArrays arr{index_.data(), row_.data(), cross_.data(), cells_};
   const std::size_t S = nodes_;
   const auto chunks = static_cast<long>((nodes_ + 255) / 256);
 #ifdef _OPENMP

@@ -79,17 +79,18 @@ class GridBendingKernel {
   // along a1 and a2 (prev, center, next; the center three times where the stencil leaves the
   // surface, which makes its second difference exactly 0); 6 + r the row in slot r (the node's
   // corner of its cell, GridLayout::Node::rows; another of the node's rows, with zero weights,
-  // where there is none); 10 + 4 r + v its cell's corners (the node itself where none). The
-  // rows' values as a structure of arrays, row_[(9 r + v) nodes + p]: m11, m21, m22, s11, s12,
-  // s22, B0 11, 12, 22.
-  static constexpr std::size_t kNodeIndices = 26;  // also grid_kernels.cpp's kernel
-  std::vector<std::uint32_t> index_;
+  // where there is none) and 10 + r its cell. The rows' values as a structure of arrays,
+  // row_[(9 r + v) nodes + p]: m11, m21, m22, s11, s12, s22, B0 11, 12, 22. cell_corner_[4 c + v]
+  // the corners of cell c, for its cross difference.
+  static constexpr std::size_t kNodeIndices = 14;  // also grid_kernels.cpp's kernel
+  std::vector<std::uint32_t> index_, cell_corner_;
   std::vector<double> row_;
   // Per cell: where its four rows' cross forces are in the buffer, cell_rows_[k cells + c].
   std::vector<std::uint32_t> cell_rows_;
   DofGather gather_;
   mutable std::vector<double> force_;   // per node: 6 stencil components, then 4 x 3 cross; then per cell 3
   mutable std::vector<double> energy_;  // per node
+  mutable std::vector<double> cross_;   // per cell, x y z arrays of cells_
 };
 
 }  // namespace malha
