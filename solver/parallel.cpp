@@ -1,5 +1,8 @@
 #include "malha/solver/parallel.hpp"
 
+#include <array>
+#include <vector>
+
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -19,6 +22,13 @@ void set_threads(int threads) {
 }
 
 int threads() { return g_threads; }
+
+double* scratch(int which, std::size_t size) {
+  thread_local std::array<std::vector<double>, kScratchArrays> arrays;
+  std::vector<double>& a = arrays.at(static_cast<std::size_t>(which));
+  if (a.size() < size) a.resize(size);
+  return a.data();
+}
 
 bool threaded_build() {
 #ifdef _OPENMP

@@ -8,7 +8,17 @@
 // elements are evaluated in parallel, but their contributions are added per DOF in one fixed
 // order, and sums of energies are taken over fixed chunks in a fixed order
 // (solver/terms/block_scatter.hpp).
+#include <cstddef>
+
 namespace malha {
+
+/// The kernels' scratch arrays (a buffer of per-element forces, per-element energies, ...): at
+/// least `size` doubles of the calling thread's array number `which` (0 .. kScratchArrays - 1),
+/// kept from one call to the next, so a step allocates nothing after its first, and two
+/// simulations on two threads never share one. Its contents are whatever the last user left.
+/// One kernel evaluation at a time per thread may use a given array.
+constexpr int kScratchArrays = 4;
+double* scratch(int which, std::size_t size);
 
 /// Threads the kernels use from now on; 0 restores the default, 1. Not to be called while a
 /// kernel runs.

@@ -16,6 +16,9 @@
 
 namespace malha {
 
+/// The scratch array (malha::scratch) of BlockScatter's threaded path.
+constexpr int kBlockScatterScratch = 3;
+
 class BlockScatter {
  public:
   /// Blocks this many blocks to a chunk: the unit of parallel work and of the energy's sum.
@@ -39,9 +42,9 @@ class BlockScatter {
 
   /// sum_b fn(b, x, f, grad): x[3 a + j] is component j of the block's a-th DOF in R; with G,
   /// grad is std::true_type, f (zeroed, as x) takes dE_b/dx and sign * f is added to G (rows x
-  /// 3, as R); without, grad is std::false_type and f is null. Not re-entrant: one evaluation
-  /// of one BlockScatter at a time (it keeps the threaded path's buffer, so a step allocates
-  /// nothing).
+  /// 3, as R); without, grad is std::false_type and f is null. The threaded path's buffer is
+  /// the calling thread's scratch array kBlockScatterScratch (malha::scratch): one evaluation
+  /// at a time per thread, none allocating after the first.
   template <class BlockFn>
   double evaluate(const Points& R, Points* G, double sign, BlockFn&& fn) const;
 
@@ -54,7 +57,6 @@ class BlockScatter {
   std::vector<std::uint32_t> dofs_;        // the global DOF of every slot
   std::vector<std::uint32_t> slot_start_;  // per global DOF: its slots, in order
   std::vector<std::uint32_t> slots_;
-  mutable std::vector<double> buffer_;     // block forces on the threaded path
 };
 
 }  // namespace malha

@@ -59,7 +59,8 @@ double BlockScatter::evaluate(const Points& R, Points* G, double sign, BlockFn&&
   double* chunk_energy = chunks > 64 ? large.data() : small;
   const int team = threads();
   const bool threaded = team > 1 && chunks >= kMinParallelChunks;
-  if (G && threaded) buffer_.resize(3 * dofs_.size());
+  // The threaded path's buffer: the calling thread's, so concurrent simulations never share it.
+  double* buffer = G && threaded ? scratch(kBlockScatterScratch, 3 * dofs_.size()) : nullptr;
   const auto count = static_cast<long>(chunks);
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) num_threads(team) if (threaded)
@@ -71,7 +72,7 @@ double BlockScatter::evaluate(const Points& R, Points* G, double sign, BlockFn&&
       if (!G)
         e += block<false>(b, x, n, nullptr, 0, sign, fn);
       else if (threaded)
-        e += block<true>(b, x, n, buffer_.data(), 0, sign, fn);
+        e += block<true>(b, x, n, buffer, 0, sign, fn);
       else
         e += block<true>(b, x, n, G->data(), n, sign, fn);
     }
@@ -87,9 +88,9 @@ double BlockScatter::evaluate(const Points& R, Points* G, double sign, BlockFn&&
     for (long d = 0; d < dofs; ++d) {
       double acc[3] = {g[d], g[d + n], g[d + 2 * n]};
       for (std::uint32_t s = slot_start_[static_cast<std::size_t>(d)]; s < slot_start_[static_cast<std::size_t>(d) + 1]; ++s) {
-        acc[0] += buffer_[3 * slots_[s]];
-        acc[1] += buffer_[3 * slots_[s] + 1];
-        acc[2] += buffer_[3 * slots_[s] + 2];
+        acc[0] += buffer[3 * slots_[s]];
+        acc[1] += buffer[3 * slots_[s] + 1];
+        acc[2] += buffer[3 * slots_[s] + 2];
       }
       g[d] = acc[0];
       g[d + n] = acc[1];

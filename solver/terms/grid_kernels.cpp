@@ -53,11 +53,15 @@ DofGather make_gather(std::size_t num_dofs, std::size_t stride, const std::vecto
   return g;
 }
 
-double sum_in_order(const std::vector<double>& v) {
+double sum_in_order(const double* v, std::size_t n) {
   double s = 0;
-  for (double e : v) s += e;
+  for (std::size_t k = 0; k < n; ++k) s += v[k];
   return s;
 }
+
+// The kernels' scratch arrays (malha::scratch): per calling thread, so concurrent simulations
+// of one problem do not share them.
+constexpr int kForce = 0, kEnergy = 1, kCross = 2;
 }  // namespace
 
 void DofGather::add(const double* buffer, double sign, Points& G) const {
@@ -105,8 +109,6 @@ GridStretchKernel::GridStretchKernel(const GridLayout& layout, const Eigen::Vect
       entry.push_back(static_cast<std::uint32_t>(3 * k * cells_ + c));
     }
   gather_ = make_gather(num_dofs, cells_, dof, entry, {});
-  force_.assign(12 * cells_, 0.0);
-  energy_.assign(cells_, 0.0);
 }
 
 // Per cell: the edges 24, per corner row the frame 9, metric 18, energy 9, stress 18, edge
@@ -210,6 +212,8 @@ MALHA_SIMD_CLONES void stretch_cells_energy(std::size_t c0, std::size_t c1, std:
 }  // namespace
 
 double GridStretchKernel::evaluate(const Points& R, Points* G, double sign) const {
+  double* force = scratch(kForce, 12 * cells_);
+  double* energy = scratch(kEnergy, cells_);
   const auto chunks = static_cast<long>((cells_ + 255) / 256);
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) num_threads(threads()) if (threaded(cells_))
@@ -217,12 +221,12 @@ double GridStretchKernel::evaluate(const Points& R, Points* G, double sign) cons
   for (long k = 0; k < chunks; ++k) {
     const std::size_t c0 = static_cast<std::size_t>(k) * 256, c1 = std::min(cells_, c0 + 256);
     if (G)
-      stretch_cells_gradient(c0, c1, cells_, R.data(), R.rows(), corner_.data(), row_.data(), i1_, i2_, force_.data(), energy_.data());
+      stretch_cells_gradient(c0, c1, cells_, R.data(), R.rows(), corner_.data(), row_.data(), i1_, i2_, force, energy);
     else
-      stretch_cells_energy(c0, c1, cells_, R.data(), R.rows(), corner_.data(), row_.data(), i1_, i2_, force_.data(), energy_.data());
+      stretch_cells_energy(c0, c1, cells_, R.data(), R.rows(), corner_.data(), row_.data(), i1_, i2_, force, energy);
   }
-  if (G) gather_.add(force_.data(), sign, *G);
-  return sum_in_order(energy_);
+  if (G) gather_.add(force, sign, *G);
+  return sum_in_order(energy, cells_);
 }
 
 // ---- bending ---------------------------------------------------------------------------------
@@ -289,9 +293,6 @@ GridBendingKernel::GridBendingKernel(const GridLayout& layout, const Eigen::Matr
     }
   }
   gather_ = make_gather(num_dofs, S, dof, entry, coef);
-  force_.assign(21 * S, 0.0);
-  energy_.assign(nodes_, 0.0);
-  cross_.assign(3 * cells_, 0.0);
 }
 
 // Per node: two stencils 24; per slot the cross difference 12, projections 15, the frame 14,
@@ -416,11 +417,13 @@ MALHA_SIMD_CLONES void bending_nodes_energy(std::size_t p0, std::size_t p1, std:
 }  // namespace
 
 double GridBendingKernel::evaluate(const Points& R, const Points& n, Points* G, double sign) const {
+  double* force = scratch(kForce, 21 * nodes_);
+  double* energy = scratch(kEnergy, nodes_);
+  double* w = scratch(kCross, 3 * cells_);
   // Each cell's cross difference v11 - v10 - v01 + v00 once, for the four rows that share it.
   {
     const double* x = R.data();
     const Eigen::Index rn = R.rows();
-    double* w = cross_.data();
     const auto cells = static_cast<long>(cells_);
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) num_threads(threads()) if (threaded(cells_))
@@ -432,7 +435,7 @@ double GridBendingKernel::evaluate(const Points& R, const Points& n, Points* G, 
             x[v[3] + t * rn] - x[v[1] + t * rn] - x[v[2] + t * rn] + x[v[0] + t * rn];
     }
   }
-  const BendingArrays arr{index_.data(), row_.data(), cross_.data(), cells_};
+  const BendingArrays arr{index_.data(), row_.data(), w, cells_};
   const std::size_t S = nodes_;
   const auto chunks = static_cast<long>((nodes_ + 255) / 256);
 #ifdef _OPENMP
@@ -441,13 +444,13 @@ double GridBendingKernel::evaluate(const Points& R, const Points& n, Points* G, 
   for (long k = 0; k < chunks; ++k) {
     const std::size_t p0 = static_cast<std::size_t>(k) * 256, p1 = std::min(nodes_, p0 + 256);
     if (G)
-      bending_nodes_gradient(p0, p1, S, R.data(), R.rows(), n.data(), n.rows(), arr, i11_, i22_, i12_, force_.data(), energy_.data());
+      bending_nodes_gradient(p0, p1, S, R.data(), R.rows(), n.data(), n.rows(), arr, i11_, i22_, i12_, force, energy);
     else
-      bending_nodes_energy(p0, p1, S, R.data(), R.rows(), n.data(), n.rows(), arr, i11_, i22_, i12_, force_.data(), energy_.data());
+      bending_nodes_energy(p0, p1, S, R.data(), R.rows(), n.data(), n.rows(), arr, i11_, i22_, i12_, force, energy);
   }
   if (G) {
     // Each cell's four rows' cross forces, summed in corner order.
-    double* f = force_.data();
+    double* f = force;
     const auto cells = static_cast<long>(cells_);
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) num_threads(threads()) if (threaded(cells_))
@@ -459,9 +462,9 @@ double GridBendingKernel::evaluate(const Points& R, const Points& n, Points* G, 
         for (std::size_t k = 0; k < 4; ++k) v += f[cell_rows_[k * cells_ + ci] + t * S];
         f[(18 + t) * S + ci] = v;
       }
-    gather_.add(force_.data(), sign, *G);
+    gather_.add(force, sign, *G);
   }
-  return sum_in_order(energy_);
+  return sum_in_order(energy, nodes_);
 }
 
 }  // namespace malha

@@ -6,11 +6,13 @@
 // second differences. Per-row data is laid out per corner (structure of arrays), so the pass
 // over cells or nodes has no branches and no calls and the compiler runs it on SIMD lanes.
 //
-// Each evaluation is three passes without allocation: cells (or nodes) write their corners'
-// forces into a buffer; (bending only) cells sum their rows' cross-difference forces; every
-// DOF adds its entries of the buffer in one fixed order. The result is bit-identical for any
-// thread count: each pass's elements are independent, a DOF's additions have one order, and
-// the energy is summed over cells in order.
+// Each evaluation is a few passes without allocation, over scratch arrays kept per calling
+// thread (malha::scratch): cells (or nodes) write their corners' forces into a buffer, 12 per
+// cell for stretch (corner-major) and, for bending, 6 stencil and 4 x 3 cross components per
+// node, then 3 per cell; (bending only) each cell's raw cross difference is taken first and its
+// rows' cross forces summed after; every DOF adds its entries of the buffer in one fixed
+// order. The result is bit-identical for any thread count: each pass's elements are
+// independent, a DOF's additions have one order, and the energy is summed over cells in order.
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -54,8 +56,6 @@ class GridStretchKernel {
   std::vector<std::uint32_t> corner_;
   std::vector<double> row_;
   DofGather gather_;
-  mutable std::vector<double> force_;   // 12 per cell: the corners' forces, corner-major
-  mutable std::vector<double> energy_;  // per cell
 };
 
 /// Bending with the normals frozen, 1/2 sum_q sum_c s_c (n_q . (H_c' r)_q - B0_c)^2 over the
@@ -88,9 +88,6 @@ class GridBendingKernel {
   // Per cell: where its four rows' cross forces are in the buffer, cell_rows_[k cells + c].
   std::vector<std::uint32_t> cell_rows_;
   DofGather gather_;
-  mutable std::vector<double> force_;   // per node: 6 stencil components, then 4 x 3 cross; then per cell 3
-  mutable std::vector<double> energy_;  // per node
-  mutable std::vector<double> cross_;   // per cell, x y z arrays of cells_
 };
 
 }  // namespace malha

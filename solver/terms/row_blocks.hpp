@@ -35,7 +35,7 @@ class RowBlocks {
 
   /// sum_q fn(q, d, f): fn gets the row's d[k][0..2] = (D_k R)_q and returns E_q; with G, it
   /// also writes f[k][0..2] = dE_q/dd_k and sign * sum_q sum_k D_k^T f_k is added to G
-  /// (rows x 3, as R). Not re-entrant (BlockScatter::evaluate).
+  /// (rows x 3, as R). One evaluation at a time per thread (BlockScatter::evaluate).
   template <class RowFn>
   double evaluate(const Points& R, Points* G, double sign, RowFn&& fn) const;
 

@@ -5,6 +5,7 @@
 
 #include <cstring>
 #include <random>
+#include <thread>
 
 #include "../problems.hpp"
 #include "malha/solver/parallel.hpp"
@@ -151,6 +152,39 @@ TEST(RowBlocks, ThreadCountsGiveTheSameBits) {
   for (std::size_t k = 1; k < gradients.size(); ++k) {
     EXPECT_TRUE(same_bits(gradients[k], gradients[0])) << "threads run " << k;
     EXPECT_EQ(std::memcmp(&energies[k], &energies[0], sizeof(double)), 0);
+  }
+}
+
+TEST(RowBlocks, ConcurrentEvaluationsOfOneProblemDoNotShareScratch) {
+  // Two threads evaluate one problem's terms at two states at once, each many times; the
+  // kernels' scratch arrays are per calling thread, so each result is the one a lone
+  // evaluation gives, to the bit. A grid (its own kernels) and a mesh (RowBlocks) alike.
+  for (const char* surface : {R"({"kind": "plane", "rows": 48, "cols": 40})",
+                              R"({"mesh": ")" MALHA_DATA_DIR R"(/meshes/uv_sheet.obj", "parameters": "uv"})"}) {
+    SCOPED_TRACE(surface);
+    const auto p = testing::problem_from_json(std::string(R"({"surface": )") + surface +
+                                              R"(, "material": {"eta": 2, "xi": 0.003}})");
+    const Points states[2] = {perturbed(p->rest, 0.01), perturbed(p->rest, 0.03)};
+    Points expected[2];
+    double expected_energy[2];
+    for (int k = 0; k < 2; ++k) {
+      expected[k] = Points::Zero(p->rest.rows(), 3);
+      expected_energy[k] = p->elastic->add_step_energy_and_gradient(states[k], p->elastic->freeze(states[k]), expected[k]);
+    }
+    int mismatches[2] = {0, 0};
+    auto work = [&](int k) {
+      const auto frozen = p->elastic->freeze(states[k]);
+      for (int i = 0; i < 200; ++i) {
+        Points G = Points::Zero(p->rest.rows(), 3);
+        const double e = p->elastic->add_step_energy_and_gradient(states[k], frozen, G);
+        if (!same_bits(G, expected[k]) || std::memcmp(&e, &expected_energy[k], sizeof e) != 0) ++mismatches[k];
+      }
+    };
+    std::thread a(work, 0), b(work, 1);
+    a.join();
+    b.join();
+    EXPECT_EQ(mismatches[0], 0);
+    EXPECT_EQ(mismatches[1], 0);
   }
 }
 
