@@ -136,10 +136,11 @@ target_link_libraries(malha_solver PUBLIC Malha::topology
   PRIVATE malha_suitesparse CGAL::CGAL $<BUILD_INTERFACE:malha_warnings>)
 # The grid kernels' SIMD versions must round as the baseline does: no contraction into FMA.
 # Their staging copies stay vector loops: as memcpy calls (rep movsq) they cost 13% of bending.
-set_source_files_properties(solver/terms/grid_kernels.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-tree-loop-distribute-patterns")
+set_source_files_properties(solver/terms/grid_kernels.cpp PROPERTIES
+  COMPILE_OPTIONS "-ffp-contract=off;$<$<CXX_COMPILER_ID:GNU>:-fno-tree-loop-distribute-patterns>")
 # The kernels' threads (solver/parallel.hpp): OpenMP's persistent team and static schedules
 # cost a few microseconds a loop, which a 0.1 ms kernel can afford; results do not depend on
-# the thread count (solver/terms/row_blocks.hpp).
+# the thread count (solver/terms/block_scatter.hpp, grid_kernels.hpp).
 option(MALHA_OPENMP "Run the solver's kernels on every core (OpenMP)" ON)
 if(MALHA_OPENMP)
   find_package(OpenMP REQUIRED COMPONENTS CXX)

@@ -253,11 +253,14 @@ GridBendingKernel::GridBendingKernel(const GridLayout& layout, const Eigen::Matr
   std::vector<std::uint32_t> node_of_row(4 * cells_);
   for (std::size_t p = 0; p < N; ++p) {
     const GridLayout::Node& node = layout.nodes[p];
+    // The node's own DOF (row 4 c + 2 i + j sits at corner (i, j) of cell c, which is
+    // cell[c][i + 2 j] in v00, v10, v01, v11 order) and one of its rows.
     std::uint32_t center = 0, some_row = 0;
     for (std::int32_t q : node.rows)
       if (q >= 0) {
         some_row = static_cast<std::uint32_t>(q);
-        center = layout.cell[some_row / 4][some_row % 4];
+        const std::uint32_t i = (some_row % 4) / 2, j = some_row % 2;
+        center = layout.cell[some_row / 4][i + 2 * j];
         break;
       }
     for (std::size_t k = 0; k < 2; ++k) {

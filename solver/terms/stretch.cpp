@@ -118,9 +118,9 @@ struct StretchRow {
 double StretchTerm::add_gradient(const Points& R, double sign, Points* G) const {
   // e = sum_ij D_i^T diag(w alpha_ij) D_j r without assembling K: per row, f_i = w sum_j
   // alpha_ij D_j r, then D_i^T f_i, a grid cell's four corners or a polygon's triangles at once.
+  if (!grid_.empty()) return grid_.evaluate(R, G, sign);
   const StretchRow row{eta_.col(0).data(), eta_.col(1).data(), eta_.col(2).data(), G0_.col(0).data(), G0_.col(1).data(),
                        G0_.col(2).data(), ops_->weight.data(), tension_field_, G != nullptr};
-  if (!grid_.empty()) return grid_.evaluate(R, G, sign);
   return blocks_.evaluate(R, G, sign, row);
 }
 
