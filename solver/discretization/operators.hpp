@@ -23,7 +23,7 @@
 namespace malha {
 
 /// A grid's rows in the grid's own terms, for the kernels that share among rows what they have
-/// in common (solver/terms/grid_blocks.hpp). Row 4 c + 2 i + j is corner (i, j) of cell c: its
+/// in common (solver/terms/grid_kernels.hpp). Row 4 c + 2 i + j is corner (i, j) of cell c: its
 /// D1 is the cell's a1 edge on side j, its D2 the a2 edge on side i, its H11 and H22 the central
 /// second differences at its node, its H12 the cell's cross difference; the operators' rows
 /// are these raw differences taken into the row's frame by L^-1 = [m11 0; m21 m22]

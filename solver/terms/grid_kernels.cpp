@@ -1,6 +1,7 @@
 #include "malha/solver/terms/grid_kernels.hpp"
 
 #include <algorithm>
+#include <limits>
 
 #include "malha/solver/parallel.hpp"
 #include "malha/topology/error.hpp"
@@ -94,6 +95,7 @@ GridStretchKernel::GridStretchKernel(const GridLayout& layout, const Eigen::Vect
     : cells_(layout.cell.size()), i1_(1 / layout.h1), i2_(1 / layout.h2) {
   if (static_cast<std::size_t>(weight.size()) != 4 * cells_ || static_cast<std::size_t>(eta.rows()) != 4 * cells_)
     throw Error("grid stretch kernel: rows do not match the grid's cells");
+  if (12 * cells_ > std::numeric_limits<std::uint32_t>::max()) throw Error("grid stretch kernel: too many cells for its indices");
   corner_.resize(4 * cells_);
   row_.assign(kRowValues * padded(cells_, kLanes), 0.0);
   std::vector<std::uint32_t> dof, entry;
@@ -239,6 +241,7 @@ GridBendingKernel::GridBendingKernel(const GridLayout& layout, const Eigen::Matr
       i22_(1 / (layout.h2 * layout.h2)),
       i12_(1 / (layout.h1 * layout.h2)) {
   if (static_cast<std::size_t>(s.rows()) != 4 * cells_) throw Error("grid bending kernel: rows do not match the grid's cells");
+  if (21 * nodes_ > std::numeric_limits<std::uint32_t>::max()) throw Error("grid bending kernel: too many nodes for its indices");
   const std::size_t N = nodes_, S = nodes_;  // the buffer's stride: nodes outnumber cells
   index_.resize(kNodeIndices * N);
   cell_corner_.resize(4 * cells_);
@@ -276,7 +279,9 @@ GridBendingKernel::GridBendingKernel(const GridLayout& layout, const Eigen::Matr
     for (std::size_t r = 0; r < 4; ++r) {
       const std::int32_t q = node.rows[r];
       index_[kNodeIndices * p + 6 + r] = q >= 0 ? static_cast<std::uint32_t>(q) : some_row;
-      index_[kNodeIndices * p + 10 + r] = q >= 0 ? static_cast<std::uint32_t>(q) / 4 : 0;
+      // An absent slot reads the node's own cell: with its zero weights it adds nothing, and a
+      // non-finite position elsewhere cannot reach this node through it.
+      index_[kNodeIndices * p + 10 + r] = (q >= 0 ? static_cast<std::uint32_t>(q) : some_row) / 4;
       if (q < 0) continue;  // zero weights: the slot contributes exactly nothing
       const auto qi = static_cast<Eigen::Index>(q);
       const auto& m = layout.frame[static_cast<std::size_t>(q)];

@@ -1,6 +1,6 @@
 #pragma once
 // The fused evaluation kernel of the terms built on difference operators in general (meshes;
-// grids have their own, solver/terms/grid_blocks.hpp). A term's energy is a sum over
+// grids have their own, solver/terms/grid_kernels.hpp). A term's energy is a sum over
 // quadrature rows q of E_q(d_1, ..., d_Ops), d_k = (D_k r)_q the row's k-th operator applied to
 // the positions (a 3-vector), and its gradient is sum_q sum_k D_k^T dE_q/dd_k. RowBlocks
 // evaluates both in one pass over compact per-element data: consecutive rows that share their

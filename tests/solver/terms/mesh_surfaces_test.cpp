@@ -4,6 +4,7 @@
 // of the same scene as both are refined; an irregular mesh refined converges to the tension
 // law's radius.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -23,9 +24,20 @@ namespace {
 namespace fs = std::filesystem;
 using ProblemPtr = std::shared_ptr<const Problem>;
 
+// Named per process and removed at exit: ctest runs these tests side by side, and two of them
+// export tori of equal rows under one name (one read the other's torus: a gap of 0.36).
 std::string write_temp(const std::string& name, const PolygonSoup& soup) {
-  const std::string path = (fs::temp_directory_path() / ("malha_mesh_surfaces_" + name)).string();
+  struct Written {
+    std::vector<std::string> paths;
+    ~Written() {
+      for (const std::string& p : paths) std::remove(p.c_str());
+    }
+  };
+  static Written written;
+  const std::string path =
+      (fs::temp_directory_path() / ("malha_mesh_surfaces_" + std::to_string(::getpid()) + "_" + name)).string();
   io::write_mesh(path, soup);
+  written.paths.push_back(path);
   return path;
 }
 

@@ -158,12 +158,20 @@ TEST(RowBlocks, ThreadCountsGiveTheSameBits) {
 TEST(RowBlocks, ConcurrentEvaluationsOfOneProblemDoNotShareScratch) {
   // Two threads evaluate one problem's terms at two states at once, each many times; the
   // kernels' scratch arrays are per calling thread, so each result is the one a lone
-  // evaluation gives, to the bit. A grid (its own kernels) and a mesh (RowBlocks) alike.
-  for (const char* surface : {R"({"kind": "plane", "rows": 48, "cols": 40})",
-                              R"({"mesh": ")" MALHA_DATA_DIR R"(/meshes/uv_sheet.obj", "parameters": "uv"})"}) {
-    SCOPED_TRACE(surface);
+  // evaluation gives, to the bit. A grid (its own kernels), a grid under the tension field (its
+  // stretch on RowBlocks, 1833 blocks: BlockScatter's threaded buffer) and a mesh (RowBlocks),
+  // their kernels on one thread and on two.
+  const std::vector<int> teams = threaded_build() ? std::vector<int>{1, 2} : std::vector<int>{1};
+  const std::pair<const char*, const char*> cases[] = {
+      {R"({"kind": "plane", "rows": 48, "cols": 40})", "paper"},
+      {R"({"kind": "plane", "rows": 48, "cols": 40})", "tension_field"},
+      {R"({"mesh": ")" MALHA_DATA_DIR R"(/meshes/irregular_sphere.obj"})", "paper"}};
+  for (int team : teams)
+  for (const auto& [surface, compression] : cases) {
+    SCOPED_TRACE(std::string(surface) + " " + compression + " on " + std::to_string(team) + " threads");
+    set_threads(team);
     const auto p = testing::problem_from_json(std::string(R"({"surface": )") + surface +
-                                              R"(, "material": {"eta": 2, "xi": 0.003}})");
+                                              R"(, "material": {"eta": 2, "xi": 0.003, "compression": ")" + compression + "\"}}");
     const Points states[2] = {perturbed(p->rest, 0.01), perturbed(p->rest, 0.03)};
     Points expected[2];
     double expected_energy[2];
@@ -183,6 +191,7 @@ TEST(RowBlocks, ConcurrentEvaluationsOfOneProblemDoNotShareScratch) {
     std::thread a(work, 0), b(work, 1);
     a.join();
     b.join();
+    set_threads(0);
     EXPECT_EQ(mismatches[0], 0);
     EXPECT_EQ(mismatches[1], 0);
   }
