@@ -11,8 +11,8 @@ namespace malha {
 // The cell and node passes are compiled for AVX2 beside the baseline and picked by the CPU at
 // load time (GCC's function multi-versioning; other compilers, the sanitizer build's clang
 // among them, build the baseline only): four lanes instead of two where the machine has them,
-// one binary for every x86-64 machine. Without FMA, so that every version rounds alike and a
-// run gives the same bits wherever it runs (tests/solver/terms/row_blocks_test.cpp).
+// one binary for every x86-64 machine. Without FMA (the "avx2" target enables none, and
+// CMakeLists.txt builds this file with -ffp-contract=off), so that both versions round alike.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
 #define MALHA_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
 #else
@@ -26,6 +26,9 @@ namespace {
 constexpr std::size_t kLanes = 64, kLanes16 = 16, kRowValues = 36;
 std::size_t blocked(std::size_t e, std::size_t v, std::size_t lanes) { return ((e / lanes) * kRowValues + v) * lanes + e % lanes; }
 std::size_t padded(std::size_t n, std::size_t lanes) { return (n + lanes - 1) / lanes * lanes; }
+// The unit of parallel work: whole lane blocks, so a pass finds its block at s0 / lanes.
+constexpr std::size_t kChunkElements = 256;
+static_assert(kChunkElements % kLanes == 0 && kChunkElements % kLanes16 == 0, "chunks hold whole lane blocks");
 
 // Fewer elements than this run on one thread (BlockScatter's 8 chunks of 128).
 constexpr std::size_t kMinParallel = 1024;
@@ -135,7 +138,7 @@ inline __attribute__((always_inline)) void stretch_row(const double* __restrict 
   const double a11 = at(3) * s11, a12 = at(4) * s12, a22 = at(5) * s22;
   e += 0.25 * (a11 * s11 + 2 * a12 * s12 + a22 * s22);
   if (!Gradient) return;
-  #pragma GCC unroll 3
+#pragma GCC unroll 3
   for (int t = 0; t < 3; ++t) {
     const double g1 = a11 * d1[t] + a12 * d2[t], g2 = a12 * d1[t] + a22 * d2[t];
     f1[J][t] += m11 * g1 + m21 * g2;
@@ -157,7 +160,7 @@ inline __attribute__((always_inline)) void stretch_cells(std::size_t c0, std::si
     for (std::size_t l = 0; l < lanes; ++l) {
       const std::size_t c = s0 + l;
       const std::uint32_t v00 = corner[4 * c], v10 = corner[4 * c + 1], v01 = corner[4 * c + 2], v11 = corner[4 * c + 3];
-      #pragma GCC unroll 3
+#pragma GCC unroll 3
       for (int t = 0; t < 3; ++t) {
         const double p00 = x[v00 + t * n], p10 = x[v10 + t * n], p01 = x[v01 + t * n], p11 = x[v11 + t * n];
         edge[t][l] = (p10 - p00) * i1;
@@ -216,12 +219,12 @@ MALHA_SIMD_CLONES void stretch_cells_energy(std::size_t c0, std::size_t c1, std:
 double GridStretchKernel::evaluate(const Points& R, Points* G, double sign) const {
   double* force = scratch(kForce, 12 * cells_);
   double* energy = scratch(kEnergy, cells_);
-  const auto chunks = static_cast<long>((cells_ + 255) / 256);
+  const auto chunks = static_cast<long>((cells_ + kChunkElements - 1) / kChunkElements);
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) num_threads(threads()) if (threaded(cells_))
 #endif
   for (long k = 0; k < chunks; ++k) {
-    const std::size_t c0 = static_cast<std::size_t>(k) * 256, c1 = std::min(cells_, c0 + 256);
+    const std::size_t c0 = static_cast<std::size_t>(k) * kChunkElements, c1 = std::min(cells_, c0 + kChunkElements);
     if (G)
       stretch_cells_gradient(c0, c1, cells_, R.data(), R.rows(), corner_.data(), row_.data(), i1_, i2_, force, energy);
     else
@@ -310,7 +313,7 @@ double GridBendingKernel::flops() const {
 }
 
 namespace {
-constexpr std::size_t kNodeIndices = 14;  // GridBendingKernel::kNodeIndices
+constexpr std::size_t kNodeIndices = GridBendingKernel::kNodeIndices;
 struct BendingArrays {
   const std::uint32_t* index;  // kNodeIndices per node
   const double* row;
@@ -445,12 +448,12 @@ double GridBendingKernel::evaluate(const Points& R, const Points& n, Points* G, 
   }
   const BendingArrays arr{index_.data(), row_.data(), w, cells_};
   const std::size_t S = nodes_;
-  const auto chunks = static_cast<long>((nodes_ + 255) / 256);
+  const auto chunks = static_cast<long>((nodes_ + kChunkElements - 1) / kChunkElements);
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) num_threads(threads()) if (threaded(nodes_))
 #endif
   for (long k = 0; k < chunks; ++k) {
-    const std::size_t p0 = static_cast<std::size_t>(k) * 256, p1 = std::min(nodes_, p0 + 256);
+    const std::size_t p0 = static_cast<std::size_t>(k) * kChunkElements, p1 = std::min(nodes_, p0 + kChunkElements);
     if (G)
       bending_nodes_gradient(p0, p1, S, R.data(), R.rows(), n.data(), n.rows(), arr, i11_, i22_, i12_, force, energy);
     else

@@ -62,6 +62,9 @@ class GridStretchKernel {
 /// components c = 11, 12, 22 in the rows' frames.
 class GridBendingKernel {
  public:
+  /// Indices stored per node (index_ below).
+  static constexpr std::size_t kNodeIndices = 14;
+
   GridBendingKernel() = default;
   /// Per row: s (the multiplicity of each component times w xi) and B0; the layout's frames.
   GridBendingKernel(const GridLayout& layout, const Eigen::MatrixX3d& s, const Eigen::MatrixX3d& B0, std::size_t num_dofs);
@@ -82,7 +85,6 @@ class GridBendingKernel {
   // where there is none) and 10 + r its cell. The rows' values as a structure of arrays,
   // row_[(9 r + v) nodes + p]: m11, m21, m22, s11, s12, s22, B0 11, 12, 22. cell_corner_[4 c + v]
   // the corners of cell c, for its cross difference.
-  static constexpr std::size_t kNodeIndices = 14;  // also grid_kernels.cpp's kernel
   std::vector<std::uint32_t> index_, cell_corner_;
   std::vector<double> row_;
   // Per cell: where its four rows' cross forces are in the buffer, cell_rows_[k cells + c].
