@@ -34,9 +34,6 @@ class BlockScatter {
   BlockScatter(std::vector<std::uint32_t> start, std::vector<std::uint32_t> dofs, std::size_t num_dofs);
 
   std::size_t num_blocks() const { return start_.empty() ? 0 : start_.size() - 1; }
-  std::size_t num_slots() const { return dofs_.size(); }
-  std::uint32_t first_slot(std::size_t b) const { return start_[b]; }
-  std::uint32_t block_size(std::size_t b) const { return start_[b + 1] - start_[b]; }
   /// Bytes of the DOF lists one evaluation reads.
   std::size_t bytes() const { return sizeof(std::uint32_t) * (start_.size() + dofs_.size()); }
 

@@ -20,20 +20,33 @@ namespace malha {
 #endif
 
 namespace {
-// The passes take kLanes cells (kLanes16 nodes) at a time, and the rows' values are stored in
+// The passes take kCellLanes cells (kNodeLanes nodes) at a time, and the rows' values are stored in
 // blocks of as many, value after value (an array of structures of arrays): one block is one
 // contiguous run of memory, where 36 separate arrays would be 36 streams for the prefetcher.
-constexpr std::size_t kLanes = 64, kLanes16 = 16, kRowValues = 36;
+constexpr std::size_t kCellLanes = 64, kNodeLanes = 16, kRowValues = 36;
 std::size_t blocked(std::size_t e, std::size_t v, std::size_t lanes) { return ((e / lanes) * kRowValues + v) * lanes + e % lanes; }
 std::size_t padded(std::size_t n, std::size_t lanes) { return (n + lanes - 1) / lanes * lanes; }
 // The unit of parallel work: whole lane blocks, so a pass finds its block at s0 / lanes.
 constexpr std::size_t kChunkElements = 256;
-static_assert(kChunkElements % kLanes == 0 && kChunkElements % kLanes16 == 0, "chunks hold whole lane blocks");
+static_assert(kChunkElements % kCellLanes == 0 && kChunkElements % kNodeLanes == 0, "chunks hold whole lane blocks");
 
 // Fewer elements than this run on one thread (BlockScatter's 8 chunks of 128).
 constexpr std::size_t kMinParallel = 1024;
 
 [[maybe_unused]] bool threaded(std::size_t elements) { return threads() > 1 && elements >= kMinParallel; }
+
+// pass(e0, e1) over elements 0 .. count in chunks of kChunkElements, on the kernels' threads.
+template <class Pass>
+void for_each_chunk(std::size_t count, Pass&& pass) {
+  const auto chunks = static_cast<long>((count + kChunkElements - 1) / kChunkElements);
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) num_threads(threads()) if (threaded(count))
+#endif
+  for (long k = 0; k < chunks; ++k) {
+    const std::size_t e0 = static_cast<std::size_t>(k) * kChunkElements;
+    pass(e0, std::min(count, e0 + kChunkElements));
+  }
+}
 
 // Per-DOF lists from (DOF, buffer index, coefficient) triples, kept in the order given.
 DofGather make_gather(std::size_t num_dofs, std::size_t stride, const std::vector<std::uint32_t>& dof,
@@ -100,7 +113,7 @@ GridStretchKernel::GridStretchKernel(const GridLayout& layout, const Eigen::Vect
     throw Error("grid stretch kernel: rows do not match the grid's cells");
   if (12 * cells_ > std::numeric_limits<std::uint32_t>::max()) throw Error("grid stretch kernel: too many cells for its indices");
   corner_.resize(4 * cells_);
-  row_.assign(kRowValues * padded(cells_, kLanes), 0.0);
+  row_.assign(kRowValues * padded(cells_, kCellLanes), 0.0);
   std::vector<std::uint32_t> dof, entry;
   for (std::size_t c = 0; c < cells_; ++c)
     for (std::size_t k = 0; k < 4; ++k) {
@@ -109,7 +122,7 @@ GridStretchKernel::GridStretchKernel(const GridLayout& layout, const Eigen::Vect
       const auto& m = layout.frame[static_cast<std::size_t>(q)];
       const double values[9] = {m[0], m[1], m[2], weight[q] * eta(q, 0), weight[q] * eta(q, 1), weight[q] * eta(q, 2),
                                 G0(q, 0), G0(q, 1), G0(q, 2)};
-      for (std::size_t v = 0; v < 9; ++v) row_[blocked(c, 9 * k + v, kLanes)] = values[v];
+      for (std::size_t v = 0; v < 9; ++v) row_[blocked(c, 9 * k + v, kCellLanes)] = values[v];
       dof.push_back(layout.cell[c][k]);
       entry.push_back(static_cast<std::uint32_t>(3 * k * cells_ + c));
     }
@@ -128,7 +141,7 @@ inline __attribute__((always_inline)) void stretch_row(const double* __restrict 
                                                        const double (&e1)[2][3], const double (&e2)[2][3], double (&f1)[2][3],
                                                        double (&f2)[2][3], double& e) {
   constexpr int k = 2 * I + J;
-  auto at = [&](int v) { return row[static_cast<std::size_t>(9 * k + v) * kLanes + l]; };
+  auto at = [&](int v) { return row[static_cast<std::size_t>(9 * k + v) * kCellLanes + l]; };
   const double m11 = at(0), m21 = at(1), m22 = at(2);
   const double d1[3] = {m11 * e1[J][0], m11 * e1[J][1], m11 * e1[J][2]};
   const double d2[3] = {m21 * e1[J][0] + m22 * e2[I][0], m21 * e1[J][1] + m22 * e2[I][1], m21 * e1[J][2] + m22 * e2[I][2]};
@@ -146,7 +159,7 @@ inline __attribute__((always_inline)) void stretch_row(const double* __restrict 
   }
 }
 
-// Cells c0 .. c1 of stretch, kLanes at a time: a first loop gathers each cell's edges into a
+// Cells c0 .. c1 of stretch, kCellLanes at a time: a first loop gathers each cell's edges into a
 // small local array (indexed loads, which the vectorizer does not take), a second runs the
 // rows over contiguous arrays, with no branches and no calls, on SIMD lanes.
 template <bool Gradient>
@@ -154,9 +167,9 @@ inline __attribute__((always_inline)) void stretch_cells(std::size_t c0, std::si
                                                          const double* __restrict x, Eigen::Index n,
                                                          const std::uint32_t* __restrict corner, const double* __restrict row,
                                                          double i1, double i2, double* __restrict force, double* __restrict energy) {
-  for (std::size_t s0 = c0; s0 < c1; s0 += kLanes) {
-    const std::size_t lanes = std::min(kLanes, c1 - s0);
-    double edge[12][kLanes];  // e1[0], e1[1], e2[0], e2[1], x y z each
+  for (std::size_t s0 = c0; s0 < c1; s0 += kCellLanes) {
+    const std::size_t lanes = std::min(kCellLanes, c1 - s0);
+    double edge[12][kCellLanes];  // e1[0], e1[1], e2[0], e2[1], x y z each
     for (std::size_t l = 0; l < lanes; ++l) {
       const std::size_t c = s0 + l;
       const std::uint32_t v00 = corner[4 * c], v10 = corner[4 * c + 1], v01 = corner[4 * c + 2], v11 = corner[4 * c + 3];
@@ -169,8 +182,8 @@ inline __attribute__((always_inline)) void stretch_cells(std::size_t c0, std::si
         edge[9 + t][l] = (p11 - p10) * i2;
       }
     }
-    double out[12][kLanes], en[kLanes];  // the corners' forces and the energy, stored below
-    const double* block = row + (s0 / kLanes) * kRowValues * kLanes;
+    double out[12][kCellLanes], en[kCellLanes];  // the corners' forces and the energy, stored below
+    const double* block = row + (s0 / kCellLanes) * kRowValues * kCellLanes;
     for (std::size_t l = 0; l < lanes; ++l) {
       double e1[2][3], e2[2][3], f1[2][3] = {}, f2[2][3] = {};
 #pragma GCC unroll 3
@@ -219,17 +232,12 @@ MALHA_SIMD_CLONES void stretch_cells_energy(std::size_t c0, std::size_t c1, std:
 double GridStretchKernel::evaluate(const Points& R, Points* G, double sign) const {
   double* force = scratch(kForce, 12 * cells_);
   double* energy = scratch(kEnergy, cells_);
-  const auto chunks = static_cast<long>((cells_ + kChunkElements - 1) / kChunkElements);
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) num_threads(threads()) if (threaded(cells_))
-#endif
-  for (long k = 0; k < chunks; ++k) {
-    const std::size_t c0 = static_cast<std::size_t>(k) * kChunkElements, c1 = std::min(cells_, c0 + kChunkElements);
+  for_each_chunk(cells_, [&](std::size_t c0, std::size_t c1) {
     if (G)
       stretch_cells_gradient(c0, c1, cells_, R.data(), R.rows(), corner_.data(), row_.data(), i1_, i2_, force, energy);
     else
       stretch_cells_energy(c0, c1, cells_, R.data(), R.rows(), corner_.data(), row_.data(), i1_, i2_, force, energy);
-  }
+  });
   if (G) gather_.add(force, sign, *G);
   return sum_in_order(energy, cells_);
 }
@@ -250,7 +258,7 @@ GridBendingKernel::GridBendingKernel(const GridLayout& layout, const Eigen::Matr
   cell_corner_.resize(4 * cells_);
   for (std::size_t c = 0; c < cells_; ++c)
     for (std::size_t v = 0; v < 4; ++v) cell_corner_[4 * c + v] = layout.cell[c][v];
-  row_.assign(kRowValues * padded(N, kLanes16), 0.0);
+  row_.assign(kRowValues * padded(N, kNodeLanes), 0.0);
   cell_rows_.resize(4 * cells_);
   // The gather's entries: each node's stencils (prev +1, center -2, next +1), then each cell's
   // summed cross forces (v00 +1, v10 -1, v01 -1, v11 +1).
@@ -289,7 +297,7 @@ GridBendingKernel::GridBendingKernel(const GridLayout& layout, const Eigen::Matr
       const auto qi = static_cast<Eigen::Index>(q);
       const auto& m = layout.frame[static_cast<std::size_t>(q)];
       const double values[9] = {m[0], m[1], m[2], s(qi, 0), s(qi, 1), s(qi, 2), B0(qi, 0), B0(qi, 1), B0(qi, 2)};
-      for (std::size_t v = 0; v < 9; ++v) row_[blocked(p, 9 * r + v, kLanes16)] = values[v];
+      for (std::size_t v = 0; v < 9; ++v) row_[blocked(p, 9 * r + v, kNodeLanes)] = values[v];
       node_of_row[static_cast<std::size_t>(q)] = static_cast<std::uint32_t>(p);
     }
   }
@@ -329,7 +337,7 @@ inline __attribute__((always_inline)) void bending_slot(const double* __restrict
                                                         const double (&nv)[3], const double (&w)[3], const double (&a)[3],
                                                         const double (&b)[3], double (&ga)[3], double (&gb)[3], double (&v)[3],
                                                         double& e) {
-  auto at = [&](int k) { return row[static_cast<std::size_t>(9 * R + k) * kLanes16 + l]; };
+  auto at = [&](int k) { return row[static_cast<std::size_t>(9 * R + k) * kNodeLanes + l]; };
   const double A = nv[0] * a[0] + nv[1] * a[1] + nv[2] * a[2], B = nv[0] * b[0] + nv[1] * b[1] + nv[2] * b[2];
   const double X = (nv[0] * w[0] + nv[1] * w[1] + nv[2] * w[2]) * i12;
   // The row's frame: H' = L^-1 [H11 H12; H12 H22] L^-T.
@@ -350,7 +358,7 @@ inline __attribute__((always_inline)) void bending_slot(const double* __restrict
   }
 }
 
-// Nodes p0 .. p1 of bending, kLanes16 at a time: a first loop gathers each node's second
+// Nodes p0 .. p1 of bending, kNodeLanes at a time: a first loop gathers each node's second
 // differences, and per slot the normal and the cell's cross difference; a second runs the
 // slots over contiguous arrays on SIMD lanes.
 template <bool Gradient>
@@ -358,9 +366,9 @@ inline __attribute__((always_inline)) void bending_nodes(std::size_t p0, std::si
                                                          Eigen::Index n, const double* __restrict nrm, Eigen::Index rows,
                                                          const BendingArrays& arr, double i11, double i22, double i12,
                                                          double* __restrict force, double* __restrict energy) {
-  for (std::size_t s0 = p0; s0 < p1; s0 += kLanes16) {
-    const std::size_t lanes = std::min(kLanes16, p1 - s0);
-    double in[30][kLanes16];  // a, b, then per slot the normal and the raw cross difference
+  for (std::size_t s0 = p0; s0 < p1; s0 += kNodeLanes) {
+    const std::size_t lanes = std::min(kNodeLanes, p1 - s0);
+    double in[30][kNodeLanes];  // a, b, then per slot the normal and the raw cross difference
     for (std::size_t l = 0; l < lanes; ++l) {
       const std::size_t p = s0 + l;
       const std::uint32_t* ix = arr.index + kNodeIndices * p;
@@ -379,8 +387,8 @@ inline __attribute__((always_inline)) void bending_nodes(std::size_t p0, std::si
         }
       }
     }
-    double out[18][kLanes16], en[kLanes16];  // the stencils' forces, each slot's cross force; the energy
-    const double* block = arr.row + (s0 / kLanes16) * kRowValues * kLanes16;
+    double out[18][kNodeLanes], en[kNodeLanes];  // the stencils' forces, each slot's cross force; the energy
+    const double* block = arr.row + (s0 / kNodeLanes) * kRowValues * kNodeLanes;
     for (std::size_t l = 0; l < lanes; ++l) {
       double a[3], b[3], ga[3] = {0, 0, 0}, gb[3] = {0, 0, 0}, nv[4][3], w[4][3], v[4][3];
 #pragma GCC unroll 3
@@ -448,17 +456,12 @@ double GridBendingKernel::evaluate(const Points& R, const Points& n, Points* G, 
   }
   const BendingArrays arr{index_.data(), row_.data(), w, cells_};
   const std::size_t S = nodes_;
-  const auto chunks = static_cast<long>((nodes_ + kChunkElements - 1) / kChunkElements);
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) num_threads(threads()) if (threaded(nodes_))
-#endif
-  for (long k = 0; k < chunks; ++k) {
-    const std::size_t p0 = static_cast<std::size_t>(k) * kChunkElements, p1 = std::min(nodes_, p0 + kChunkElements);
+  for_each_chunk(nodes_, [&](std::size_t p0, std::size_t p1) {
     if (G)
       bending_nodes_gradient(p0, p1, S, R.data(), R.rows(), n.data(), n.rows(), arr, i11_, i22_, i12_, force, energy);
     else
       bending_nodes_energy(p0, p1, S, R.data(), R.rows(), n.data(), n.rows(), arr, i11_, i22_, i12_, force, energy);
-  }
+  });
   if (G) {
     // Each cell's four rows' cross forces, summed in corner order.
     double* f = force;
