@@ -123,6 +123,9 @@ add_library(malha_solver
   solver/contact/rigid_motion.cpp
   solver/contact/obstacle.cpp
   solver/contact/collision.cpp
+  solver/contact/proximity.cpp
+  solver/contact/surface_pairs.cpp
+  solver/contact/self_contact.cpp
   solver/linear/linear_solver.cpp
   solver/linear/conjugate_gradients.cpp
   solver/problem.cpp

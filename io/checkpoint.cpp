@@ -85,6 +85,14 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
         {"projections", s.projections},
         {"collision_seconds", s.collision_seconds},
         {"min_distance", number(s.min_distance)},
+        {"self_contact",
+         {{"impulses", s.self_contact.impulses},
+          {"zone_rounds", s.self_contact.zone_rounds},
+          {"most_close_pairs", s.self_contact.most_close_pairs},
+          {"most_zone_nodes", s.self_contact.most_zone_nodes},
+          {"broad_phases", s.self_contact.broad_phases},
+          {"seconds", s.self_contact.seconds},
+          {"min_separation", number(s.self_contact.min_separation)}}},
         {"statistics",
          {{"assembly", r.assembly},
           {"factorization", r.factorization},
@@ -149,6 +157,13 @@ Checkpoint read_checkpoint(const std::string& path) {
   n.projections = s.integer("projections", 0, std::numeric_limits<long>::max());
   n.collision_seconds = s.finite("collision_seconds", 0);
   n.min_distance = s.finite_or_null("min_distance");
+  {
+    const JsonFields sc = s.sub("self_contact");
+    const long most = std::numeric_limits<long>::max();
+    n.self_contact = {sc.integer("impulses", 0, most), sc.integer("zone_rounds", 0, most),
+                      sc.integer("most_close_pairs", 0, most), sc.integer("most_zone_nodes", 0, most),
+                      sc.integer("broad_phases", 0, most), sc.finite("seconds", 0), sc.finite_or_null("min_separation")};
+  }
   const JsonFields r = s.sub("statistics");
   n.statistics.assembly = r.finite("assembly", 0);
   n.statistics.factorization = r.finite("factorization", 0);

@@ -431,6 +431,15 @@ Scene parse(const std::string& text, const std::string& name, const PolygonSoup*
     p.clamps.push_back(c);
   });
   each("obstacles", [&](ObjectReader& r) { p.obstacles.push_back(read_obstacle(r)); });
+  if (top.has("self_collision")) {
+    ObjectReader r(top.get("self_collision"), "self_collision", name);
+    if (!r.has("thickness")) r.fail("missing key 'thickness' (the gap self-contact keeps, in metres)");
+    SelfContactParameters c;
+    c.thickness = r.number("thickness", 0, 0, HUGE_VAL, true);
+    c.friction = r.number("friction", 0, 0, HUGE_VAL);
+    r.finish();
+    p.self_contact = c;
+  }
   std::string shape_file;
   if (top.has("initial")) {
     if (top.has("initial_velocity")) top.fail("give the initial velocity once: initial.velocity, or initial_velocity (the older name)");

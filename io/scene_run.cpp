@@ -42,13 +42,18 @@ const char* const kEnergyHeader =
     "step,t,kinetic,stretch,bending,gravity,loads_work,contact_work,net_work,handle_work,damping_dissipated,residual\n";
 
 // DIR/steps.csv, one row per step: what the integrator did (Simulation::StepReport) and the
-// energy it created so far.
+// energy it created so far; then self-contact's pairs closer than h, impulses, impact-zone
+// rounds and smallest separation (empty where no pair was closer than h).
 std::string step_row(long step, double t, const Simulation::StepReport& r, double energy_residual) {
-  char row[160];
-  std::snprintf(row, sizeof row, "%ld,%.9g,%ld,%ld,%.6g,%.9g\n", step, t, r.substeps, r.iterations, r.residual, energy_residual);
+  char row[256];
+  char separation[32] = "";
+  if (std::isfinite(r.min_separation)) std::snprintf(separation, sizeof separation, "%.9g", r.min_separation);
+  std::snprintf(row, sizeof row, "%ld,%.9g,%ld,%ld,%.6g,%.9g,%ld,%ld,%ld,%s\n", step, t, r.substeps, r.iterations, r.residual,
+                energy_residual, r.close_pairs, r.impulses, r.zone_rounds, separation);
   return row;
 }
-const char* const kStepsHeader = "step,t,substeps,iterations,residual,energy_residual\n";
+const char* const kStepsHeader =
+    "step,t,substeps,iterations,residual,energy_residual,close_pairs,impulses,zone_rounds,min_separation\n";
 
 json ledger_json(const EnergyBalance& b) {
   const EnergyLedger& e = b.ledger();
@@ -325,6 +330,7 @@ void SceneRun::Impl::write_summary(bool complete) {
   json left_out = json::array();
   if (!s.elastic->has_bending()) left_out.push_back("bending: xi = 0, no bending term is built or evaluated");
   if (s.obstacles.empty()) left_out.push_back("collisions: no obstacles, no contact search or substeps");
+  if (!s.self_contact) left_out.push_back("self-collision: off, no element pairs are searched");
   if (s.seam_pairs.empty()) left_out.push_back("seam tracking: no unwelded seam pairs");
   if (s.fixed.empty()) left_out.push_back("fixed points: none, no elimination");
   if (!auto_report.is_null() && auto_report["dt"].get<double>() > auto_report["scene_dt"].get<double>())
@@ -360,6 +366,20 @@ void SceneRun::Impl::write_summary(bool complete) {
   j["max_substeps"] = s.max_substeps;
   j["collision_seconds"] = sm.collision_seconds();
   j["contact_projections"] = sm.projections();
+  j["self_collision"] = nullptr;
+  if (s.self_contact) {
+    const SelfContactTotals& c = sm.self_contact();
+    j["self_collision"] = {{"thickness", s.self_contact->thickness},
+                           {"friction", s.self_contact->friction},
+                           {"guaranteed_separation", SelfContactParameters::kGuarantee * s.self_contact->thickness},
+                           {"min_separation", std::isfinite(c.min_separation) ? json(c.min_separation) : json(nullptr)},
+                           {"impulses", c.impulses},
+                           {"zone_rounds", c.zone_rounds},
+                           {"most_close_pairs", c.most_close_pairs},
+                           {"most_zone_nodes", c.most_zone_nodes},
+                           {"broad_phases", c.broad_phases},
+                           {"seconds", c.seconds}};
+  }
   j["frames"] = frames;
   j["output_every"] = scene.output_every;
   json formats = json::array();

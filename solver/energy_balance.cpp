@@ -69,14 +69,14 @@ void EnergyBalance::substep(const State& before, const State& after, const Point
   }
 }
 
-void EnergyBalance::correction(const State& after, const Integrator& integrator) {
+void EnergyBalance::correction(const State& after, const Integrator& integrator, double EnergyLedger::*into) {
   const Problem& p = *problem_;
   const double old = mechanical() + ledger_.gravity;
   ledger_.kinetic = kinetic(p.mass, after.V);
   book_elastic(integrator.elastic_at(after.R, false));
   ledger_.gravity = -(p.mass.transpose() * after.R).dot(p.gravity);
   const double w = mechanical() + ledger_.gravity - old;  // the net's work, by definition
-  ledger_.net_work += w;
+  ledger_.*into += w;
   throughput_ += std::abs(w);
 }
 

@@ -36,8 +36,9 @@ class EnergyBalance {
   /// After one substep from `before` to `after` under loads F (gravity included) and contact
   /// forces C, both evaluated at `before`.
   void substep(const State& before, const State& after, const Points& F, const Points& C, const Integrator& integrator);
-  /// After the safety net changed the state to `after` (same time): its work is the change.
-  void correction(const State& after, const Integrator& integrator);
+  /// After the safety net (or self-contact) changed the state to `after` (same time): its
+  /// work is the change, booked `into` one of the ledger's works.
+  void correction(const State& after, const Integrator& integrator, double EnergyLedger::*into = &EnergyLedger::net_work);
 
   const EnergyLedger& ledger() const { return ledger_; }
 

@@ -1,6 +1,7 @@
 #include "malha/solver/problem.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 
@@ -131,6 +132,25 @@ PolygonSoup Problem::output_frame(const Points& R) const {
 }
 
 namespace {
+
+// Self-contact keeps every two elements that share no node at least h apart, so the surface
+// must start so: closer elements (a sheet folded tighter than h, a mesh finer than h) would
+// be pushed apart at the first step.
+SelfContactParameters checked_self_contact(const SelfContactParameters& c, const Problem& s) {
+  if (!(c.thickness > 0 && std::isfinite(c.thickness))) throw OptionError("self_collision.thickness", "must be a length > 0");
+  if (!(c.friction >= 0 && std::isfinite(c.friction))) throw OptionError("self_collision.friction", "must be >= 0");
+  const SelfContact probe(SurfaceElements(s.faces, s.num_dofs(), s.seam_pairs), c, Eigen::VectorXd::Ones(s.num_dofs()));
+  const SelfContact::Closest near = probe.closest(s.initial_positions, c.thickness);
+  if (near.distance < c.thickness) {
+    char what[320];
+    std::snprintf(what, sizeof what,
+                  "%g is more than the %g between two elements that share no node at the start (DOFs %u, %u and %u, %u): "
+                  "take a thickness below that",
+                  c.thickness, near.distance, near.pair.nodes[0], near.pair.nodes[1], near.pair.nodes[2], near.pair.nodes[3]);
+    throw OptionError("self_collision.thickness", what);
+  }
+  return c;
+}
 
 // Each mesh face's texture coordinates, corner by corner in mesh.vertices(f) order, from the
 // file's vt: the builder keeps the file's faces in order, possibly turned around or starting
@@ -410,6 +430,7 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   s.fixed = FixedPoints(std::move(fixed), n);
   for (const ObstacleOptions& ob : o.obstacles) s.obstacles.push_back(build_obstacle(ob));
   set_initial_conditions(o.initial, layout_dof, s);
+  if (o.self_contact) s.self_contact = checked_self_contact(*o.self_contact, s);
   if (o.max_substeps < 1) throw OptionError("max_substeps", "must be >= 1");
   s.max_substeps = o.max_substeps;
 

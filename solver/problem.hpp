@@ -56,6 +56,8 @@ struct Problem {
   ExternalLoads loads;
   FixedPoints fixed;
   std::vector<Obstacle> obstacles;
+  /// The surface against itself (self_contact.hpp); nullopt: off, and nothing of it is built.
+  std::optional<SelfContactParameters> self_contact;
   long max_substeps = 10000;  ///< most substeps one step may take near obstacles
   /// The state at t = 0 (solver/initial_conditions.hpp): the rest shape and no velocity
   /// unless the scene says otherwise.

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "malha/solver/contact/obstacle.hpp"
+#include "malha/solver/contact/self_contact.hpp"
 #include "malha/solver/discretization/lumping.hpp"
 #include "malha/solver/initial_conditions.hpp"
 #include "malha/solver/integrators/integrator_options.hpp"
@@ -138,6 +139,8 @@ struct ProblemOptions {
   };
   std::vector<Clamp> clamps;
   std::vector<ObstacleOptions> obstacles;
+  /// "self_collision": the surface against itself (off when absent).
+  std::optional<SelfContactParameters> self_contact;
   InitialOptions initial;
   IntegratorKind integrator = IntegratorKind::paper;
   TimeScheme time_scheme = TimeScheme::backward_euler;

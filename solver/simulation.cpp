@@ -14,6 +14,13 @@ Simulation::Simulation(std::shared_ptr<const Problem> problem, const IntegratorO
     : problem_(std::move(problem)), collisions_(problem_->obstacles), held_(problem_->num_dofs(), 0), dt_(options.dt),
       min_distance_(std::numeric_limits<double>::infinity()) {
   for (const FixedPoint& p : problem_->fixed.points()) held_[p.dof] = 1;
+  if (problem_->self_contact) {
+    Eigen::VectorXd inverse_mass = problem_->mass.cwiseInverse();
+    for (std::size_t i = 0; i < held_.size(); ++i)
+      if (held_[i]) inverse_mass[static_cast<Eigen::Index>(i)] = 0;
+    self_contact_.emplace(SurfaceElements(problem_->faces, problem_->num_dofs(), problem_->seam_pairs), *problem_->self_contact,
+                          std::move(inverse_mass));
+  }
   integrator_ = make_integrator(problem_, options);
 }
 
@@ -24,7 +31,7 @@ void Simulation::begin(const State& s) {
 
 Simulation::Snapshot Simulation::snapshot() const {
   return {steps_, extra_substeps_, most_substeps_, projections_, collision_seconds_, min_distance_,
-          integrator_->statistics(), integrator_->history(), balance_.snapshot()};
+          integrator_->statistics(), self_totals_, integrator_->history(), balance_.snapshot()};
 }
 
 void Simulation::restore(const Snapshot& s) {
@@ -34,6 +41,7 @@ void Simulation::restore(const Snapshot& s) {
   projections_ = s.projections;
   collision_seconds_ = s.collision_seconds;
   min_distance_ = s.min_distance;
+  self_totals_ = s.self_contact;
   integrator_->continue_statistics(s.statistics);
   integrator_->restore_history(s.history);
   balance_ = EnergyBalance(problem_, problem_->initial_state(), *integrator_);
@@ -51,6 +59,7 @@ void Simulation::advance(State& s) {
     const State before = s;
     integrator_->step(s, F);
     balance_.substep(before, s, F, Points(), *integrator_);
+    resolve_self_contact(before, s, dt_);
     last_step_.substeps = 1;
     last_step_.residual = integrator_->statistics().last_residual;
   } else {
@@ -68,6 +77,28 @@ long Simulation::run(State& s, long steps, const StepCallback& after_step) {
     if (after_step && !after_step(s, last_step_)) return k + 1;
   }
   return steps;
+}
+
+void Simulation::resolve_self_contact(const State& before, State& s, double h) {
+  if (!self_contact_) return;
+  const auto t0 = Clock::now();
+  const Points R = s.R, V = s.V;
+  const SelfContactReport r = self_contact_->filter(before.R, s.R, s.V, h);
+  StepReport& step = last_step_;
+  step.close_pairs = std::max(step.close_pairs, r.close_pairs);
+  step.impulses += r.impulses;
+  step.zone_rounds += r.zone_rounds;
+  step.min_separation = std::min(step.min_separation, r.min_separation);
+  SelfContactTotals& total = self_totals_;
+  total.impulses += r.impulses;
+  total.zone_rounds += r.zone_rounds;
+  total.most_close_pairs = std::max(total.most_close_pairs, r.close_pairs);
+  total.most_zone_nodes = std::max(total.most_zone_nodes, r.zone_nodes);
+  total.min_separation = std::min(total.min_separation, r.min_separation);
+  total.broad_phases += r.broad_phases;
+  // Contact's work is the change it made: booked with the obstacles' contact work.
+  if (s.R != R || s.V != V) balance_.correction(s, *integrator_, &EnergyLedger::contact_work);
+  total.seconds += seconds_since(t0);
 }
 
 void Simulation::advance_with_contact(State& s) {
@@ -104,6 +135,7 @@ void Simulation::advance_with_contact(State& s) {
     collision_seconds_ += seconds_since(t0);
     if (moved) balance_.correction(s, *integrator_);
     projections_ += moved;
+    resolve_self_contact(before, s, h);
   }
   if (k > 1) integrator_->set_dt(dt_);
   extra_substeps_ += k - 1;

@@ -4,13 +4,23 @@
 // steps). The step length is restored after every subdivided step. A simulation shares the
 // problem it runs and owns its integrator and contact state.
 #include <functional>
+#include <limits>
 #include <memory>
 
 #include "malha/solver/contact/collision.hpp"
+#include "malha/solver/contact/self_contact.hpp"
 #include "malha/solver/energy_balance.hpp"
 #include "malha/solver/integrators/integrator.hpp"
 
 namespace malha {
+
+/// Self-contact over a run so far (zeros and +inf while the scene has none).
+struct SelfContactTotals {
+  long impulses = 0, zone_rounds = 0, most_close_pairs = 0, most_zone_nodes = 0;
+  long broad_phases = 0;  ///< element-pair searches (the rest reused the pass's near list)
+  double seconds = 0;
+  double min_separation = std::numeric_limits<double>::infinity();  ///< among pairs closer than h
+};
 
 class Simulation {
  public:
@@ -28,6 +38,7 @@ class Simulation {
     long steps = 0, extra_substeps = 0, most_substeps = 1, projections = 0;
     double collision_seconds = 0, min_distance = 0;
     RunStatistics statistics;
+    SelfContactTotals self_contact;
     IntegratorHistory history;
     EnergyBalance::Snapshot energy;
   };
@@ -48,9 +59,14 @@ class Simulation {
   const EnergyBalance& energy() const { return balance_; }
   /// What the last scene step took: its substeps, inner iterations (all substeps together)
   /// and the largest residual the integrator left in any of them (RunStatistics::last_residual).
+  /// With self-contact, also its pairs closer than h (the most at any substep's start), its
+  /// continuous impulses and impact-zone rounds (all substeps together) and the smallest
+  /// separation at any substep's end (+inf without self-contact or without close pairs).
   struct StepReport {
     long substeps = 0, iterations = 0;
     double residual = 0;
+    long close_pairs = 0, impulses = 0, zone_rounds = 0;
+    double min_separation = std::numeric_limits<double>::infinity();
   };
   const StepReport& last_step() const { return last_step_; }
   /// Called after every scene step with the state and that step's report (last_step());
@@ -71,13 +87,20 @@ class Simulation {
   /// Smallest signed node-obstacle distance seen after any substep among nodes within the
   /// contact force's reach (+inf while none has been; frames add the exact distance).
   double min_obstacle_distance() const { return min_distance_; }
+  /// Whether the scene has self-contact, and what it did so far.
+  bool has_self_contact() const { return self_contact_.has_value(); }
+  const SelfContactTotals& self_contact() const { return self_totals_; }
 
  private:
   void advance_with_contact(State& s);
+  // Self-contact's pass after the substep from `before` to `s` of length h.
+  void resolve_self_contact(const State& before, State& s, double h);
 
   std::shared_ptr<const Problem> problem_;
   std::unique_ptr<Integrator> integrator_;
   Collisions collisions_;
+  std::optional<SelfContact> self_contact_;
+  SelfContactTotals self_totals_;
   ContactSearch search_;
   EnergyBalance balance_;
   bool started_ = false;

@@ -69,6 +69,7 @@ add_executable(solver_tests
   solver/integrators/symplectic_euler_test.cpp
   solver/contact/collision_test.cpp
   solver/contact/sampled_obstacle_test.cpp
+  solver/contact/self_contact_test.cpp
   solver/energy_balance_test.cpp
   io/scene_test.cpp)
 target_link_libraries(solver_tests PRIVATE Malha::solver Malha::io GTest::gtest_main malha_warnings)

@@ -1,0 +1,221 @@
+#include "malha/solver/contact/self_contact.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+#include "malha/solver/state.hpp"
+
+namespace malha {
+
+namespace {
+
+constexpr double kRepulsionRate = 0.1;
+
+std::string describe(const ElementPair& p) {
+  std::ostringstream s;
+  if (p.kind == PairKind::point_triangle)
+    s << "vertex " << p.nodes[0] << " and triangle (" << p.nodes[1] << ", " << p.nodes[2] << ", " << p.nodes[3] << ")";
+  else
+    s << "edge (" << p.nodes[0] << ", " << p.nodes[1] << ") and edge (" << p.nodes[2] << ", " << p.nodes[3] << ")";
+  return s.str();
+}
+
+// sum_i w_i X_i over the pair's nodes.
+Vec3 combine(const ElementPair& p, const std::array<double, 4>& w, const Points& X) {
+  Vec3 s = Vec3::Zero();
+  for (int i = 0; i < 4; ++i) s += w[i] * X.row(p.nodes[i]).transpose();
+  return s;
+}
+
+}  // namespace
+
+SelfContact::SelfContact(SurfaceElements elements, const SelfContactParameters& parameters, Eigen::VectorXd inverse_mass)
+    : elements_(std::move(elements)), parameters_(parameters), inverse_mass_(std::move(inverse_mass)) {}
+
+bool SelfContact::near_list_holds(const Points& X) const {
+  const double slack = parameters_.thickness;
+  return near_at_.rows() == X.rows() && (X - near_at_).rowwise().squaredNorm().maxCoeff() <= slack * slack;
+}
+
+const std::vector<ElementPair>& SelfContact::near_pairs(const Points& X) {
+  if (near_list_holds(X)) return near_;
+  const double reach = 3 * parameters_.thickness;
+  near_.clear();
+  for (const ElementPair& p : elements_.candidates(X, X, reach))
+    if (malha::closest(p.kind, positions(p, X)).distance < reach) near_.push_back(p);
+  near_at_ = X;
+  ++broad_phases_;
+  return near_;
+}
+
+std::vector<SelfContact::Contact> SelfContact::close_pairs(const Points& X, double reach) const {
+  std::vector<Contact> out;
+  // The list covers X only for reach <= h; a probe without one searches.
+  const bool listed = reach <= parameters_.thickness && near_list_holds(X);
+  for (const ElementPair& p : listed ? near_ : elements_.candidates(X, X, reach)) {
+    const PairGeometry g = malha::closest(p.kind, positions(p, X));
+    if (!(g.distance < reach)) continue;
+    const Vec3 separation = combine(p, g.weights, X);
+    out.push_back({p, g, g.distance > 0 ? Vec3(separation / g.distance) : Vec3::Zero()});
+  }
+  return out;
+}
+
+SelfContact::Closest SelfContact::closest(const Points& X, double reach) const {
+  Closest best;
+  for (const Contact& c : close_pairs(X, reach))
+    if (c.geometry.distance < best.distance) best = {c.geometry.distance, c.pair};
+  return best;
+}
+
+// Raises the pair's relative normal velocity (of the substep's mean motion D / dt) to at
+// least `target`, then takes Coulomb friction out of its tangential part with the normal
+// impulse as the bound. Every node moves by its weight over its mass; fixed points (inverse
+// mass 0) do not. Returns whether anything changed.
+bool SelfContact::apply_impulse(const Contact& c, Points& D, Points& V1, double dt, double target) const {
+  const ElementPair& p = c.pair;
+  const std::array<double, 4>& w = c.geometry.weights;
+  double s = 0;
+  for (int i = 0; i < 4; ++i) s += w[i] * w[i] * inverse_mass_[p.nodes[i]];
+  if (!(s > 0) || c.normal.squaredNorm() == 0) return false;
+  const Vec3 u = combine(p, w, D) / dt;
+  const double un = u.dot(c.normal);
+  if (!(un < target)) return false;
+  const double normal_change = target - un;
+  Vec3 change = normal_change * c.normal;
+  const Vec3 tangential = u - un * c.normal;
+  const double slip = tangential.norm();
+  if (slip > 0 && parameters_.friction > 0) change -= std::min(slip, parameters_.friction * normal_change) / slip * tangential;
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::RowVector3d dv = (w[i] * inverse_mass_[p.nodes[i]] / s) * change.transpose();
+    D.row(p.nodes[i]) += dt * dv;
+    V1.row(p.nodes[i]) += dv;
+  }
+  return true;
+}
+
+void SelfContact::repel(const Points& X0, Points& D, Points& V1, double dt, SelfContactReport& report) {
+  const double h = parameters_.thickness;
+  near_pairs(X0);
+  const bool known = last_end_.rows() == X0.rows() && last_end_ == X0;
+  const std::vector<Contact> contacts = known ? std::move(last_close_) : close_pairs(X0, h);
+  report.close_pairs = static_cast<long>(contacts.size());
+  // Each pair leaves separating at a tenth of its overlap per substep (Bridson et al.'s cap on
+  // the repulsion spring): a velocity, not a change of position, so that a node pressed
+  // between the surface and an obstacle is slowed by the obstacle's force instead of being
+  // put inside its reach.
+  for (const Contact& c : contacts) apply_impulse(c, D, V1, dt, kRepulsionRate * (h - c.geometry.distance) / dt);
+}
+
+std::vector<SelfContact::Contact> SelfContact::approaching(const Points& X0, const Points& D) {
+  const double delta = SelfContactParameters::kGuarantee * parameters_.thickness;
+  const Points X1 = X0 + D;
+  std::vector<Contact> hits;
+  const bool listed = near_list_holds(X0) && near_list_holds(X1);
+  if (!listed) ++broad_phases_;
+  for (const ElementPair& p : listed ? near_ : elements_.candidates(X0, X1, delta)) {
+    const std::array<Vec3, 4> x = positions(p, X0), dx = positions(p, D);
+    const std::optional<double> t = approach_time(p.kind, x, dx, delta);
+    if (!t) continue;
+    std::array<Vec3, 4> y;
+    for (int i = 0; i < 4; ++i) y[i] = x[i] + *t * dx[i];
+    const PairGeometry g = malha::closest(p.kind, y);
+    Vec3 separation = Vec3::Zero();
+    for (int i = 0; i < 4; ++i) separation += g.weights[i] * y[i];
+    hits.push_back({p, g, g.distance > 0 ? Vec3(separation / g.distance) : Vec3::Zero()});
+  }
+  return hits;
+}
+
+// Every zone of two or more nodes moves rigidly over the substep: its mean velocity becomes
+// the rigid velocity with the zone's momentum and angular momentum about its centre of mass.
+void SelfContact::rigid_zones(const std::vector<Contact>& hits, const Points& X0, Points& D, Points& V1, double dt,
+                              SelfContactReport& report) {
+  auto find = [&](std::uint32_t v) {
+    while (zone_[v] != v) v = zone_[v] = zone_[zone_[v]];
+    return v;
+  };
+  for (const Contact& c : hits)
+    for (int i = 1; i < 4; ++i) {
+      const std::uint32_t a = find(c.pair.nodes[0]), b = find(c.pair.nodes[i]);
+      if (a != b) zone_[std::max(a, b)] = std::min(a, b);
+    }
+  std::vector<std::vector<std::uint32_t>> zones(zone_.size());
+  for (std::uint32_t v = 0; v < zone_.size(); ++v) zones[find(v)].push_back(v);
+  long nodes = 0;
+  for (const std::vector<std::uint32_t>& z : zones) {
+    if (z.size() < 2) continue;
+    nodes += static_cast<long>(z.size());
+    const bool held = std::any_of(z.begin(), z.end(), [&](std::uint32_t v) { return inverse_mass_[v] == 0; });
+    double m = 0;
+    Vec3 xc = Vec3::Zero(), vc = Vec3::Zero();
+    for (std::uint32_t v : z) {
+      if (held) break;
+      const double mv = 1 / inverse_mass_[v];
+      m += mv;
+      xc += mv * X0.row(v).transpose();
+      vc += mv * D.row(v).transpose() / dt;
+    }
+    Vec3 omega = Vec3::Zero();
+    if (!held) {
+      xc /= m;
+      vc /= m;
+      Vec3 L = Vec3::Zero();
+      Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
+      for (std::uint32_t v : z) {
+        const double mv = 1 / inverse_mass_[v];
+        const Vec3 r = X0.row(v).transpose() - xc;
+        L += mv * r.cross(Vec3(D.row(v).transpose() / dt - vc));
+        I += mv * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
+      }
+      // Collinear nodes have no inertia about their line: the least-squares omega.
+      omega = I.completeOrthogonalDecomposition().solve(L);
+    }
+    for (std::uint32_t v : z) {
+      if (held && inverse_mass_[v] == 0) continue;
+      const Vec3 r = X0.row(v).transpose() - xc;
+      const Eigen::RowVector3d d = held ? Eigen::RowVector3d::Zero() : Eigen::RowVector3d(dt * (vc + omega.cross(r)).transpose());
+      V1.row(v) += (d - D.row(v)) / dt;
+      D.row(v) = d;
+    }
+  }
+  report.zone_nodes = nodes;
+}
+
+SelfContactReport SelfContact::filter(const Points& X0, Points& X1, Points& V1, double dt) {
+  SelfContactReport report;
+  broad_phases_ = 0;
+  Points D = X1 - X0;
+  repel(X0, D, V1, dt, report);
+  std::vector<Contact> hits = approaching(X0, D);
+  for (int round = 0; round < parameters_.impulse_rounds && !hits.empty(); ++round) {
+    for (const Contact& c : hits) report.impulses += apply_impulse(c, D, V1, dt, 0.0);
+    hits = approaching(X0, D);
+  }
+  if (!hits.empty()) {
+    zone_.resize(static_cast<std::size_t>(X0.rows()));
+    std::iota(zone_.begin(), zone_.end(), 0u);
+    while (!hits.empty()) {
+      if (report.zone_rounds == parameters_.max_zone_rounds)
+        throw SolverError("self-contact: impact zones did not resolve in " + std::to_string(report.zone_rounds) +
+                          " rounds; " + describe(hits.front().pair) + " still come within " +
+                          std::to_string(SelfContactParameters::kGuarantee * parameters_.thickness) +
+                          " (a zone that holds moving fixed points cannot move rigidly: lower dt)");
+      rigid_zones(hits, X0, D, V1, dt, report);
+      ++report.zone_rounds;
+      hits = approaching(X0, D);
+    }
+  }
+  X1 = X0 + D;
+  near_pairs(X1);  // the next pass starts here
+  last_close_ = close_pairs(X1, parameters_.thickness);
+  last_end_ = X1;
+  for (const Contact& c : last_close_) report.min_separation = std::min(report.min_separation, c.geometry.distance);
+  report.broad_phases = broad_phases_;
+  return report;
+}
+
+}  // namespace malha

@@ -1,0 +1,163 @@
+#include "malha/solver/contact/surface_pairs.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace malha {
+
+namespace {
+
+struct Box {
+  Eigen::Array3d lo, hi;
+  bool overlaps(const Box& o) const { return (lo <= o.hi).all() && (o.lo <= hi).all(); }
+};
+
+template <std::size_t K>
+Box swept_box(const std::array<std::uint32_t, K>& nodes, const Points& X0, const Points& X1, double margin) {
+  Box b{Eigen::Array3d::Constant(HUGE_VAL), Eigen::Array3d::Constant(-HUGE_VAL)};
+  for (std::uint32_t v : nodes)
+    for (const Points* X : {&X0, &X1}) {
+      const Eigen::Array3d x = X->row(v).transpose().array();
+      b.lo = b.lo.min(x);
+      b.hi = b.hi.max(x);
+    }
+  b.lo -= margin;
+  b.hi += margin;
+  return b;
+}
+
+// A uniform grid of cells over all boxes: 21 bits per axis, packed into one key.
+struct CellGrid {
+  Eigen::Array3d origin;
+  double size = 1;
+  static constexpr int kBits = 21;
+
+  Eigen::Array3i cell(const Eigen::Array3d& x) const {
+    return ((x - origin) / size).floor().cast<int>().max(0).min((1 << kBits) - 1);
+  }
+  static std::uint64_t key(int i, int j, int k) {
+    return (static_cast<std::uint64_t>(i) << (2 * kBits)) | (static_cast<std::uint64_t>(j) << kBits) | static_cast<std::uint64_t>(k);
+  }
+};
+
+CellGrid make_grid(const std::vector<Box>& boxes) {
+  CellGrid g;
+  Eigen::Array3d lo = Eigen::Array3d::Constant(HUGE_VAL), hi = -lo;
+  double mean = 0, largest = 0;
+  for (const Box& b : boxes) {
+    lo = lo.min(b.lo);
+    hi = hi.max(b.hi);
+    const double e = (b.hi - b.lo).maxCoeff();
+    mean += e;
+    largest = std::max(largest, e);
+  }
+  mean /= static_cast<double>(boxes.size());
+  // Cells as large as a typical element, and no element over more than about 4 per axis.
+  g.size = std::max({mean, largest / 4, (hi - lo).maxCoeff() / ((1 << CellGrid::kBits) - 2), 1e-300});
+  g.origin = lo;
+  return g;
+}
+
+// Every element's cells, sorted by cell then element.
+std::vector<std::pair<std::uint64_t, std::uint32_t>> cell_entries(const CellGrid& g, const std::vector<Box>& boxes) {
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> entries;
+  for (std::uint32_t e = 0; e < boxes.size(); ++e) {
+    const Eigen::Array3i a = g.cell(boxes[e].lo), b = g.cell(boxes[e].hi);
+    for (int i = a[0]; i <= b[0]; ++i)
+      for (int j = a[1]; j <= b[1]; ++j)
+        for (int k = a[2]; k <= b[2]; ++k) entries.emplace_back(CellGrid::key(i, j, k), e);
+  }
+  std::sort(entries.begin(), entries.end());
+  return entries;
+}
+
+// Calls found(e) for every element e of `entries` whose box overlaps `query`, once each: a
+// pair is reported only in the cell that holds the lower corner of the two boxes' overlap.
+template <class Found>
+void overlapping(const CellGrid& g, const std::vector<std::pair<std::uint64_t, std::uint32_t>>& entries,
+                 const std::vector<Box>& boxes, const Box& query, Found&& found) {
+  const Eigen::Array3i a = g.cell(query.lo), b = g.cell(query.hi);
+  for (int i = a[0]; i <= b[0]; ++i)
+    for (int j = a[1]; j <= b[1]; ++j)
+      for (int k = a[2]; k <= b[2]; ++k) {
+        const std::uint64_t key = CellGrid::key(i, j, k);
+        auto it = std::lower_bound(entries.begin(), entries.end(), std::make_pair(key, std::uint32_t{0}));
+        for (; it != entries.end() && it->first == key; ++it) {
+          const Box& other = boxes[it->second];
+          if (!query.overlaps(other)) continue;
+          if ((g.cell(query.lo.max(other.lo)) != Eigen::Array3i(i, j, k)).any()) continue;
+          found(it->second);
+        }
+      }
+}
+
+}  // namespace
+
+SurfaceElements::SurfaceElements(const FaceList& faces, std::size_t num_dofs,
+                                 const std::vector<std::pair<std::uint32_t, std::uint32_t>>& seam_pairs)
+    : node_class_(num_dofs) {
+  for (std::size_t f = 0; f < faces.num_faces(); ++f) {
+    const std::uint32_t* v = faces.face_begin(f);
+    for (std::size_t k = 1; k + 1 < faces.face_size(f); ++k) triangles_.push_back({v[0], v[k], v[k + 1]});
+  }
+  for (const auto& t : triangles_)
+    for (int k = 0; k < 3; ++k) edges_.push_back({std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3])});
+  std::sort(edges_.begin(), edges_.end());
+  edges_.erase(std::unique(edges_.begin(), edges_.end()), edges_.end());
+  // Seam partners as one node: the smallest DOF of each chain of pairs names the class.
+  std::iota(node_class_.begin(), node_class_.end(), 0u);
+  auto find = [&](std::uint32_t v) {
+    while (node_class_[v] != v) v = node_class_[v] = node_class_[node_class_[v]];
+    return v;
+  };
+  for (const auto& [a, b] : seam_pairs) {
+    const std::uint32_t ra = find(a), rb = find(b);
+    node_class_[std::max(ra, rb)] = std::min(ra, rb);
+  }
+  for (std::uint32_t v = 0; v < node_class_.size(); ++v) node_class_[v] = find(v);
+}
+
+bool SurfaceElements::shares_node(const ElementPair& p) const {
+  const int split = p.kind == PairKind::point_triangle ? 1 : 2;
+  for (int i = 0; i < split; ++i)
+    for (int j = split; j < 4; ++j)
+      if (node_class_[p.nodes[i]] == node_class_[p.nodes[j]]) return true;
+  return false;
+}
+
+std::vector<ElementPair> SurfaceElements::candidates(const Points& X0, const Points& X1, double margin) const {
+  std::vector<ElementPair> out;
+  if (triangles_.empty()) return out;
+  std::vector<Box> tri_boxes, edge_boxes, point_boxes;
+  tri_boxes.reserve(triangles_.size());
+  for (const auto& t : triangles_) tri_boxes.push_back(swept_box(t, X0, X1, margin));
+  for (const auto& e : edges_) edge_boxes.push_back(swept_box(e, X0, X1, 0.0));
+  for (std::uint32_t v = 0; v < node_class_.size(); ++v) point_boxes.push_back(swept_box(std::array<std::uint32_t, 1>{v}, X0, X1, 0.0));
+  std::vector<Box> all = tri_boxes;
+  all.insert(all.end(), point_boxes.begin(), point_boxes.end());
+  const CellGrid grid = make_grid(all);
+
+  // Points against triangles (the triangles' boxes carry the whole margin).
+  const auto tri_cells = cell_entries(grid, tri_boxes);
+  for (std::uint32_t v = 0; v < point_boxes.size(); ++v)
+    overlapping(grid, tri_cells, tri_boxes, point_boxes[v], [&](std::uint32_t t) {
+      const ElementPair p{PairKind::point_triangle, {v, triangles_[t][0], triangles_[t][1], triangles_[t][2]}};
+      if (!shares_node(p)) out.push_back(p);
+    });
+  // Edges against edges: each box grown by half the margin, each pair once (first < second).
+  for (Box& b : edge_boxes) {
+    b.lo -= margin / 2;
+    b.hi += margin / 2;
+  }
+  const auto edge_cells = cell_entries(grid, edge_boxes);
+  for (std::uint32_t e = 0; e < edge_boxes.size(); ++e)
+    overlapping(grid, edge_cells, edge_boxes, edge_boxes[e], [&](std::uint32_t f) {
+      if (f <= e) return;
+      const ElementPair p{PairKind::edge_edge, {edges_[e][0], edges_[e][1], edges_[f][0], edges_[f][1]}};
+      if (!shares_node(p)) out.push_back(p);
+    });
+  return out;
+}
+
+}  // namespace malha

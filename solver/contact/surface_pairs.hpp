@@ -1,0 +1,58 @@
+#pragma once
+// The broad phase of self-contact: the surface as triangles (polygons fanned from their first
+// corner) and edges, and the point-triangle and edge-edge pairs whose boxes overlap, found
+// with a uniform grid of cells sorted by cell (a spatial hash without hash collisions) that
+// is rebuilt at every query, so that it follows the moving surface.
+//
+// Pairs whose elements share a node are never candidates (they touch by construction), and
+// the two DOFs of an unwelded seam pair count as one node for this (they coincide at rest).
+#include <array>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "malha/solver/contact/proximity.hpp"
+#include "malha/solver/types.hpp"
+#include "malha/topology/polygon_soup.hpp"
+
+namespace malha {
+
+/// One candidate: its kind and its four nodes (PairKind's order).
+struct ElementPair {
+  PairKind kind;
+  std::array<std::uint32_t, 4> nodes;
+};
+
+class SurfaceElements {
+ public:
+  SurfaceElements() = default;
+  /// Triangles and edges of `faces` over `num_dofs` DOFs; `seam_pairs` coincide at rest.
+  SurfaceElements(const FaceList& faces, std::size_t num_dofs,
+                  const std::vector<std::pair<std::uint32_t, std::uint32_t>>& seam_pairs);
+
+  const std::vector<std::array<std::uint32_t, 3>>& triangles() const { return triangles_; }
+  const std::vector<std::array<std::uint32_t, 2>>& edges() const { return edges_; }
+  std::size_t num_nodes() const { return node_class_.size(); }
+
+  /// Point-triangle and edge-edge pairs, no two sharing a node, whose elements' boxes over
+  /// the motion from X0 to X1, each grown by `margin`, overlap. In a fixed order (points and
+  /// first edges ascending, then their partners ascending), the same on every call with the
+  /// same arguments.
+  std::vector<ElementPair> candidates(const Points& X0, const Points& X1, double margin) const;
+
+ private:
+  bool shares_node(const ElementPair& p) const;
+
+  std::vector<std::array<std::uint32_t, 3>> triangles_;
+  std::vector<std::array<std::uint32_t, 2>> edges_;
+  std::vector<std::uint32_t> node_class_;  // a DOF's seam partner's class is its own
+};
+
+/// The pair's four positions in `X`.
+inline std::array<Vec3, 4> positions(const ElementPair& p, const Points& X) {
+  std::array<Vec3, 4> x;
+  for (int i = 0; i < 4; ++i) x[i] = X.row(p.nodes[i]).transpose();
+  return x;
+}
+
+}  // namespace malha

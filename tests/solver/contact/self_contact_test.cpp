@@ -1,0 +1,294 @@
+// Self-contact: the conservative time of approach against the analytic one, the broad phase
+// against every pair, impact zones against momentum, and scenes run with every integrator:
+// two sheets that stack at the thickness, a sheet dropped fast that does not pass through,
+// and Coulomb's law between two sheets. (tests/topology/cgal_oracle_test.cpp checks the
+// primitives' distances and the frames against CGAL.)
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+
+#include "malha/io/mesh_io.hpp"
+#include "malha/solver/contact/self_contact.hpp"
+#include "tests/solver/problems.hpp"
+
+namespace malha {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Two n x n sheets in horizontal planes, the first of side L, the second of side `upper` L,
+// `gap` above the first and shifted by `shift` in x and z (so that its nodes lie over the
+// first's faces), written as an OBJ in the temporary directory (removed at exit).
+std::string two_sheets(int n, double L, double gap, double shift, double upper = 1) {
+  PolygonSoup s;
+  s.positions.resize(2 * n * n, 3);
+  for (int sheet = 0; sheet < 2; ++sheet)
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const double l = sheet ? upper * L : L;
+        s.positions.row(sheet * n * n + i * n + j) << -l / 2 + l * j / (n - 1) + sheet * shift, sheet * gap,
+            -l / 2 + l * i / (n - 1) + sheet * shift;
+      }
+  for (int sheet = 0; sheet < 2; ++sheet)
+    for (int i = 0; i + 1 < n; ++i)
+      for (int j = 0; j + 1 < n; ++j) {
+        const std::uint32_t a = static_cast<std::uint32_t>(sheet * n * n + i * n + j);
+        s.add_face({a, a + static_cast<std::uint32_t>(n), a + static_cast<std::uint32_t>(n) + 1, a + 1});
+      }
+  struct Written {
+    std::vector<std::string> paths;
+    ~Written() {
+      for (const std::string& p : paths) std::remove(p.c_str());
+    }
+  };
+  static Written written;
+  const std::string path = (fs::temp_directory_path() / ("malha_self_contact_" + std::to_string(::getpid()) + "_" +
+                                                        std::to_string(written.paths.size()) + ".obj"))
+                               .string();
+  io::write_mesh(path, s);
+  written.paths.push_back(path);
+  return path;
+}
+
+// ---- the time of approach -------------------------------------------------------------
+
+TEST(ApproachTime, PointTowardAFaceStopsWithinTheBandAboveTheBound) {
+  // A point 1 above a triangle's interior moving down by 2: it reaches distance delta at
+  // t* = (1 - delta) / 2; the reported time lies where the distance is in [delta, floor].
+  const std::array<Vec3, 4> x{Vec3(0.2, 0.2, 1), Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
+  const std::array<Vec3, 4> dx{Vec3(0, 0, -2), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  const double delta = 0.1, floor = delta + 0.1 * (1 - delta);
+  const std::optional<double> t = approach_time(PairKind::point_triangle, x, dx, delta);
+  ASSERT_TRUE(t);
+  EXPECT_LE(*t, (1 - delta) / 2);
+  EXPECT_GE(*t, (1 - floor) / 2);
+}
+
+TEST(ApproachTime, SlidingAtAConstantDistanceIsNoApproach) {
+  const std::array<Vec3, 4> x{Vec3(0.2, 0.2, 0.5), Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
+  const std::array<Vec3, 4> dx{Vec3(3, 0, 0), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  EXPECT_FALSE(approach_time(PairKind::point_triangle, x, dx, 0.1));
+  // The same with the triangle carried along with the point (only relative motion counts).
+  const std::array<Vec3, 4> along{Vec3(3, 0, -2), Vec3(3, 0, -2), Vec3(3, 0, -2), Vec3(3, 0, -2)};
+  EXPECT_FALSE(approach_time(PairKind::point_triangle, x, along, 0.1));
+}
+
+TEST(ApproachTime, CrossingEdgesAreCaughtBeforeTheyComeWithinTheBound) {
+  // Edge along x at height 1 moving down by 2 over an edge along z: they cross at t = 0.5.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  for (int k = 0; k < 50; ++k) {
+    const std::array<Vec3, 4> x{Vec3(-1, 1 + u(rng), u(rng)), Vec3(1, 1 + u(rng), u(rng)), Vec3(u(rng), 0, -1),
+                                Vec3(u(rng), 0, 1)};
+    const std::array<Vec3, 4> dx{Vec3(u(rng), -2, u(rng)), Vec3(u(rng), -2, u(rng)), Vec3::Zero(), Vec3::Zero()};
+    const double delta = 0.05;
+    const std::optional<double> t = approach_time(PairKind::edge_edge, x, dx, delta);
+    ASSERT_TRUE(t) << "case " << k;
+    // Never closer than delta before the reported time (dense sampling).
+    for (int s = 0; s <= 200; ++s) {
+      const double tau = *t * s / 200;
+      std::array<Vec3, 4> y;
+      for (int i = 0; i < 4; ++i) y[i] = x[i] + tau * dx[i];
+      ASSERT_GE(closest(PairKind::edge_edge, y).distance, delta) << "case " << k << " at " << tau;
+    }
+  }
+}
+
+// ---- the broad phase ------------------------------------------------------------------
+
+TEST(SurfacePairs, CandidatesHoldEveryPairWithinTheMargin) {
+  // A crumpled 12 x 12 sheet: every point-triangle and edge-edge pair sharing no node and
+  // closer than the margin (all pairs, by brute force) is among the candidates.
+  const auto p = testing::problem_from_json(R"({"surface": {"kind": "plane", "rows": 12, "cols": 12}})");
+  Points X = p->rest;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0, 0.04);
+  for (Eigen::Index i = 0; i < X.rows(); ++i) X.row(i) += Eigen::RowVector3d(n(rng), 3 * n(rng), n(rng));
+  const SurfaceElements e(p->faces, p->num_dofs(), p->seam_pairs);
+  const double margin = 0.06;
+  const std::vector<ElementPair> c = e.candidates(X, X, margin);
+  std::set<std::array<std::uint32_t, 5>> found;
+  for (const ElementPair& q : c) found.insert({static_cast<std::uint32_t>(q.kind), q.nodes[0], q.nodes[1], q.nodes[2], q.nodes[3]});
+  EXPECT_EQ(found.size(), c.size()) << "each candidate once";
+  auto shares = [](const std::array<std::uint32_t, 4>& v, int split) {
+    for (int i = 0; i < split; ++i)
+      for (int j = split; j < 4; ++j)
+        if (v[i] == v[j]) return true;
+    return false;
+  };
+  long close = 0;
+  for (std::uint32_t v = 0; v < X.rows(); ++v)
+    for (const auto& t : e.triangles()) {
+      const ElementPair q{PairKind::point_triangle, {v, t[0], t[1], t[2]}};
+      if (shares(q.nodes, 1) || closest(q.kind, positions(q, X)).distance >= margin) continue;
+      ++close;
+      EXPECT_TRUE(found.count({0, v, t[0], t[1], t[2]})) << "vertex " << v;
+    }
+  for (std::size_t a = 0; a < e.edges().size(); ++a)
+    for (std::size_t b = a + 1; b < e.edges().size(); ++b) {
+      const ElementPair q{PairKind::edge_edge, {e.edges()[a][0], e.edges()[a][1], e.edges()[b][0], e.edges()[b][1]}};
+      if (shares(q.nodes, 2) || closest(q.kind, positions(q, X)).distance >= margin) continue;
+      ++close;
+      EXPECT_TRUE(found.count({1, q.nodes[0], q.nodes[1], q.nodes[2], q.nodes[3]})) << "edges " << a << ", " << b;
+    }
+  EXPECT_GT(close, 100) << "the crumpled sheet has close pairs to find";
+}
+
+// ---- impact zones ---------------------------------------------------------------------
+
+TEST(SelfContact, ImpactZonesStopWhatImpulsesDoNotAndKeepMomentum) {
+  // Two sheets, the upper one thrown through the lower in one substep with no impulse
+  // rounds: the zones alone must leave every pair at least h / 2 apart along the whole
+  // motion, with the momentum the motion had.
+  const std::string file = two_sheets(5, 0.4, 0.05, 0.03);
+  const auto p = testing::problem_from_json(R"({"surface": {"mesh": ")" + file + R"("}})");
+  SelfContactParameters c;
+  c.thickness = 0.01;
+  c.impulse_rounds = 0;
+  SelfContact contact(SurfaceElements(p->faces, p->num_dofs(), p->seam_pairs), c, p->mass.cwiseInverse());
+  const Points X0 = p->rest;
+  Points V = Points::Zero(X0.rows(), 3);
+  for (Eigen::Index i = 25; i < 50; ++i) V(i, 1) = -20 - 0.1 * static_cast<double>(i % 5);  // the upper sheet, not rigidly
+  const double dt = 0.005;
+  Points X1 = X0 + dt * V;
+  const Eigen::RowVector3d momentum = p->mass.transpose() * V;
+  const SelfContactReport r = contact.filter(X0, X1, V, dt);
+  EXPECT_GT(r.zone_rounds, 0);
+  EXPECT_GT(r.zone_nodes, 0);
+  EXPECT_LT(((p->mass.transpose() * V) - momentum).norm(), 1e-12 * momentum.norm());
+  // Along the motion, sampled densely, against every pair.
+  const std::vector<ElementPair> all = contact.elements().candidates(X0, X1, 1.0);
+  for (int s = 0; s <= 100; ++s) {
+    const Points X = X0 + (s / 100.0) * (X1 - X0);
+    for (const ElementPair& q : all) ASSERT_GE(closest(q.kind, positions(q, X)).distance, 0.5 * c.thickness) << "at " << s;
+  }
+}
+
+// ---- scenes ---------------------------------------------------------------------------
+
+struct Stack {
+  std::shared_ptr<const Problem> problem;
+  State state;
+  double min_separation = HUGE_VAL;
+  long close_pairs = 0;
+};
+
+// The upper sheet of two_sheets(11, ...) dropped onto the lower one, held at every node (a
+// flat floor made of the surface itself), under `gravity`, with self-contact's `friction`.
+Stack drop(const std::string& file, const std::string& integrator, double dt, double T, double friction = 0,
+           const std::string& gravity = "[0, -9.8, 0]", double damping = 0.05) {
+  Stack s;
+  std::string fixed;
+  for (int v = 0; v < 121; ++v) fixed += (v ? ", " : "") + std::string(R"({"vertex": )") + std::to_string(v) + "}";
+  s.problem = testing::problem_from_json(
+      R"({"surface": {"mesh": ")" + file + R"("}, "material": {"metric": "physical", "eta": 1, "xi": 0.0005, "density": 0.1,
+      "damping": )" + std::to_string(damping) + R"(}, "integrator": ")" + integrator + R"(", "dt": )" + std::to_string(dt) + R"(, "gravity": )" + gravity +
+      R"(, "fixed": [)" + fixed + R"(], "self_collision": {"thickness": 0.01, "friction": )" + std::to_string(friction) + "}}");
+  Simulation sim(s.problem);
+  s.state = s.problem->initial_state();
+  for (long k = 0; k < std::lround(T / dt); ++k) {
+    sim.advance(s.state);
+    s.min_separation = std::min(s.min_separation, sim.last_step().min_separation);
+    s.close_pairs = std::max(s.close_pairs, sim.last_step().close_pairs);
+  }
+  EXPECT_EQ(s.problem->fixed.max_drift(s.state.R, s.state.t), 0.0) << "fixed points exact";
+  const EnergyLedger& e = sim.energy().ledger();
+  // A resting sheet: each substep the integrator lets it fall g dt^2 and contact lifts it
+  // back, so contact books + m g^2 dt^2 / 2 per substep and the integrator's residual the
+  // same with the other sign (symplectic Euler's dissipation); together they create nothing.
+  EXPECT_LE(e.residual + e.contact_work, 1e-9) << "no energy created: residual " << e.residual << " J, contact work "
+                                               << e.contact_work << " J";
+  return s;
+}
+
+// Mean height above the floor (y = 0) of the upper sheet's nodes that lie over it.
+double mean_gap(const Stack& s) {
+  const Points& R = s.state.R;
+  double sum = 0;
+  int n = 0;
+  for (Eigen::Index i = 121; i < 242; ++i)
+    if (std::abs(R(i, 0)) < 0.24 && std::abs(R(i, 2)) < 0.24) sum += R(i, 1), ++n;
+  return sum / n;
+}
+
+TEST(SelfContactScenes, StackedSheetsRestAtTheThicknessWithEveryIntegrator) {
+  const std::string file = two_sheets(11, 0.5, 0.03, 0.025);
+  for (const auto& [integrator, dt] : {std::pair{"explicit", 0.0005}, {"paper", 0.002}, {"quasi_newton", 0.002},
+                                       {"implicit", 0.002}}) {
+    SCOPED_TRACE(integrator);
+    const Stack s = drop(file, integrator, dt, 0.6);
+    EXPECT_GT(s.close_pairs, 100) << "the sheets touch";
+    EXPECT_GE(s.min_separation, 0.005) << "the guarantee, h / 2";
+    const double gap = mean_gap(s);
+    std::printf("%-12s gap %.5f m (h 0.01), least separation %.5f\n", integrator, gap, s.min_separation);
+    EXPECT_NEAR(gap, 0.01, 0.0003);
+  }
+}
+
+// Mean x velocity of the upper sheet.
+double sliding_velocity(const Stack& s) { return s.state.V.bottomRows(121).col(0).mean(); }
+
+TEST(SelfContactScenes, CoulombHoldsBelowTheFrictionAngleAndSlidesAbove) {
+  // The floor sheet tilted by tilting gravity: g (sin a, -cos a, 0). The upper sheet starts
+  // just above h, settles, then holds (tan a < mu) or accelerates at g (sin a - mu cos a).
+  // The upper sheet is smaller, so that none of it hangs over the floor's edges to pull it.
+  const std::string file = two_sheets(11, 0.5, 0.0105, 0.015, 0.6);
+  const double g = 9.8, mu = 0.3;
+  auto run = [&](double degrees, double friction, double T) {
+    const double a = degrees * M_PI / 180;
+    const std::string gravity = "[" + std::to_string(g * std::sin(a)) + ", " + std::to_string(-g * std::cos(a)) + ", 0]";
+    return drop(file, "explicit", 0.0005, T, friction, gravity, 0.0);
+  };
+  for (const auto& [degrees, friction] : {std::pair{10.0, mu}, {25.0, mu}, {10.0, 0.0}}) {
+    SCOPED_TRACE(std::to_string(degrees) + " degrees, mu " + std::to_string(friction));
+    const double a = degrees * M_PI / 180, expected = std::max(0.0, g * (std::sin(a) - friction * std::cos(a)));
+    const Stack early = run(degrees, friction, 0.1), late = run(degrees, friction, 0.3);
+    const double measured = (sliding_velocity(late) - sliding_velocity(early)) / 0.2;
+    const double slip = late.state.R.bottomRows(121).col(0).mean() - early.state.R.bottomRows(121).col(0).mean();
+    std::printf("%4.0f degrees, mu %.1f: acceleration %.4f m/s^2 (Coulomb %.4f), slip %.5f m\n", degrees, friction, measured,
+                expected, slip);
+    if (expected == 0) {
+      EXPECT_LT(std::abs(slip), 1e-3);
+    } else {
+      EXPECT_NEAR(measured, expected, (friction > 0 ? 0.05 : 0.02) * expected);
+    }
+  }
+}
+
+TEST(SelfContactScenes, AFastSheetDoesNotPassThrough) {
+  // Dropped from 30 cm the upper sheet moves 1.2 cm per step at impact, more than h: only the
+  // continuous stage can stop it.
+  const std::string file = two_sheets(11, 0.5, 0.3, 0.025);
+  for (const char* integrator : {"explicit", "quasi_newton"}) {
+    SCOPED_TRACE(integrator);
+    const Stack s = drop(file, integrator, integrator == std::string("explicit") ? 0.0005 : 0.005, 0.5);
+    EXPECT_GE(s.min_separation, 0.005);
+    for (Eigen::Index i = 121; i < 242; ++i) ASSERT_GT(s.state.R(i, 1), s.state.R.topRows(121).col(1).minCoeff()) << i;
+    EXPECT_GT(mean_gap(s), 0.005) << "above, not below";
+  }
+}
+
+TEST(SelfContactScenes, BadThicknessIsAClearError) {
+  const std::string file = two_sheets(11, 0.5, 0.03, 0.025);
+  const std::string base = R"({"surface": {"mesh": ")" + file + R"("}, "self_collision": )";
+  auto message = [&](const std::string& sc) {
+    try {
+      testing::problem_from_json(base + sc + "}");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(R"({"thickness": 0.04})").find("self_collision.thickness: 0.04 is more than the 0.03"), std::string::npos)
+      << message(R"({"thickness": 0.04})");
+  EXPECT_NE(message(R"({"friction": 0.2})").find("missing key 'thickness'"), std::string::npos);
+  EXPECT_NE(message(R"({"thickness": 0})").find("out of range"), std::string::npos);
+  EXPECT_NE(message(R"({"thickness": 0.01, "mu": 1})").find("mu"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace malha
