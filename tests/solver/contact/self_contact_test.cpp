@@ -4,55 +4,17 @@
 // and Coulomb's law between two sheets. (tests/topology/cgal_oracle_test.cpp checks the
 // primitives' distances and the frames against CGAL.)
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <random>
 
-#include "malha/io/mesh_io.hpp"
 #include "malha/solver/contact/self_contact.hpp"
+#include "tests/solver/contact/two_sheets.hpp"
 #include "tests/solver/problems.hpp"
 
 namespace malha {
 namespace {
-
-namespace fs = std::filesystem;
-
-// Two n x n sheets in horizontal planes, the first of side L, the second of side `upper` L,
-// `gap` above the first and shifted by `shift` in x and z (so that its nodes lie over the
-// first's faces), written as an OBJ in the temporary directory (removed at exit).
-std::string two_sheets(int n, double L, double gap, double shift, double upper = 1) {
-  PolygonSoup s;
-  s.positions.resize(2 * n * n, 3);
-  for (int sheet = 0; sheet < 2; ++sheet)
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) {
-        const double l = sheet ? upper * L : L;
-        s.positions.row(sheet * n * n + i * n + j) << -l / 2 + l * j / (n - 1) + sheet * shift, sheet * gap,
-            -l / 2 + l * i / (n - 1) + sheet * shift;
-      }
-  for (int sheet = 0; sheet < 2; ++sheet)
-    for (int i = 0; i + 1 < n; ++i)
-      for (int j = 0; j + 1 < n; ++j) {
-        const std::uint32_t a = static_cast<std::uint32_t>(sheet * n * n + i * n + j);
-        s.add_face({a, a + static_cast<std::uint32_t>(n), a + static_cast<std::uint32_t>(n) + 1, a + 1});
-      }
-  struct Written {
-    std::vector<std::string> paths;
-    ~Written() {
-      for (const std::string& p : paths) std::remove(p.c_str());
-    }
-  };
-  static Written written;
-  const std::string path = (fs::temp_directory_path() / ("malha_self_contact_" + std::to_string(::getpid()) + "_" +
-                                                        std::to_string(written.paths.size()) + ".obj"))
-                               .string();
-  io::write_mesh(path, s);
-  written.paths.push_back(path);
-  return path;
-}
 
 // ---- the time of approach -------------------------------------------------------------
 
@@ -144,7 +106,7 @@ TEST(SelfContact, ImpactZonesStopWhatImpulsesDoNotAndKeepMomentum) {
   // Two sheets, the upper one thrown through the lower in one substep with no impulse
   // rounds: the zones alone must leave every pair at least h / 2 apart along the whole
   // motion, with the momentum the motion had.
-  const std::string file = two_sheets(5, 0.4, 0.05, 0.03);
+  const std::string file = testing::two_sheets(5, 0.4, 0.05, 0.03);
   const auto p = testing::problem_from_json(R"({"surface": {"mesh": ")" + file + R"("}})");
   SelfContactParameters c;
   c.thickness = 0.01;
@@ -177,7 +139,7 @@ struct Stack {
   long close_pairs = 0;
 };
 
-// The upper sheet of two_sheets(11, ...) dropped onto the lower one, held at every node (a
+// The upper sheet of testing::two_sheets(11, ...) dropped onto the lower one, held at every node (a
 // flat floor made of the surface itself), under `gravity`, with self-contact's `friction`.
 Stack drop(const std::string& file, const std::string& integrator, double dt, double T, double friction = 0,
            const std::string& gravity = "[0, -9.8, 0]", double damping = 0.05) {
@@ -216,7 +178,7 @@ double mean_gap(const Stack& s) {
 }
 
 TEST(SelfContactScenes, StackedSheetsRestAtTheThicknessWithEveryIntegrator) {
-  const std::string file = two_sheets(11, 0.5, 0.03, 0.025);
+  const std::string file = testing::two_sheets(11, 0.5, 0.03, 0.025);
   for (const auto& [integrator, dt] : {std::pair{"explicit", 0.0005}, {"paper", 0.002}, {"quasi_newton", 0.002},
                                        {"implicit", 0.002}}) {
     SCOPED_TRACE(integrator);
@@ -236,7 +198,7 @@ TEST(SelfContactScenes, CoulombHoldsBelowTheFrictionAngleAndSlidesAbove) {
   // The floor sheet tilted by tilting gravity: g (sin a, -cos a, 0). The upper sheet starts
   // just above h, settles, then holds (tan a < mu) or accelerates at g (sin a - mu cos a).
   // The upper sheet is smaller, so that none of it hangs over the floor's edges to pull it.
-  const std::string file = two_sheets(11, 0.5, 0.0105, 0.015, 0.6);
+  const std::string file = testing::two_sheets(11, 0.5, 0.0105, 0.015, 0.6);
   const double g = 9.8, mu = 0.3;
   auto run = [&](double degrees, double friction, double T) {
     const double a = degrees * M_PI / 180;
@@ -262,7 +224,7 @@ TEST(SelfContactScenes, CoulombHoldsBelowTheFrictionAngleAndSlidesAbove) {
 TEST(SelfContactScenes, AFastSheetDoesNotPassThrough) {
   // Dropped from 30 cm the upper sheet moves 1.2 cm per step at impact, more than h: only the
   // continuous stage can stop it.
-  const std::string file = two_sheets(11, 0.5, 0.3, 0.025);
+  const std::string file = testing::two_sheets(11, 0.5, 0.3, 0.025);
   for (const char* integrator : {"explicit", "quasi_newton"}) {
     SCOPED_TRACE(integrator);
     const Stack s = drop(file, integrator, integrator == std::string("explicit") ? 0.0005 : 0.005, 0.5);
@@ -273,7 +235,7 @@ TEST(SelfContactScenes, AFastSheetDoesNotPassThrough) {
 }
 
 TEST(SelfContactScenes, BadThicknessIsAClearError) {
-  const std::string file = two_sheets(11, 0.5, 0.03, 0.025);
+  const std::string file = testing::two_sheets(11, 0.5, 0.03, 0.025);
   const std::string base = R"({"surface": {"mesh": ")" + file + R"("}, "self_collision": )";
   auto message = [&](const std::string& sc) {
     try {
