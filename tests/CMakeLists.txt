@@ -111,6 +111,15 @@ foreach(scene mesh_hang_irregular_sphere mesh_drop_genus2 mesh_inflate_uv_sphere
     $<TARGET_FILE:malha> simulate ${SCENES}/${scene}.json --out ${SIMOUT}/${scene} --steps 40 --overwrite)
 endforeach()
 
+# The self-contact scenes into their contact (the sphere touches itself from step 81, the
+# twisted cylinder from step 238; its rings' paths leave rounding in the drift).
+add_test(NAME cli.simulate_self_sphere_crushed COMMAND ${EXPECT} 0 "max fixed-point drift 0,"
+  $<TARGET_FILE:malha> simulate ${SCENES}/self_sphere_crushed.json --out ${SIMOUT}/self_sphere_crushed --steps 120 --overwrite)
+add_test(NAME cli.self_cylinder_scene_is_current COMMAND sh -c
+  "/usr/bin/python3 ${SCENES}/self_cylinder_twists.py | cmp - ${SCENES}/self_cylinder_twists.json")
+add_test(NAME cli.simulate_self_cylinder_twists COMMAND ${EXPECT} 0 "max fixed-point drift [0-9.e-]+, max seam gap 0$"
+  $<TARGET_FILE:malha> simulate ${SCENES}/self_cylinder_twists.json --out ${SIMOUT}/self_cylinder_twists --steps 260 --overwrite)
+
 # The same frames on 1, 2 and 4 threads (a build without OpenMP has one).
 if(MALHA_OPENMP)
   add_test(NAME cli.threads_same_frames COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/threads.sh
@@ -120,7 +129,7 @@ add_test(NAME cli.simulate_bad_threads_exits_2 COMMAND ${EXPECT} 2 "--threads"
   $<TARGET_FILE:malha> simulate ${SCENES}/figure1_two_fixed_points.json --out ${SIMOUT}/threads0 --threads 0)
 
 # The output directory: nothing a user has there is lost, no two runs share one.
-foreach(case setup_failure user_files no_manifest planted_tmp killed_tmp lock signal resume inputs)
+foreach(case setup_failure user_files no_manifest planted_tmp killed_tmp lock signal resume resume_self_contact inputs)
   add_test(NAME cli.run_directory_${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_directory.sh ${case}
     $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/run_directory)
 endforeach()

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates the README's gallery: each of the paper's figures as Malha reproduces it and the
-# data/meshes scenes, the
+# data/meshes scenes and the self-contact scenes, the
 # last frame of the figure's scene drawn by `malha render` (the viewer page, headless
 # Chromium). Run from the repository after building:  bash data/gallery/make.sh [build/malha]
 set -euo pipefail
@@ -10,7 +10,8 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 for scene in figure1_two_fixed_points figure2_cylinder_opens figure3_sphere_unrolls figure3_sphere_welded \
              figure4_sphere_stays_closed figure5_plane_onto_sphere figure6_constant_beta \
-             mesh_hang_irregular_sphere mesh_drop_genus2 mesh_inflate_uv_sphere mesh_drape_uv_sheet; do
+             mesh_hang_irregular_sphere mesh_drop_genus2 mesh_inflate_uv_sphere mesh_drape_uv_sheet \
+             self_strip_piles_up self_sheet_folds_over_sphere self_sphere_crushed self_cylinder_twists; do
   "$malha" simulate "data/scenes/$scene.json" --out "$work/$scene" --quiet
   last=$(( $(sed -n 's/^ *"frames": \([0-9]*\),$/\1/p' "$work/$scene/summary.json") - 1 ))
   "$malha" render "$work/$scene" --frame "$last" --width 480 --height 360 --out "data/gallery/$scene.png" > /dev/null

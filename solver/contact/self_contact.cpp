@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numeric>
 #include <sstream>
+#include <tuple>
 
 #include "malha/solver/state.hpp"
 
@@ -23,6 +24,14 @@ std::string describe(const ElementPair& p) {
   return s.str();
 }
 
+// Contacts are applied one after another, so their order decides the bits: one order by the
+// pair's kind and nodes, whichever list or search found them (a resumed run has no list yet).
+void sort_canonically(std::vector<SelfContactContact>& contacts) {
+  std::sort(contacts.begin(), contacts.end(), [](const SelfContactContact& a, const SelfContactContact& b) {
+    return std::tie(a.pair.kind, a.pair.nodes) < std::tie(b.pair.kind, b.pair.nodes);
+  });
+}
+
 // sum_i w_i X_i over the pair's nodes.
 Vec3 combine(const ElementPair& p, const std::array<double, 4>& w, const Points& X) {
   Vec3 s = Vec3::Zero();
@@ -35,14 +44,20 @@ Vec3 combine(const ElementPair& p, const std::array<double, 4>& w, const Points&
 SelfContact::SelfContact(SurfaceElements elements, const SelfContactParameters& parameters, Eigen::VectorXd inverse_mass)
     : elements_(std::move(elements)), parameters_(parameters), inverse_mass_(std::move(inverse_mass)) {}
 
+// Distances between elements change only with the nodes' motion relative to each other: the
+// list holds while every node is within h / 2 of where it was plus one common translation
+// (the mean), so a falling or carried surface keeps its list.
 bool SelfContact::near_list_holds(const Points& X) const {
-  const double slack = parameters_.thickness;
-  return near_at_.rows() == X.rows() && (X - near_at_).rowwise().squaredNorm().maxCoeff() <= slack * slack;
+  if (near_at_.rows() != X.rows()) return false;
+  const double slack = parameters_.thickness / 2;
+  const Points moved = X - near_at_;
+  const Eigen::RowVector3d common = moved.colwise().mean();
+  return (moved.rowwise() - common).rowwise().squaredNorm().maxCoeff() <= slack * slack;
 }
 
 const std::vector<ElementPair>& SelfContact::near_pairs(const Points& X) {
   if (near_list_holds(X)) return near_;
-  const double reach = 3 * parameters_.thickness;
+  const double reach = 2 * parameters_.thickness;
   near_.clear();
   for (const ElementPair& p : elements_.candidates(X, X, reach))
     if (malha::closest(p.kind, positions(p, X)).distance < reach) near_.push_back(p);
@@ -61,6 +76,7 @@ std::vector<SelfContact::Contact> SelfContact::close_pairs(const Points& X, doub
     const Vec3 separation = combine(p, g.weights, X);
     out.push_back({p, g, g.distance > 0 ? Vec3(separation / g.distance) : Vec3::Zero()});
   }
+  sort_canonically(out);
   return out;
 }
 
@@ -127,7 +143,20 @@ std::vector<SelfContact::Contact> SelfContact::approaching(const Points& X0, con
     for (int i = 0; i < 4; ++i) separation += g.weights[i] * y[i];
     hits.push_back({p, g, g.distance > 0 ? Vec3(separation / g.distance) : Vec3::Zero()});
   }
+  sort_canonically(hits);
   return hits;
+}
+
+bool SelfContact::inside_free_zone(const ElementPair& p) {
+  std::uint32_t root = p.nodes[0];
+  while (zone_[root] != root) root = zone_[root];
+  for (std::uint32_t v : p.nodes) {
+    if (inverse_mass_[v] == 0) return false;
+    std::uint32_t r = v;
+    while (zone_[r] != r) r = zone_[r];
+    if (r != root) return false;
+  }
+  return true;
 }
 
 // Every zone of two or more nodes moves rigidly over the substep: its mean velocity becomes
@@ -191,8 +220,13 @@ SelfContactReport SelfContact::filter(const Points& X0, Points& X1, Points& V1, 
   Points D = X1 - X0;
   repel(X0, D, V1, dt, report);
   std::vector<Contact> hits = approaching(X0, D);
+  // A caught pair leaves separating as a close pair does: stopped dead it would end just
+  // above h / 2, where the next step's conservative advancement can no longer tell it from
+  // an approaching one.
+  const double h = parameters_.thickness;
   for (int round = 0; round < parameters_.impulse_rounds && !hits.empty(); ++round) {
-    for (const Contact& c : hits) report.impulses += apply_impulse(c, D, V1, dt, 0.0);
+    for (const Contact& c : hits)
+      report.impulses += apply_impulse(c, D, V1, dt, kRepulsionRate * std::max(0.0, h - c.geometry.distance) / dt);
     hits = approaching(X0, D);
   }
   if (!hits.empty()) {
@@ -207,6 +241,10 @@ SelfContactReport SelfContact::filter(const Points& X0, Points& X1, Points& V1, 
       rigid_zones(hits, X0, D, V1, dt, report);
       ++report.zone_rounds;
       hits = approaching(X0, D);
+      // A pair inside one free zone moves rigidly, so it does not approach (advancement may
+      // still flag it when it starts just above h / 2).
+      hits.erase(std::remove_if(hits.begin(), hits.end(), [&](const Contact& c) { return inside_free_zone(c.pair); }),
+                 hits.end());
     }
   }
   X1 = X0 + D;

@@ -20,8 +20,9 @@
 //
 // The broad phase runs only when the surface has moved: the pass keeps the pairs closer than
 // 2 h at some configuration (a Verlet list), and while no node is more than h / 2 from where it
-// was then, no other pair can be closer than h (each element's points moved at most h / 2),
-// at the configurations themselves or anywhere on the straight path between two of them.
+// was then (after one translation common to all), no other pair can be closer than h (each
+// element's points moved at most h / 2 relative to the other's), at the configurations
+// themselves or anywhere on the straight path between two of them.
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -52,6 +53,14 @@ struct SelfContactReport {
   double min_separation = std::numeric_limits<double>::infinity();
 };
 
+/// One pair in contact: its closest points and unit normal (from the second element toward
+/// the first) at the configuration it was found in.
+struct SelfContactContact {
+  ElementPair pair;
+  PairGeometry geometry;
+  Vec3 normal;
+};
+
 class SelfContact {
  public:
   SelfContact() = default;
@@ -74,17 +83,14 @@ class SelfContact {
   Closest closest(const Points& X, double reach) const;
 
  private:
-  struct Contact {
-    ElementPair pair;
-    PairGeometry geometry;
-    Vec3 normal;  // from the second element toward the first
-  };
+  using Contact = SelfContactContact;
   std::vector<Contact> close_pairs(const Points& X, double reach) const;
   bool near_list_holds(const Points& X) const;
   const std::vector<ElementPair>& near_pairs(const Points& X);
   void repel(const Points& X0, Points& D, Points& V1, double dt, SelfContactReport& report);
   std::vector<Contact> approaching(const Points& X0, const Points& D);
   bool apply_impulse(const Contact& c, Points& D, Points& V1, double dt, double target) const;
+  bool inside_free_zone(const ElementPair& p);  // all four nodes in one zone without fixed points
   void rigid_zones(const std::vector<Contact>& hits, const Points& X0, Points& D, Points& V1, double dt,
                    SelfContactReport& report);
 

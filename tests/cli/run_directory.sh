@@ -12,6 +12,7 @@
 #                  changed since the run started
 #   resume         runs stopped at several steps and resumed give frames and energy log
 #                  bit-identical to an uninterrupted run's
+#   resume_self_contact  the same for a sphere crushed by a plate into contact with itself
 #   resume_implicit  the same with BDF2 and the implicit integrator named by the fifth argument
 #                    (quasi_newton_newton: quasi-Newton with the Newton initial Hessian)
 set -u
@@ -120,6 +121,21 @@ case $case_ in
       [ "$(ls "$work/part$stop" | grep -c '^frame_.*\.obj$')" = "$(ls "$work/whole" | grep -c '^frame_.*\.obj$')" ] ||
         fail "stopped at $stop: a different number of frames"
       grep -q '"resumed_from_step"' "$work/part$stop/summary.json" || fail "summary does not say it resumed"
+    done
+    out=$(run --resume "$work/nothing_here" 2>&1); rc=$?
+    [ $rc -eq 2 ] || fail "resume without a checkpoint: expected exit 2, got $rc: $out"
+    ;;
+  resume_self_contact)
+    # Self-contact starts at step 81: stops before it and inside it.
+    scene=$scenes/self_sphere_crushed.json
+    run "$scene" --out "$work/whole" --steps 110 --every 10 || fail "uninterrupted run"
+    grep -q '"most_close_pairs": [1-9]' "$work/whole/summary.json" || fail "the sphere never touched itself"
+    for stop in 1 84 97; do
+      run "$scene" --out "$work/part$stop" --steps $stop --every 10 --checkpoint-every 5 || fail "run to $stop"
+      run --resume "$work/part$stop" --steps 110 || fail "resume after $stop"
+      for f in "$work"/whole/frame_*.obj "$work/whole/energy.csv" "$work/whole/steps.csv"; do
+        cmp -s "$f" "$work/part$stop/$(basename "$f")" || fail "stopped at $stop: $(basename "$f") differs"
+      done
     done
     out=$(run --resume "$work/nothing_here" 2>&1); rc=$?
     [ $rc -eq 2 ] || fail "resume without a checkpoint: expected exit 2, got $rc: $out"

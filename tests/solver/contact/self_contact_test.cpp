@@ -130,6 +130,27 @@ TEST(SelfContact, ImpactZonesStopWhatImpulsesDoNotAndKeepMomentum) {
   }
 }
 
+TEST(SelfContact, AMotionNothingCanChangeFailsTheStepNamingThePair) {
+  // Every node fixed (inverse mass 0) and driven through the other sheet: no impulse or zone
+  // can act, and the pass says which elements it could not keep apart.
+  const std::string file = testing::two_sheets(5, 0.4, 0.05, 0.03);
+  const auto p = testing::problem_from_json(R"({"surface": {"mesh": ")" + file + R"("}})");
+  SelfContactParameters c;
+  c.thickness = 0.01;
+  c.max_zone_rounds = 5;
+  SelfContact contact(SurfaceElements(p->faces, p->num_dofs(), p->seam_pairs), c, Eigen::VectorXd::Zero(p->num_dofs()));
+  Points V = Points::Zero(p->num_dofs(), 3);
+  V.bottomRows(25).col(1).setConstant(-20);
+  Points X1 = p->rest + 0.005 * V;
+  try {
+    contact.filter(p->rest, X1, V, 0.005);
+    ADD_FAILURE() << "no error";
+  } catch (const SolverError& e) {
+    EXPECT_NE(std::string(e.what()).find("impact zones did not resolve in 5 rounds"), std::string::npos) << e.what();
+    EXPECT_TRUE(std::string(e.what()).find("vertex ") != std::string::npos || std::string(e.what()).find("edge (") != std::string::npos);
+  }
+}
+
 // ---- scenes ---------------------------------------------------------------------------
 
 struct Stack {
