@@ -59,25 +59,36 @@ CellGrid make_grid(const std::vector<Box>& boxes) {
   return g;
 }
 
-// Every element's cells, sorted by cell then element.
-std::vector<std::pair<std::uint64_t, std::uint32_t>> cell_entries(const CellGrid& g, const std::vector<Box>& boxes) {
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> entries;
+// Elements in cells: every element's cells sorted by cell then element, and each element's
+// lowest cell.
+struct CellEntries {
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> sorted;
+  std::vector<Eigen::Array3i> lowest;
+};
+
+CellEntries cell_entries(const CellGrid& g, const std::vector<Box>& boxes) {
+  CellEntries c;
+  auto& entries = c.sorted;
   for (std::uint32_t e = 0; e < boxes.size(); ++e) {
     const Eigen::Array3i a = g.cell(boxes[e].lo), b = g.cell(boxes[e].hi);
+    c.lowest.push_back(a);
     for (int i = a[0]; i <= b[0]; ++i)
       for (int j = a[1]; j <= b[1]; ++j)
         for (int k = a[2]; k <= b[2]; ++k) entries.emplace_back(CellGrid::key(i, j, k), e);
   }
   std::sort(entries.begin(), entries.end());
-  return entries;
+  return c;
 }
 
-// Calls found(e) for every element e of `entries` whose box overlaps `query`, once each: a
-// pair is reported only in the cell that holds the lower corner of the two boxes' overlap.
+// Calls found(e) for every element e of `cells` whose box overlaps `query`, once each: a pair
+// is reported only in the cell that holds the lower corner of the two boxes' overlap, which
+// is the larger of their lowest cells (cell() is monotone).
 template <class Found>
-void overlapping(const CellGrid& g, const std::vector<std::pair<std::uint64_t, std::uint32_t>>& entries,
-                 const std::vector<Box>& boxes, const Box& query, Found&& found) {
+void overlapping(const CellGrid& g, const CellEntries& cells, const std::vector<Box>& boxes, const Box& query, Found&& found) {
+  const auto& entries = cells.sorted;
   const Eigen::Array3i a = g.cell(query.lo), b = g.cell(query.hi);
+  // A query within one cell meets each element there once: no corner test needed.
+  const bool one_cell = (a == b).all();
   for (int i = a[0]; i <= b[0]; ++i)
     for (int j = a[1]; j <= b[1]; ++j)
       for (int k = a[2]; k <= b[2]; ++k) {
@@ -86,7 +97,7 @@ void overlapping(const CellGrid& g, const std::vector<std::pair<std::uint64_t, s
         for (; it != entries.end() && it->first == key; ++it) {
           const Box& other = boxes[it->second];
           if (!query.overlaps(other)) continue;
-          if ((g.cell(query.lo.max(other.lo)) != Eigen::Array3i(i, j, k)).any()) continue;
+          if (!one_cell && (a.max(cells.lowest[it->second]) != Eigen::Array3i(i, j, k)).any()) continue;
           found(it->second);
         }
       }
@@ -134,11 +145,9 @@ std::vector<ElementPair> SurfaceElements::candidates(const Points& X0, const Poi
   for (const auto& t : triangles_) tri_boxes.push_back(swept_box(t, X0, X1, margin));
   for (const auto& e : edges_) edge_boxes.push_back(swept_box(e, X0, X1, 0.0));
   for (std::uint32_t v = 0; v < node_class_.size(); ++v) point_boxes.push_back(swept_box(std::array<std::uint32_t, 1>{v}, X0, X1, 0.0));
-  std::vector<Box> all = tri_boxes;
-  all.insert(all.end(), point_boxes.begin(), point_boxes.end());
-  const CellGrid grid = make_grid(all);
-
-  // Points against triangles (the triangles' boxes carry the whole margin).
+  // Points against triangles (the triangles' boxes carry the whole margin), on cells the size
+  // of a triangle's box.
+  const CellGrid grid = make_grid(tri_boxes);
   const auto tri_cells = cell_entries(grid, tri_boxes);
   for (std::uint32_t v = 0; v < point_boxes.size(); ++v)
     overlapping(grid, tri_cells, tri_boxes, point_boxes[v], [&](std::uint32_t t) {
@@ -150,9 +159,10 @@ std::vector<ElementPair> SurfaceElements::candidates(const Points& X0, const Poi
     b.lo -= margin / 2;
     b.hi += margin / 2;
   }
-  const auto edge_cells = cell_entries(grid, edge_boxes);
+  const CellGrid edge_grid = make_grid(edge_boxes);
+  const auto edge_cells = cell_entries(edge_grid, edge_boxes);
   for (std::uint32_t e = 0; e < edge_boxes.size(); ++e)
-    overlapping(grid, edge_cells, edge_boxes, edge_boxes[e], [&](std::uint32_t f) {
+    overlapping(edge_grid, edge_cells, edge_boxes, edge_boxes[e], [&](std::uint32_t f) {
       if (f <= e) return;
       const ElementPair p{PairKind::edge_edge, {edges_[e][0], edges_[e][1], edges_[f][0], edges_[f][1]}};
       if (!shares_node(p)) out.push_back(p);
