@@ -104,7 +104,7 @@ PairGeometry closest(PairKind kind, const std::array<Vec3, 4>& x) {
 }
 
 std::optional<double> approach_time(PairKind kind, const std::array<Vec3, 4>& x, const std::array<Vec3, 4>& dx, double delta,
-                                    double stop, int max_iterations) {
+                                    double stop, int max_iterations, double start_distance) {
   // Only the relative motion matters: remove the mean, then bound how fast the distance can
   // shrink by the two elements' largest displacements (each element is the convex hull of its
   // nodes, so no point of it moves farther than its farthest node).
@@ -116,7 +116,7 @@ std::optional<double> approach_time(PairKind kind, const std::array<Vec3, 4>& x,
     (i < split ? first : second) = std::max(i < split ? first : second, l);
   }
   const double rate = first + second;  // bound on |d distance / dt|
-  const double d0 = closest(kind, x).distance;
+  const double d0 = start_distance >= 0 ? start_distance : closest(kind, x).distance;
   if (!(d0 > delta)) return 0.0;
   if (d0 - rate > delta + stop * (d0 - delta)) return std::nullopt;  // cannot come that close
   const double floor = delta + stop * (d0 - delta);

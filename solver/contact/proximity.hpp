@@ -43,7 +43,8 @@ PairGeometry closest(PairKind kind, const std::array<Vec3, 4>& x);
 /// below delta on [0, t], and a pair reported as not approaching stays above delta on [0, 1]
 /// (between the times it looked at, possibly below that floor). A pair already within delta at t = 0 returns 0. A pair
 /// that needs more than `max_iterations` advances is reported as approaching where it stopped.
+/// `start_distance`, when given (>= 0), is the pair's distance at x, known to the caller.
 std::optional<double> approach_time(PairKind kind, const std::array<Vec3, 4>& x, const std::array<Vec3, 4>& dx, double delta,
-                                    double stop = 0.1, int max_iterations = 1000);
+                                    double stop = 0.1, int max_iterations = 1000, double start_distance = -1);
 
 }  // namespace malha

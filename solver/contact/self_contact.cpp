@@ -132,9 +132,13 @@ std::vector<SelfContact::Contact> SelfContact::approaching(const Points& X0, con
   std::vector<Contact> hits;
   const bool listed = near_list_holds(X0) && near_list_holds(X1);
   if (!listed) ++broad_phases_;
-  for (const ElementPair& p : listed ? near_ : elements_.candidates(X0, X1, delta)) {
+  // The listed pairs' distances at X0 are known when X0 is where the last pass ended.
+  const bool known = listed && near_distances_.size() == near_.size() && last_end_.rows() == X0.rows() && last_end_ == X0;
+  const std::vector<ElementPair>& pairs = listed ? near_ : elements_.candidates(X0, X1, delta);
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const ElementPair& p = pairs[k];
     const std::array<Vec3, 4> x = positions(p, X0), dx = positions(p, D);
-    const std::optional<double> t = approach_time(p.kind, x, dx, delta);
+    const std::optional<double> t = approach_time(p.kind, x, dx, delta, 0.1, 1000, known ? near_distances_[k] : -1.0);
     if (!t) continue;
     std::array<Vec3, 4> y;
     for (int i = 0; i < 4; ++i) y[i] = x[i] + *t * dx[i];
@@ -214,6 +218,23 @@ void SelfContact::rigid_zones(const std::vector<Contact>& hits, const Points& X0
   report.zone_nodes = nodes;
 }
 
+// The close pairs at the pass's end and every listed pair's distance there: the next pass
+// starts at X1 and needs both.
+void SelfContact::end_pass(const Points& X1) {
+  last_close_.clear();
+  near_distances_.resize(near_.size());
+  for (std::size_t i = 0; i < near_.size(); ++i) {
+    const ElementPair& p = near_[i];
+    const PairGeometry g = malha::closest(p.kind, positions(p, X1));
+    near_distances_[i] = g.distance;
+    if (!(g.distance < parameters_.thickness)) continue;
+    const Vec3 separation = combine(p, g.weights, X1);
+    last_close_.push_back({p, g, g.distance > 0 ? Vec3(separation / g.distance) : Vec3::Zero()});
+  }
+  sort_canonically(last_close_);
+  last_end_ = X1;
+}
+
 SelfContactReport SelfContact::filter(const Points& X0, Points& X1, Points& V1, double dt) {
   SelfContactReport report;
   broad_phases_ = 0;
@@ -249,8 +270,7 @@ SelfContactReport SelfContact::filter(const Points& X0, Points& X1, Points& V1, 
   }
   X1 = X0 + D;
   near_pairs(X1);  // the next pass starts here
-  last_close_ = close_pairs(X1, parameters_.thickness);
-  last_end_ = X1;
+  end_pass(X1);
   for (const Contact& c : last_close_) report.min_separation = std::min(report.min_separation, c.geometry.distance);
   report.broad_phases = broad_phases_;
   return report;

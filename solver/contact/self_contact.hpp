@@ -90,6 +90,7 @@ class SelfContact {
   void repel(const Points& X0, Points& D, Points& V1, double dt, SelfContactReport& report);
   std::vector<Contact> approaching(const Points& X0, const Points& D);
   bool apply_impulse(const Contact& c, Points& D, Points& V1, double dt, double target) const;
+  void end_pass(const Points& X1);
   bool inside_free_zone(const ElementPair& p);  // all four nodes in one zone without fixed points
   void rigid_zones(const std::vector<Contact>& hits, const Points& X0, Points& D, Points& V1, double dt,
                    SelfContactReport& report);
@@ -101,6 +102,7 @@ class SelfContact {
   std::vector<ElementPair> near_;    // pairs closer than 2 h at near_at_
   Points near_at_;
   std::vector<Contact> last_close_;  // close_pairs(last_end_, h): the next pass's start
+  std::vector<double> near_distances_;  // each near_ pair's distance at last_end_
   Points last_end_;
   long broad_phases_ = 0;  // this pass's
 };

@@ -1,0 +1,85 @@
+// Self-contact's cost: two n x n sheets stacked in resting contact (every node of the upper one
+// within h of the lower one, the worst case for the pass), a step with self-collision on
+// against the same scene with it off, at 32^2 .. 128^2 nodes a sheet (4k .. 64k triangles).
+// Counters: the pass's share of the step, its broad phases per step, and one broad phase's
+// cost (timed on the state the run reached).
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+
+#include "malha/solver/simulation.hpp"
+
+namespace {
+
+using namespace malha;
+
+// Two sheets of side 1, the upper 1.05 h above the lower and shifted half a spacing.
+PolygonSoup two_sheets(int n, double h) {
+  PolygonSoup s;
+  s.positions.resize(2 * n * n, 3);
+  const double step = 1.0 / (n - 1);
+  for (int sheet = 0; sheet < 2; ++sheet)
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        s.positions.row(sheet * n * n + i * n + j) << j * step + sheet * step / 2, sheet * 1.05 * h, i * step + sheet * step / 2;
+  for (int sheet = 0; sheet < 2; ++sheet)
+    for (int i = 0; i + 1 < n; ++i)
+      for (int j = 0; j + 1 < n; ++j) {
+        const auto a = static_cast<std::uint32_t>(sheet * n * n + i * n + j), m = static_cast<std::uint32_t>(n);
+        s.add_face({a, a + m, a + m + 1, a + 1});
+      }
+  return s;
+}
+
+void BM_SelfContactStep(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const bool on = state.range(1) != 0;
+  const double h = 0.3 / (n - 1);  // below the sheet's in-plane distances (0.7 spacing)
+  ProblemOptions o;
+  MeshSurfaceOptions mesh;
+  mesh.soup = two_sheets(n, h);
+  mesh.file = "two sheets";
+  o.surface = mesh;
+  o.material.metric = Metric::physical;
+  o.material.density = 0.1;
+  o.material.damping = 0.05;
+  o.integrator = IntegratorKind::quasi_newton;
+  o.dt = 0.002;
+  for (long v = 0; v < static_cast<long>(n) * n; ++v) {  // the lower sheet is the floor
+    FixedOptions f;
+    f.at.by = NodeRef::By::vertex;
+    f.at.vertex = v;
+    o.fixed.push_back(f);
+  }
+  if (on) o.self_contact = SelfContactParameters{h, 0.3};
+  Simulation sim(build_problem(o));
+  State x = sim.problem().initial_state();
+  for (int k = 0; k < 20; ++k) sim.advance(x);  // into contact
+  const double c0 = sim.self_contact().seconds;
+  const long b0 = sim.self_contact().broad_phases;
+  long steps = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (auto _ : state) {
+    sim.advance(x);
+    ++steps;
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  state.counters["triangles"] = 4.0 * (n - 1) * (n - 1);
+  state.counters["close_pairs"] = static_cast<double>(sim.last_step().close_pairs);
+  if (!on) return;
+  const double self = sim.self_contact().seconds - c0;
+  state.counters["self_contact_share"] = self / wall;
+  state.counters["broad_phases_per_step"] = static_cast<double>(sim.self_contact().broad_phases - b0) / static_cast<double>(steps);
+  const SurfaceElements elements(sim.problem().faces, sim.problem().num_dofs(), sim.problem().seam_pairs);
+  const auto b = std::chrono::steady_clock::now();
+  for (int k = 0; k < 5; ++k) benchmark::DoNotOptimize(elements.candidates(x.R, x.R, 2 * h));
+  state.counters["broad_phase_ms"] = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - b).count() / 5;
+}
+
+}  // namespace
+
+BENCHMARK(BM_SelfContactStep)
+    ->ArgsProduct({{32, 64, 128}, {0, 1}})
+    ->ArgNames({"n", "self_contact"})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_MAIN();
