@@ -56,10 +56,12 @@ case "${1:-}" in
     CC=clang CXX=clang++ cmake -S . -B build-san -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMALHA_FUZZ=ON -DBUILD_SHARED_LIBS=ON \
       -DMALHA_BUILD_TESTS=ON -DMALHA_BUILD_BENCHMARKS=OFF
     cmake --build build-san -j "$(nproc)"
-    # The three longest convergence studies (13 of the sanitized suite's 30 test-minutes; their
-    # code paths all run in smaller tests here) run in the release suite only.
+    # The three longest convergence studies (13 of the sanitized suite's 30 test-minutes) and the
+    # all-pairs self-contact oracle (its code paths all run in smaller tests here) run in the
+    # release suite only.
     long_physics='Collision.NoNodeEverEndsInsideAClosedObstacle|MeshSurfaces.IrregularSphereRefinedConvergesToTheTensionLawRadius'
     long_physics+='|MeshSurfaces.UvMappedGridGivesTheGridStencilResultAtEveryResolution'
+    long_physics+='|SelfContactOracle.ADroppedSheetNeverCrossesNorComesWithinHalfTheThickness'
     ctest --test-dir build-san --output-on-failure -j "$(nproc)" -E "$long_physics"
     for reader in off obj scene; do
       corpus=build-san/corpus_$reader
