@@ -33,6 +33,8 @@ FrameFields::FrameFields(const Problem& p) : problem_(p) {
   const PolygonSoup rest = p.output_frame(p.rest);
   rest_area_ = face_areas(rest);
   const std::size_t n = p.output_dof.size();
+  if (p.self_contact)
+    self_contact_.emplace(SurfaceElements(p.faces, p.num_dofs(), p.seam_pairs), *p.self_contact, Eigen::VectorXd::Ones(p.num_dofs()));
   fixed_.assign(n, 0);
   std::vector<char> held(p.num_dofs(), 0);
   for (const FixedPoint& f : p.fixed.points()) held[f.dof] = 1;
@@ -87,6 +89,16 @@ std::vector<double> FrameFields::contact_distance(const PolygonSoup& frame, cons
   return out;
 }
 
+std::vector<double> FrameFields::self_contact_distance(const PolygonSoup& frame) const {
+  if (!self_contact_) return {};
+  Points R(static_cast<Eigen::Index>(problem_.num_dofs()), 3);
+  for (std::size_t i = 0; i < problem_.output_dof.size(); ++i) R.row(problem_.output_dof[i]) = frame.positions.row(static_cast<Eigen::Index>(i));
+  const Eigen::VectorXd d = self_contact_->separation_field(R);
+  std::vector<double> out;
+  for (std::uint32_t dof : problem_.output_dof) out.push_back(d[dof]);
+  return out;
+}
+
 io::VtkFrame FrameFields::at(const State& s, const PolygonSoup& frame, const Collisions& collisions) const {
   const std::size_t n = problem_.output_dof.size();
   io::VtkFrame out;
@@ -105,6 +117,7 @@ io::VtkFrame FrameFields::at(const State& s, const PolygonSoup& frame, const Col
   stretch.values = stretch_ratio(frame, area);
   out.point_fields = {std::move(velocity), std::move(stretch), std::move(fixed)};
   if (!collisions.empty()) out.point_fields.push_back({"contact_distance", 1, contact_distance(frame, collisions.obstacles(), s.t)});
+  if (self_contact_) out.point_fields.push_back({"self_contact_distance", 1, self_contact_distance(frame)});
   out.cell_fields = {std::move(area_ratio)};
   return out;
 }

@@ -2,8 +2,9 @@
 // A run's frames for ParaView: DIR/frame_NNNNN.vtu beside the OBJ/OFF frames and DIR/frames.pvd,
 // rewritten (atomically) at every frame, listing them with their simulated times. Besides the
 // surface a frame shows per vertex the velocity, the stretch ratio (sqrt of the deformed over
-// the rest area of the faces around it), the signed distance to the nearest obstacle and
-// whether it is fixed; per face the area ratio; the seams as lines.
+// the rest area of the faces around it), the signed distance to the nearest obstacle, with
+// self-contact the distance to the nearest element sharing no node (SelfContact::
+// separation_field) and whether it is fixed; per face the area ratio; the seams as lines.
 #include "malha/io/run_directory.hpp"
 #include "malha/io/vtk_io.hpp"
 #include "malha/solver/simulation.hpp"
@@ -28,12 +29,15 @@ class FrameFields {
   /// Per output vertex of `frame`: the signed distance to the nearest obstacle at t
   /// (infinity without obstacles).
   static std::vector<double> contact_distance(const PolygonSoup& frame, const std::vector<Obstacle>& obstacles, double t);
+  /// Per output vertex of `frame`: SelfContact::separation_field (empty without self-contact).
+  std::vector<double> self_contact_distance(const PolygonSoup& frame) const;
 
  private:
   const Problem& problem_;
   std::vector<double> rest_area_;      // per output face
   std::vector<char> fixed_;            // per output vertex
   std::vector<std::pair<std::uint32_t, std::uint32_t>> seam_lines_;
+  std::optional<SelfContact> self_contact_;
 };
 
 /// The series of one run directory.

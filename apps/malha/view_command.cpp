@@ -169,6 +169,8 @@ std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
   data["fixed"] = fixed;
   data["seams"] = seams;
   data["has_obstacles"] = !obstacles.empty();
+  const bool self_contact = fields && fields->problem().self_contact;
+  data["has_self_contact"] = self_contact;
   const std::vector<double> times = frame_times(dir, summary, frames);
   json frame_list = json::array();
   for (long k = 0; k < frames; ++k) {
@@ -182,6 +184,8 @@ std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
     for (double s : stretch) values.push_back(static_cast<float>(s));
     if (!obstacles.empty())
       for (double d : io::FrameFields::contact_distance(f, obstacles, times[static_cast<std::size_t>(k)])) values.push_back(static_cast<float>(d));
+    if (self_contact)
+      for (double d : fields->self_contact_distance(f)) values.push_back(static_cast<float>(d));
     frame_list.push_back({{"t", times[static_cast<std::size_t>(k)]}, {"data", base64(values)}});
   }
   data["frames"] = frame_list;
@@ -310,8 +314,8 @@ Command add_render_command(CLI::App& app) {
   sub->add_option("--out", o->out, "the PNG to write")->required();
   sub->add_option("--frame", o->frame, "the frame to draw (default 0)")->check(CLI::NonNegativeNumber);
   sub->add_option("--frames", o->frames, "frames side by side, e.g. 0,20,40 (in place of --frame)");
-  sub->add_option("--field", o->field, "colour: none, stretch, speed, contact_distance")
-      ->check(CLI::IsMember({"none", "stretch", "speed", "contact_distance"}));
+  sub->add_option("--field", o->field, "colour: none, stretch, speed, contact_distance, self_contact_distance")
+      ->check(CLI::IsMember({"none", "stretch", "speed", "contact_distance", "self_contact_distance"}));
   sub->add_option("--width", o->width, "picture width in pixels")->check(CLI::Range(16, 8192));
   sub->add_option("--height", o->height, "picture height in pixels")->check(CLI::Range(16, 8192));
   return {sub, [o]() { return render(*o); }};

@@ -87,6 +87,13 @@ SelfContact::Closest SelfContact::closest(const Points& X, double reach) const {
   return best;
 }
 
+Eigen::VectorXd SelfContact::separation_field(const Points& X) const {
+  Eigen::VectorXd out = Eigen::VectorXd::Constant(X.rows(), parameters_.thickness);
+  for (const Contact& c : close_pairs(X, parameters_.thickness))
+    for (std::uint32_t v : c.pair.nodes) out[v] = std::min(out[v], c.geometry.distance);
+  return out;
+}
+
 // Raises the pair's relative normal velocity (of the substep's mean motion D / dt) to at
 // least `target`, then takes Coulomb friction out of its tangential part with the normal
 // impulse as the bound. Every node moves by its weight over its mass; fixed points (inverse

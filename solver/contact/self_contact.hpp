@@ -81,6 +81,9 @@ class SelfContact {
     ElementPair pair{};
   };
   Closest closest(const Points& X, double reach) const;
+  /// Per DOF: the distance at X from its elements to the nearest element sharing no node with
+  /// them, where that is below h; h elsewhere (a field to colour by).
+  Eigen::VectorXd separation_field(const Points& X) const;
 
  private:
   using Contact = SelfContactContact;

@@ -52,7 +52,8 @@ def run(name, scene_file, steps):
 
 
 for name, scene_file, steps in [("fig4", "figure4_sphere_stays_closed.json", 8),
-                                ("fig5", "figure5_plane_onto_sphere.json", 8)]:
+                                ("fig5", "figure5_plane_onto_sphere.json", 8),
+                                ("crush", "self_sphere_crushed.json", 100)]:
     scene, out = run(name, scene_file, steps)
     summary = json.load(open(os.path.join(out, "summary.json")))
     dt = scene["dt"]
@@ -60,6 +61,7 @@ for name, scene_file, steps in [("fig4", "figure4_sphere_stays_closed.json", 8),
     entries = re.findall(r'timestep="([^"]+)" part="0" file="([^"]+)"', pvd)
     check(len(entries) == summary["frames"] == steps + 1, f"{name}: {len(entries)} pvd entries for {summary['frames']} frames")
     previous = None
+    least = math.inf
     for k, (t, file) in enumerate(entries):
         check(file == f"frame_{k:05d}.vtu", f"{name}: entry {k} names {file}")
         check(abs(float(t) - k * dt) <= 1e-12, f"{name}: frame {k} at t = {t}, expected {k * dt}")
@@ -75,7 +77,7 @@ for name, scene_file, steps in [("fig4", "figure4_sphere_stays_closed.json", 8),
         for field in ["velocity", "stretch_ratio", "fixed"]:
             check(field in m.point_data, f"{name}: frame {k} lacks {field}")
         fixed = m.point_data["fixed"].ravel() == 1
-        check(fixed.sum() >= 1, f"{name}: no fixed vertex")
+        check(fixed.sum() >= 1 or name == "crush", f"{name}: no fixed vertex")  # the crushed sphere is free
         vel = m.point_data["velocity"]
         if previous is not None:
             # The paper's scheme: V_{t+dt} = (R_{t+dt} - R_t) / dt, eq. 25 (fig 5 has contact:
@@ -84,7 +86,7 @@ for name, scene_file, steps in [("fig4", "figure4_sphere_stays_closed.json", 8),
                 expected = (m.points - previous) / dt
                 check(np.abs(vel - expected).max() <= 1e-9 * max(1.0, np.abs(expected).max()),
                       f"{name}: frame {k} velocity is not the frame difference over dt")
-            check(np.abs(m.points[fixed] - previous[fixed]).max() == 0.0, f"{name}: a fixed vertex moved at frame {k}")
+            check(not fixed.any() or np.abs(m.points[fixed] - previous[fixed]).max() == 0.0, f"{name}: a fixed vertex moved at frame {k}")
         else:
             check(np.abs(vel).max() == 0.0, f"{name}: the first frame is not at rest")
             check(np.abs(m.point_data["stretch_ratio"] - 1).max() <= 1e-12, f"{name}: rest stretch ratio is not 1")
@@ -98,7 +100,20 @@ for name, scene_file, steps in [("fig4", "figure4_sphere_stays_closed.json", 8),
             if d is not None:
                 check(d.min() >= summary["min_obstacle_distance"] - 1e-12,
                       f"{name}: frame {k} is closer to the obstacle than the summary's minimum")
+        if name == "crush":
+            d = m.point_data.get("self_contact_distance")
+            h = scene["self_collision"]["thickness"]
+            check(d is not None and np.isfinite(d).all() and d.max() <= h, f"{name}: frame {k}: no self_contact_distance in (0, h]")
+            if d is not None:
+                check(d.min() >= h / 2, f"{name}: frame {k}: two elements closer than h / 2 ({d.min()})")
+                least = min(least, d.min())
         previous = m.points
+    if name == "crush":
+        h = scene["self_collision"]["thickness"]
+        check(least < h, f"{name}: the sphere never touched itself in its frames")
+        # The summary's is over every substep's end, frames are steps' ends.
+        check(least >= summary["self_collision"]["min_separation"] - 1e-12,
+              f"{name}: the frames' least separation {least} is below the summary's {summary['self_collision']['min_separation']}")
     check("vtu" in summary["frame_formats"], f"{name}: the summary does not list vtu")
 
 for f in failures:
