@@ -157,7 +157,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   n.projections = s.integer("projections", 0, std::numeric_limits<long>::max());
   n.collision_seconds = s.finite("collision_seconds", 0);
   n.min_distance = s.finite_or_null("min_distance");
-  {
+  if (s.has("self_contact")) {  // absent from checkpoints written before self-contact existed
     const JsonFields sc = s.sub("self_contact");
     const long most = std::numeric_limits<long>::max();
     n.self_contact = {sc.integer("impulses", 0, most), sc.integer("zone_rounds", 0, most),

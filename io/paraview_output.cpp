@@ -91,8 +91,13 @@ std::vector<double> FrameFields::contact_distance(const PolygonSoup& frame, cons
 
 std::vector<double> FrameFields::self_contact_distance(const PolygonSoup& frame) const {
   if (!self_contact_) return {};
-  Points R(static_cast<Eigen::Index>(problem_.num_dofs()), 3);
+  // DOFs no output vertex stands for (split off a non-manifold vertex) keep their rest place.
+  Points R = problem_.rest;
   for (std::size_t i = 0; i < problem_.output_dof.size(); ++i) R.row(problem_.output_dof[i]) = frame.positions.row(static_cast<Eigen::Index>(i));
+  return self_contact_distance_at(R);
+}
+
+std::vector<double> FrameFields::self_contact_distance_at(const Points& R) const {
   const Eigen::VectorXd d = self_contact_->separation_field(R);
   std::vector<double> out;
   for (std::uint32_t dof : problem_.output_dof) out.push_back(d[dof]);
@@ -117,7 +122,7 @@ io::VtkFrame FrameFields::at(const State& s, const PolygonSoup& frame, const Col
   stretch.values = stretch_ratio(frame, area);
   out.point_fields = {std::move(velocity), std::move(stretch), std::move(fixed)};
   if (!collisions.empty()) out.point_fields.push_back({"contact_distance", 1, contact_distance(frame, collisions.obstacles(), s.t)});
-  if (self_contact_) out.point_fields.push_back({"self_contact_distance", 1, self_contact_distance(frame)});
+  if (self_contact_) out.point_fields.push_back({"self_contact_distance", 1, self_contact_distance_at(s.R)});
   out.cell_fields = {std::move(area_ratio)};
   return out;
 }

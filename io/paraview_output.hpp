@@ -31,6 +31,8 @@ class FrameFields {
   static std::vector<double> contact_distance(const PolygonSoup& frame, const std::vector<Obstacle>& obstacles, double t);
   /// Per output vertex of `frame`: SelfContact::separation_field (empty without self-contact).
   std::vector<double> self_contact_distance(const PolygonSoup& frame) const;
+  /// The same from the DOFs' positions R.
+  std::vector<double> self_contact_distance_at(const Points& R) const;
 
  private:
   const Problem& problem_;

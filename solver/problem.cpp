@@ -140,13 +140,20 @@ SelfContactParameters checked_self_contact(const SelfContactParameters& c, const
   if (!(c.thickness > 0 && std::isfinite(c.thickness))) throw OptionError("self_collision.thickness", "must be a length > 0");
   if (!(c.friction >= 0 && std::isfinite(c.friction))) throw OptionError("self_collision.friction", "must be >= 0");
   const SelfContact probe(SurfaceElements(s.faces, s.num_dofs(), s.seam_pairs), c, Eigen::VectorXd::Ones(s.num_dofs()));
-  const SelfContact::Closest near = probe.closest(s.initial_positions, c.thickness);
+  // Where the run starts: fixed points where their paths do.
+  const SelfContact::Closest near = probe.closest(s.initial_state().R, c.thickness);
   if (near.distance < c.thickness) {
+    const auto& v = near.pair.nodes;
+    char pair[96];
+    if (near.pair.kind == PairKind::point_triangle)
+      std::snprintf(pair, sizeof pair, "DOF %u and the triangle of DOFs %u, %u, %u", v[0], v[1], v[2], v[3]);
+    else
+      std::snprintf(pair, sizeof pair, "the edges of DOFs %u, %u and %u, %u", v[0], v[1], v[2], v[3]);
     char what[320];
     std::snprintf(what, sizeof what,
-                  "%g is more than the %g between two elements that share no node at the start (DOFs %u, %u and %u, %u): "
-                  "take a thickness below that",
-                  c.thickness, near.distance, near.pair.nodes[0], near.pair.nodes[1], near.pair.nodes[2], near.pair.nodes[3]);
+                  "%g is more than the %g between two elements that share no node at the start (%s): take a thickness "
+                  "below that",
+                  c.thickness, near.distance, pair);
     throw OptionError("self_collision.thickness", what);
   }
   return c;

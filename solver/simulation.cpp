@@ -135,7 +135,13 @@ void Simulation::advance_with_contact(State& s) {
     collision_seconds_ += seconds_since(t0);
     if (moved) balance_.correction(s, *integrator_);
     projections_ += moved;
+    const Points R = s.R;
     resolve_self_contact(before, s, h);
+    // Nodes self-contact moved are searched again, so that the next substep's search is at (R, t).
+    std::vector<Eigen::Index> changed;
+    for (Eigen::Index j = 0; j < R.rows(); ++j)
+      if (R.row(j) != s.R.row(j)) changed.push_back(j);
+    if (!changed.empty()) search_.refresh(collisions_.obstacles(), s.R, changed);
   }
   if (k > 1) integrator_->set_dt(dt_);
   extra_substeps_ += k - 1;

@@ -125,6 +125,7 @@ void SelfContact::repel(const Points& X0, Points& D, Points& V1, double dt, Self
   near_pairs(X0);
   const bool known = last_end_.rows() == X0.rows() && last_end_ == X0;
   const std::vector<Contact> contacts = known ? std::move(last_close_) : close_pairs(X0, h);
+  last_end_.resize(0, 3);  // taken: a retry from X0 searches again
   report.close_pairs = static_cast<long>(contacts.size());
   // Each pair leaves separating at a tenth of its overlap per substep (Bridson et al.'s cap on
   // the repulsion spring): a velocity, not a change of position, so that a node pressed
@@ -144,6 +145,9 @@ std::vector<SelfContact::Contact> SelfContact::approaching(const Points& X0, con
   const std::vector<ElementPair>& pairs = listed ? near_ : elements_.candidates(X0, X1, delta);
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const ElementPair& p = pairs[k];
+    // The list holds more than the search would: the same box test keeps the same pairs, so
+    // a resumed run (whose list is new) finds what an uninterrupted one does.
+    if (listed && !SurfaceElements::boxes_meet(p, X0, X1, delta)) continue;
     const std::array<Vec3, 4> x = positions(p, X0), dx = positions(p, D);
     const std::optional<double> t = approach_time(p.kind, x, dx, delta, 0.1, 1000, known ? near_distances_[k] : -1.0);
     if (!t) continue;
@@ -152,7 +156,11 @@ std::vector<SelfContact::Contact> SelfContact::approaching(const Points& X0, con
     const PairGeometry g = malha::closest(p.kind, y);
     Vec3 separation = Vec3::Zero();
     for (int i = 0; i < 4; ++i) separation += g.weights[i] * y[i];
-    hits.push_back({p, g, g.distance > 0 ? Vec3(separation / g.distance) : Vec3::Zero()});
+    const Vec3 normal = g.distance > 0 ? Vec3(separation / g.distance) : Vec3::Zero();
+    // A pair already within h / 2 (advancement says 0) counts only while it approaches: one
+    // leaving is what repulsion made it do.
+    if (*t == 0 && combine(p, g.weights, D).dot(normal) >= 0) continue;
+    hits.push_back({p, g, normal});
   }
   sort_canonically(hits);
   return hits;
@@ -242,9 +250,13 @@ void SelfContact::end_pass(const Points& X1) {
   last_end_ = X1;
 }
 
-SelfContactReport SelfContact::filter(const Points& X0, Points& X1, Points& V1, double dt) {
+SelfContactReport SelfContact::filter(const Points& X0, Points& X1, Points& V1_out, double dt) {
   SelfContactReport report;
   broad_phases_ = 0;
+  if (!X1.allFinite() || !V1_out.allFinite())
+    throw SolverError("self-contact: the step left positions or velocities that are not finite");
+  // Changed only once the pass succeeds: a step that fails leaves the integrator's state whole.
+  Points V1 = V1_out;
   Points D = X1 - X0;
   repel(X0, D, V1, dt, report);
   std::vector<Contact> hits = approaching(X0, D);
@@ -276,6 +288,7 @@ SelfContactReport SelfContact::filter(const Points& X0, Points& X1, Points& V1, 
     }
   }
   X1 = X0 + D;
+  V1_out = V1;
   near_pairs(X1);  // the next pass starts here
   end_pass(X1);
   for (const Contact& c : last_close_) report.min_separation = std::min(report.min_separation, c.geometry.distance);

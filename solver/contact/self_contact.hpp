@@ -5,8 +5,8 @@
 // time of the straight-line motion, in three stages (Bridson, Fedkiw and Anderson 2002;
 // Harmon et al. 2008):
 //   1. repulsion: pairs closer than h at X0 lose their approaching velocity (an inelastic
-//      impulse, with Coulomb friction) and are moved half their overlap apart (a position
-//      change only, so that no velocity is created);
+//      impulse, with Coulomb friction) and leave separating at a tenth of their overlap per
+//      substep;
 //   2. continuous impulses: pairs whose motion brings them within h / 2 (proximity.hpp's
 //      conservative advancement) lose their approaching velocity at that moment, a few rounds;
 //   3. impact zones: the nodes of pairs that still approach are merged into zones that move
@@ -72,7 +72,7 @@ class SelfContact {
 
   /// Changes the substep's end positions X1 and velocities V1 (from X0, over dt) as the
   /// header says. Throws SolverError when the impact zones do not resolve.
-  SelfContactReport filter(const Points& X0, Points& X1, Points& V1, double dt);
+  SelfContactReport filter(const Points& X0, Points& X1, Points& V1_out, double dt);
 
   /// Smallest distance at X between elements sharing no node, among those within `reach`
   /// (+inf when none is), with the pair's nodes.

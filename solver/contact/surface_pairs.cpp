@@ -105,6 +105,21 @@ void overlapping(const CellGrid& g, const CellEntries& cells, const std::vector<
 
 }  // namespace
 
+bool SurfaceElements::boxes_meet(const ElementPair& p, const Points& X0, const Points& X1, double margin) {
+  if (p.kind == PairKind::point_triangle) {
+    const Box point = swept_box(std::array<std::uint32_t, 1>{p.nodes[0]}, X0, X1, 0.0);
+    const Box tri = swept_box(std::array<std::uint32_t, 3>{p.nodes[1], p.nodes[2], p.nodes[3]}, X0, X1, margin);
+    return point.overlaps(tri);
+  }
+  Box a = swept_box(std::array<std::uint32_t, 2>{p.nodes[0], p.nodes[1]}, X0, X1, 0.0);
+  Box b = swept_box(std::array<std::uint32_t, 2>{p.nodes[2], p.nodes[3]}, X0, X1, 0.0);
+  for (Box* x : {&a, &b}) {
+    x->lo -= margin / 2;
+    x->hi += margin / 2;
+  }
+  return a.overlaps(b);
+}
+
 SurfaceElements::SurfaceElements(const FaceList& faces, std::size_t num_dofs,
                                  const std::vector<std::pair<std::uint32_t, std::uint32_t>>& seam_pairs)
     : node_class_(num_dofs) {

@@ -36,9 +36,12 @@ class SurfaceElements {
 
   /// Point-triangle and edge-edge pairs, no two sharing a node, whose elements' boxes over
   /// the motion from X0 to X1, each grown by `margin`, overlap. In a fixed order (points and
-  /// first edges ascending, then their partners ascending), the same on every call with the
-  /// same arguments.
+  /// first edges ascending, their partners in the order of the cells), the same on every
+  /// call with the same arguments.
   std::vector<ElementPair> candidates(const Points& X0, const Points& X1, double margin) const;
+  /// Whether candidates(X0, X1, margin) would hold pair `p` (its boxes meet, the same
+  /// arithmetic): what a caller filtering a list of its own tests, to find the same pairs.
+  static bool boxes_meet(const ElementPair& p, const Points& X0, const Points& X1, double margin);
 
  private:
   bool shares_node(const ElementPair& p) const;

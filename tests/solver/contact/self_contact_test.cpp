@@ -50,6 +50,11 @@ TEST(ApproachTime, CrossingEdgesAreCaughtBeforeTheyComeWithinTheBound) {
     const double delta = 0.05;
     const std::optional<double> t = approach_time(PairKind::edge_edge, x, dx, delta);
     ASSERT_TRUE(t) << "case " << k;
+    // Where it stops the pair is within the band above delta, not anywhere before.
+    std::array<Vec3, 4> stop;
+    for (int i = 0; i < 4; ++i) stop[i] = x[i] + *t * dx[i];
+    const double d0 = closest(PairKind::edge_edge, x).distance;
+    EXPECT_LE(closest(PairKind::edge_edge, stop).distance, delta + 0.1 * (d0 - delta) + 1e-12) << "case " << k;
     // Never closer than delta before the reported time (dense sampling).
     for (int s = 0; s <= 200; ++s) {
       const double tau = *t * s / 200;
@@ -117,11 +122,19 @@ TEST(SelfContact, ImpactZonesStopWhatImpulsesDoNotAndKeepMomentum) {
   for (Eigen::Index i = 25; i < 50; ++i) V(i, 1) = -20 - 0.1 * static_cast<double>(i % 5);  // the upper sheet, not rigidly
   const double dt = 0.005;
   Points X1 = X0 + dt * V;
+  auto angular = [&](const Points& v) {
+    Vec3 L = Vec3::Zero();
+    for (Eigen::Index i = 0; i < X0.rows(); ++i) L += p->mass[i] * Vec3(X0.row(i)).cross(Vec3(v.row(i)));
+    return L;
+  };
   const Eigen::RowVector3d momentum = p->mass.transpose() * V;
+  const Vec3 L0 = angular(V);
+  ASSERT_GT(L0.norm(), 1e-6) << "the motion turns (its speeds vary across the sheet)";
   const SelfContactReport r = contact.filter(X0, X1, V, dt);
   EXPECT_GT(r.zone_rounds, 0);
   EXPECT_GT(r.zone_nodes, 0);
   EXPECT_LT(((p->mass.transpose() * V) - momentum).norm(), 1e-12 * momentum.norm());
+  EXPECT_LT((angular(V) - L0).norm(), 1e-12 * L0.norm()) << "angular momentum about the origin, at X0";
   // Along the motion, sampled densely, against every pair.
   const std::vector<ElementPair> all = contact.elements().candidates(X0, X1, 1.0);
   for (int s = 0; s <= 100; ++s) {
@@ -255,6 +268,29 @@ TEST(SelfContactScenes, AFastSheetDoesNotPassThrough) {
   }
 }
 
+TEST(SelfContactScenes, ARestoredSimulationContinuesWithTheSameBits) {
+  // The pass's caches (its near list, the last pass's pairs) are not in a snapshot: a
+  // simulation restored mid-contact starts without them and must still give the same bits.
+  const std::string file = testing::two_sheets(11, 0.5, 0.1, 0.025);
+  const auto p = testing::problem_from_json(R"({"surface": {"mesh": ")" + file + R"("}, "material": {"metric": "physical",
+      "eta": 1, "density": 0.1, "damping": 0.05}, "integrator": "explicit", "dt": 0.001,
+      "fixed": [{"vertex": 0}, {"vertex": 10}, {"vertex": 110}, {"vertex": 120}],
+      "self_collision": {"thickness": 0.01, "friction": 0.3}})");
+  Simulation a(p);
+  State s = p->initial_state();
+  for (int k = 0; k < 260; ++k) a.advance(s);
+  ASSERT_GT(a.self_contact().most_close_pairs, 50) << "in contact by then";
+  Simulation b(p);
+  b.restore(a.snapshot());
+  State t = s;
+  for (int k = 0; k < 200; ++k) {
+    a.advance(s);
+    b.advance(t);
+    ASSERT_TRUE(s.R == t.R && s.V == t.V) << "step " << k;
+  }
+  EXPECT_GT(a.self_contact().impulses + a.self_contact().most_close_pairs, 0);
+}
+
 TEST(SelfContactScenes, BadThicknessIsAClearError) {
   const std::string file = testing::two_sheets(11, 0.5, 0.03, 0.025);
   const std::string base = R"({"surface": {"mesh": ")" + file + R"("}, "self_collision": )";
@@ -266,7 +302,9 @@ TEST(SelfContactScenes, BadThicknessIsAClearError) {
     }
     return std::string("no error");
   };
-  EXPECT_NE(message(R"({"thickness": 0.04})").find("self_collision.thickness: 0.04 is more than the 0.03"), std::string::npos)
+  EXPECT_NE(message(R"({"thickness": 0.04})").find("self_collision.thickness: 0.04 is more than the 0.03 between two elements "
+                                                     "that share no node at the start (DOF "),
+            std::string::npos)
       << message(R"({"thickness": 0.04})");
   EXPECT_NE(message(R"({"friction": 0.2})").find("missing key 'thickness'"), std::string::npos);
   EXPECT_NE(message(R"({"thickness": 0})").find("out of range"), std::string::npos);
