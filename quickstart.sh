@@ -57,11 +57,13 @@ case "${1:-}" in
       -DMALHA_BUILD_TESTS=ON -DMALHA_BUILD_BENCHMARKS=OFF
     cmake --build build-san -j "$(nproc)"
     # The three longest convergence studies (13 of the sanitized suite's 30 test-minutes) and the
-    # all-pairs self-contact oracle (its code paths all run in smaller tests here) run in the
-    # release suite only.
+    # self-contact's three longest scenes (200 s under ASan; their code paths all run in smaller
+    # tests here) run in the release suite only.
     long_physics='Collision.NoNodeEverEndsInsideAClosedObstacle|MeshSurfaces.IrregularSphereRefinedConvergesToTheTensionLawRadius'
     long_physics+='|MeshSurfaces.UvMappedGridGivesTheGridStencilResultAtEveryResolution'
     long_physics+='|SelfContactOracle.ADroppedSheetNeverCrossesNorComesWithinHalfTheThickness'
+    long_physics+='|SelfContactOracle.ASheetDrapedOverASphereFoldsWithoutIntersecting'
+    long_physics+='|SelfContactScenes.CoulombHoldsBelowTheFrictionAngleAndSlidesAbove'
     ctest --test-dir build-san --output-on-failure -j "$(nproc)" -E "$long_physics"
     for reader in off obj scene; do
       corpus=build-san/corpus_$reader
