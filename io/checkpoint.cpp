@@ -28,9 +28,11 @@ Points points(const json& a) {
   return P;
 }
 
-// N x 3 finite numbers, flattened row by row, at `key` of `f`; `rows` < 0: any N >= 1.
-Points points(const JsonFields& f, const std::string& key, long rows) {
+// N x 3 finite numbers, flattened row by row, at `key` of `f`; `rows` < 0: any N >= 1. With
+// `may_be_empty`, also none (a history state not taken yet).
+Points points(const JsonFields& f, const std::string& key, long rows, bool may_be_empty = false) {
   const json& a = f.at(key);
+  if (may_be_empty && a.is_array() && a.empty()) return Points(0, 3);
   if (!a.is_array() || a.size() % 3 != 0 || a.empty()) f.fail(key, "expected 3 N finite numbers");
   if (rows >= 0 && a.size() != static_cast<std::size_t>(3 * rows))
     f.fail(key, std::to_string(a.size() / 3) + " points for the state's " + std::to_string(rows));
@@ -180,12 +182,14 @@ Checkpoint read_checkpoint(const std::string& path) {
   n.statistics.active_solver = *solver;
   const JsonFields h = s.sub("history");
   // The integrator's history holds states of the surface (BDF2's previous step): each is the
-  // state's size, or the integrator would read past it.
+  // state's size, or the integrator would read past it; before the first step (a run stopped
+  // inside it) none is taken yet.
   const json& history = h.at("points");
   if (!history.is_array() || history.size() > 16) h.fail("points", "expected at most 16 states");
   for (std::size_t k = 0; k < history.size(); ++k) {
     const json wrapped = {{std::to_string(k), history[k]}};
-    n.history.points.push_back(points(JsonFields(wrapped, "simulation.history.points.", path), std::to_string(k), c.state.R.rows()));
+    n.history.points.push_back(
+        points(JsonFields(wrapped, "simulation.history.points.", path), std::to_string(k), c.state.R.rows(), c.step == 0));
   }
   const json& numbers = h.at("numbers");
   if (!numbers.is_array() || numbers.size() > 64) h.fail("numbers", "expected at most 64 numbers");

@@ -447,6 +447,7 @@ Scene parse(const std::string& text, const std::string& name, const PolygonSoup*
   }
   p.initial.velocity = top.vec3("initial_velocity", p.initial.velocity);
   p.max_substeps = top.integer("max_substeps", p.max_substeps, 1, 1000000000);
+  p.max_step_iterations = top.integer("max_step_iterations", p.max_step_iterations, 1, 1000000000000);
   each("forces", [&](ObjectReader& r) {
     ForceOptions spec;
     spec.at = node_ref(r, r.path());

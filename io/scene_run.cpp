@@ -112,6 +112,7 @@ struct SceneRun::Impl {
   json auto_report = nullptr;
   long checkpoint_every = 0;
   std::shared_ptr<const Problem> problem;
+  IntegratorOptions integrator;  // the simulation's (a resumed LU fallback's solver)
   std::unique_ptr<Simulation> sim;
   std::optional<RunDirectory> dir;
   State st;
@@ -129,6 +130,8 @@ struct SceneRun::Impl {
   void build();
   void start_directory();
   void write_frame(long index);
+  void frame_at(long step);
+  void stop_in_step(const State& before, const Simulation::Snapshot& snapshot);
   void checkpoint(long step);
   void write_summary(bool complete);
   double wall() const {
@@ -209,7 +212,7 @@ void SceneRun::Impl::build() {
     throw Error(out + "/checkpoint.json: its state does not fit the scene's surface");
   // A run that had fallen back to LU goes on with LU (the factorization is redone every step,
   // so that is all the solver carries).
-  IntegratorOptions integrator = problem->integrator;
+  integrator = problem->integrator;
   if (resumed && resumed->simulation.statistics.fallback_step >= 0) integrator.solver = resumed->simulation.statistics.active_solver;
   // Every set-up error names the scene (what an integrator refuses at construction included).
   try {
@@ -269,6 +272,16 @@ void SceneRun::Impl::write_frame(long index) {
       write_mesh(path, frame);
   }
   if (paraview) paraview->write(index, st, frame, sim->collisions());
+}
+
+// Frame number `frames` after step k, with its energy row and exact obstacle distance.
+void SceneRun::Impl::frame_at(long k) {
+  write_frame(frames);
+  energy_log->add(energy_row(k, st.t, sim->energy().ledger()));
+  energy_log->flush();
+  steps_log->flush();
+  const Collisions& collisions = sim->collisions();
+  if (!collisions.empty()) frame_distance = std::min(frame_distance, collisions.min_distance(st.R, st.t));
 }
 
 void SceneRun::Impl::checkpoint(long step) {
@@ -364,6 +377,7 @@ void SceneRun::Impl::write_summary(bool complete) {
   j["substeps_taken"] = done + sm.extra_substeps();
   j["most_substeps"] = sm.most_substeps();
   j["max_substeps"] = s.max_substeps;
+  j["max_step_iterations"] = s.max_step_iterations;
   j["collision_seconds"] = sm.collision_seconds();
   j["contact_projections"] = sm.projections();
   j["self_collision"] = nullptr;
@@ -397,14 +411,34 @@ SceneRun::~SceneRun() = default;
 SceneRun::Ending SceneRun::run(const std::function<bool()>& stop, const std::function<void(const RunProgress&)>& progress) {
   Impl& r = *impl_;
   const Problem& s = *r.problem;
-  Simulation& sim = *r.sim;
-  const Collisions& collisions = sim.collisions();
   const long every = r.scene.output_every, total = r.scene.steps;
+  // With a stop, a long step is watched: it shows its progress and a stop ends it at once,
+  // back at the step's start (kept for that, a copy of the state and the simulation's counters).
+  State before;
+  Simulation::Snapshot snapshot;
+  if (stop) {
+    r.sim->set_watch([&](const StepPosition& at) {
+      if (progress) {
+        RunProgress p{at.step, total, at.step - 1 + r.sim->extra_substeps() + at.substep, at.t, false, -1, {}};
+        p.in_step = RunProgress::InStep{at.substep, at.substeps, at.work};
+        progress(p);
+      }
+      return !stop();
+    });
+  }
   for (long k = r.first; k <= total; ++k) {
+    Simulation& sim = *r.sim;
+    if (stop) {
+      before = r.st;
+      snapshot = sim.snapshot();
+    }
     try {
       sim.advance(r.st);
     } catch (const SolverError& e) {
       r.error = e.what();
+      break;
+    } catch (const StepAbandoned&) {
+      r.stop_in_step(before, snapshot);
       break;
     }
     r.done = k;
@@ -412,17 +446,13 @@ SceneRun::Ending SceneRun::run(const std::function<bool()>& stop, const std::fun
     r.max_drift = std::max(r.max_drift, s.fixed.max_drift(r.st.R, r.st.t));
     r.max_gap = std::max(r.max_gap, s.max_seam_gap(r.st.R));
     r.stopped = stop && stop();
-    RunProgress p{k, total, k + sim.extra_substeps(), r.st.t, false, -1};
+    RunProgress p{k, total, k + sim.extra_substeps(), r.st.t, false, -1, {}};
     // Frames every output_every steps, plus the last step's (the run's end, or a stop's). That
     // last one takes the next number but is not counted in a checkpoint: a resumed run writes
     // its regular frame there, as an uninterrupted run would have.
     const bool regular = k % every == 0;
     if (regular || k == total || r.stopped) {
-      r.write_frame(r.frames);
-      r.energy_log->add(energy_row(k, r.st.t, sim.energy().ledger()));
-      r.energy_log->flush();
-      r.steps_log->flush();
-      if (!collisions.empty()) r.frame_distance = std::min(r.frame_distance, collisions.min_distance(r.st.R, r.st.t));
+      r.frame_at(k);
       p.frame_written = true;
       p.frame = r.frames;
       if (regular) ++r.frames;
@@ -440,6 +470,22 @@ SceneRun::Ending SceneRun::run(const std::function<bool()>& stop, const std::fun
   return r.stopped ? Ending::stopped : Ending::complete;
 }
 
+// A stop inside step done + 1: the run goes back to where that step started, in a new
+// simulation restored from the counters saved there (the abandoned one is mid-step), and ends
+// as a stop after step `done` would: that step's frame (unless it has one), and a checkpoint.
+void SceneRun::Impl::stop_in_step(const State& before, const Simulation::Snapshot& snapshot) {
+  stopped = true;
+  st = before;
+  sim = std::make_unique<Simulation>(problem, integrator);
+  sim->restore(snapshot);
+  const bool has_frame = done < first || done % scene.output_every == 0;
+  if (!has_frame) {
+    frame_at(done);
+    extra_frame = true;
+  }
+  if (checkpoint_every > 0) checkpoint(done);
+}
+
 const std::string& SceneRun::summary() const { return impl_->summary; }
 const std::string& SceneRun::error() const { return impl_->error; }
 const std::string& SceneRun::scene_file() const { return impl_->scene_file; }
@@ -451,6 +497,7 @@ long SceneRun::first_step() const { return impl_->first; }
 long SceneRun::steps_requested() const { return impl_->scene.steps; }
 long SceneRun::steps_done() const { return impl_->done; }
 long SceneRun::frames() const { return impl_->frames; }
+bool SceneRun::checkpoints() const { return impl_->checkpoint_every > 0; }
 double SceneRun::dt() const { return impl_->scene.problem.dt; }
 double SceneRun::wall_seconds() const { return impl_->wall(); }
 double SceneRun::max_fixed_point_drift() const { return impl_->max_drift; }

@@ -7,6 +7,7 @@
 // Not thread-safe; one SceneRun per directory (RunDirectory locks it).
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "malha/solver/simulation.hpp"
@@ -30,6 +31,12 @@ struct RunProgress {
   double t = 0;
   bool frame_written = false;
   long frame = -1;  ///< the frame's number when one was written
+  /// Inside a long step (heard only with a stop): its substep of how many, and its work so far
+  /// (StepPosition); step is then the step under way.
+  struct InStep {
+    long substep = 0, substeps = 0, work = 0;
+  };
+  std::optional<InStep> in_step;
 };
 
 class SceneRun {
@@ -44,8 +51,10 @@ class SceneRun {
 
   enum class Ending { complete, stopped, failed };
   /// Runs the remaining steps. After each step `stop()` (when given) may end the run there:
-  /// that step's frame, checkpoint and summary are written as at the end. `progress` (when
-  /// given) hears of every step. A SolverError ends the run as `failed` (error() says why; the
+  /// that step's frame, checkpoint and summary are written as at the end. With a stop, it is
+  /// also asked at every substep and inner iteration, and `progress` hears of them: true there
+  /// ends the step under way at once, and the run as a stop after the step before it. `progress`
+  /// (when given) hears of every step. A SolverError ends the run as `failed` (error() says why; the
   /// summary is written), not as an exception.
   Ending run(const std::function<bool()>& stop = {}, const std::function<void(const RunProgress&)>& progress = {});
 
@@ -61,6 +70,7 @@ class SceneRun {
   long steps_requested() const;
   long steps_done() const;
   long frames() const;
+  bool checkpoints() const;     ///< whether the run writes checkpoints
   double dt() const;
   double wall_seconds() const;   ///< this run's and, resumed, the earlier ones'
   double max_fixed_point_drift() const;

@@ -159,6 +159,34 @@ SelfContactParameters checked_self_contact(const SelfContactParameters& c, const
   return c;
 }
 
+// A closed obstacle's inside is never a place for a node (Obstacle::closed): a surface that
+// starts there deeper than epsilon is beyond what the contact force pushes back, and its steps
+// would spend every substep they may take on it. Refused, naming the deepest node.
+void check_start_outside(const Problem& s, const std::vector<ObstacleOptions>& options) {
+  const State start = s.initial_state();
+  for (std::size_t k = 0; k < s.obstacles.size(); ++k) {
+    const Obstacle& ob = s.obstacles[k];
+    if (!ob.closed()) continue;
+    double deepest = 0;
+    Eigen::Index at = -1;
+    for (Eigen::Index i = 0; i < start.R.rows(); ++i) {
+      const double d = ob.signed_distance(start.R.row(i).transpose(), start.t);
+      if (d < deepest) {
+        deepest = d;
+        at = i;
+      }
+    }
+    const double epsilon = ob.parameters().epsilon;
+    if (at < 0 || -deepest <= epsilon) continue;
+    char what[320];
+    std::snprintf(what, sizeof what,
+                  "the surface starts inside this closed obstacle: DOF %ld at (%g, %g, %g) is %g deep, more than epsilon = "
+                  "%g; move the surface or the obstacle",
+                  static_cast<long>(at), start.R(at, 0), start.R(at, 1), start.R(at, 2), -deepest, epsilon);
+    throw OptionError(options[k].key_path, what);
+  }
+}
+
 // Each mesh face's texture coordinates, corner by corner in mesh.vertices(f) order, from the
 // file's vt: the builder keeps the file's faces in order, possibly turned around or starting
 // elsewhere, and the corners are matched through file_to_vertex.
@@ -437,9 +465,12 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   s.fixed = FixedPoints(std::move(fixed), n);
   for (const ObstacleOptions& ob : o.obstacles) s.obstacles.push_back(build_obstacle(ob));
   set_initial_conditions(o.initial, layout_dof, s);
+  check_start_outside(s, o.obstacles);
   if (o.self_contact) s.self_contact = checked_self_contact(*o.self_contact, s);
   if (o.max_substeps < 1) throw OptionError("max_substeps", "must be >= 1");
   s.max_substeps = o.max_substeps;
+  if (o.max_step_iterations < 1) throw OptionError("max_step_iterations", "must be >= 1");
+  s.max_step_iterations = o.max_step_iterations;
 
   IntegratorOptions& io = s.integrator;
   io.kind = o.integrator;

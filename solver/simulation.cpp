@@ -11,7 +11,7 @@ namespace malha {
 Simulation::Simulation(std::shared_ptr<const Problem> problem) : Simulation(problem, problem->integrator) {}
 
 Simulation::Simulation(std::shared_ptr<const Problem> problem, const IntegratorOptions& options)
-    : problem_(std::move(problem)), collisions_(problem_->obstacles), held_(problem_->num_dofs(), 0), dt_(options.dt),
+    : problem_(std::move(problem)), monitor_(std::make_unique<Monitor>()), collisions_(problem_->obstacles), held_(problem_->num_dofs(), 0), dt_(options.dt),
       min_distance_(std::numeric_limits<double>::infinity()) {
   for (const FixedPoint& p : problem_->fixed.points()) held_[p.dof] = 1;
   if (problem_->self_contact) {
@@ -22,6 +22,40 @@ Simulation::Simulation(std::shared_ptr<const Problem> problem, const IntegratorO
                           std::move(inverse_mass));
   }
   integrator_ = make_integrator(problem_, options);
+  monitor_->max_work = problem_->max_step_iterations;
+  integrator_->set_iteration_hook([m = monitor_.get()] { m->iteration(); });
+}
+
+void Simulation::set_watch(StepWatch watch) { monitor_->watch = std::move(watch); }
+
+void Simulation::Monitor::begin_substep(long i) {
+  at.substep = i;
+  substep_iterations = 0;
+  check();
+}
+
+void Simulation::Monitor::iteration() {
+  ++substep_iterations;
+  ++at.work;
+  check();
+}
+
+void Simulation::Monitor::end_substep() {
+  if (substep_iterations > 0) return;
+  ++at.work;
+  check();
+}
+
+// A stated bound on one step's work, so that no step runs unbounded (an iteration that cannot
+// converge on every one of many substeps), then the watch.
+void Simulation::Monitor::check() const {
+  if (at.work > max_work)
+    throw SolverError("step " + std::to_string(at.step) + " (t = " + std::to_string(at.t) + "): " + std::to_string(at.work) +
+                      " inner iterations in " + std::to_string(at.substep) + " of its " + std::to_string(at.substeps) +
+                      " substeps, more than max_step_iterations = " + std::to_string(max_work) +
+                      " (iterations that do not converge, or contact that needs very many substeps: lower dt or raise "
+                      "max_step_iterations)");
+  if (watch && !watch(at)) throw StepAbandoned(at.step);
 }
 
 void Simulation::begin(const State& s) {
@@ -54,12 +88,15 @@ void Simulation::advance(State& s) {
   if (!started_) begin(s);
   const long iterations_before = integrator_->statistics().iterations;
   last_step_ = StepReport{};
+  monitor_->at = StepPosition{steps_ + 1, s.t, 0, 1, 0};
   if (collisions_.empty()) {
+    monitor_->begin_substep(1);
     const Points F = p.loads.force(s.R);
     const State before = s;
     integrator_->step(s, F);
     balance_.substep(before, s, F, Points(), *integrator_);
     resolve_self_contact(before, s, dt_);
+    monitor_->end_substep();
     last_step_.substeps = 1;
     last_step_.residual = integrator_->statistics().last_residual;
   } else {
@@ -115,10 +152,12 @@ void Simulation::advance_with_contact(State& s) {
                       " (a node very fast near an obstacle, or a contact too stiff for dt: lower dt or strength, or raise "
                       "max_substeps)");
   const int k = static_cast<int>(needed);
+  monitor_->at.substeps = k;
   most_substeps_ = std::max(most_substeps_, static_cast<long>(k));
   const double h = dt_ / k;
   if (k > 1) integrator_->set_dt(h);
   for (int i = 0; i < k; ++i) {
+    monitor_->begin_substep(i + 1);
     const Points F = p.loads.force(s.R);
     t0 = Clock::now();
     const Points normals = collisions_.needs_normals() ? vertex_normals(p.faces, s.R) : Points();
@@ -142,6 +181,7 @@ void Simulation::advance_with_contact(State& s) {
     for (Eigen::Index j = 0; j < R.rows(); ++j)
       if (R.row(j) != s.R.row(j)) changed.push_back(j);
     if (!changed.empty()) search_.refresh(collisions_.obstacles(), s.R, changed);
+    monitor_->end_substep();
   }
   if (k > 1) integrator_->set_dt(dt_);
   extra_substeps_ += k - 1;

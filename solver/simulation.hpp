@@ -6,6 +6,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <stdexcept>
 
 #include "malha/solver/contact/collision.hpp"
 #include "malha/solver/contact/self_contact.hpp"
@@ -20,6 +21,24 @@ struct SelfContactTotals {
   long broad_phases = 0;  ///< element-pair searches (the rest reused the pass's near list)
   double seconds = 0;
   double min_separation = std::numeric_limits<double>::infinity();  ///< among pairs closer than h
+};
+
+/// Where a scene step in progress is: its number and start time, the substep under way (from
+/// 1) of how many, and its work so far: the Newton or L-BFGS iterations of all its substeps, a
+/// substep without any (the explicit scheme's, the paper's) counting one.
+struct StepPosition {
+  long step = 0;
+  double t = 0;
+  long substep = 0, substeps = 0, work = 0;
+};
+/// Thrown by Simulation::advance() when its watch asks to abandon the step in progress.
+class StepAbandoned : public std::runtime_error {
+ public:
+  explicit StepAbandoned(long step) : std::runtime_error("step " + std::to_string(step) + " abandoned"), step_(step) {}
+  long step() const { return step_; }
+
+ private:
+  long step_;
 };
 
 class Simulation {
@@ -46,8 +65,15 @@ class Simulation {
   /// Continues from a snapshot taken by a simulation of the same problem.
   void restore(const Snapshot& s);
   /// Advances by the scene's dt (one or more substeps). Throws SolverError as the integrator
-  /// does, and when the energy balance shows the run diverged (EnergyBalance::divergence).
+  /// does, when the energy balance shows the run diverged (EnergyBalance::divergence), and when
+  /// the step's work passes the problem's max_step_iterations.
   void advance(State& s);
+  /// Called at every substep's start and every inner iteration of a step (a long step can show
+  /// its progress, and be stopped): returning false abandons the step, and advance() throws
+  /// StepAbandoned. The state and this simulation are then fit only for destruction: continue
+  /// from a snapshot and state saved before the step, in a new simulation.
+  using StepWatch = std::function<bool(const StepPosition&)>;
+  void set_watch(StepWatch watch);
 
   /// Scene steps advanced so far (a restored simulation counts from its snapshot's).
   long steps() const { return steps_; }
@@ -96,7 +122,21 @@ class Simulation {
   // Self-contact's pass after the substep from `before` to `s` of length h.
   void resolve_self_contact(const State& before, State& s, double h);
 
+  // Counts a step's work for its bound and its watch. On the heap, so that the integrator's
+  // iteration hook stays valid when the simulation moves.
+  struct Monitor {
+    StepWatch watch;
+    long max_work = 0;
+    StepPosition at;
+    long substep_iterations = 0;
+    void begin_substep(long i);
+    void iteration();
+    void end_substep();
+    void check() const;
+  };
+
   std::shared_ptr<const Problem> problem_;
+  std::unique_ptr<Monitor> monitor_;
   std::unique_ptr<Integrator> integrator_;
   Collisions collisions_;
   std::optional<SelfContact> self_contact_;

@@ -70,6 +70,7 @@ add_executable(solver_tests
   solver/contact/collision_test.cpp
   solver/contact/sampled_obstacle_test.cpp
   solver/contact/self_contact_test.cpp
+  solver/step_watch_test.cpp
   solver/energy_balance_test.cpp
   io/scene_test.cpp)
 target_link_libraries(solver_tests PRIVATE Malha::solver Malha::io GTest::gtest_main malha_warnings)
@@ -129,7 +130,7 @@ add_test(NAME cli.simulate_bad_threads_exits_2 COMMAND ${EXPECT} 2 "--threads"
   $<TARGET_FILE:malha> simulate ${SCENES}/figure1_two_fixed_points.json --out ${SIMOUT}/threads0 --threads 0)
 
 # The output directory: nothing a user has there is lost, no two runs share one.
-foreach(case setup_failure user_files no_manifest planted_tmp killed_tmp lock signal resume resume_self_contact inputs)
+foreach(case setup_failure user_files no_manifest planted_tmp killed_tmp lock signal signal_in_step resume resume_self_contact inputs)
   add_test(NAME cli.run_directory_${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_directory.sh ${case}
     $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/run_directory)
 endforeach()

@@ -13,6 +13,9 @@ class Progress {
   Progress(bool enabled, double after, long first_step, long total_steps);
   /// After step k; `t` the simulated time, `substeps` taken so far.
   void step(long k, double t, long substeps);
+  /// Inside step k (started at t): its substep of `substeps` and its work so far. Shown once
+  /// the step has taken a second: on a terminal as the line, elsewhere a line every 10 s.
+  void inside(long k, double t, long substep, long substeps, long work);
   /// After frame `index` was written at step k.
   void frame(long index, long k, double t);
   /// Ends the terminal line (before the run's own report).
@@ -27,7 +30,8 @@ class Progress {
   double after_;
   long first_, total_;
   long substeps_ = 0;
-  std::chrono::steady_clock::time_point start_, last_draw_;
+  std::chrono::steady_clock::time_point start_, last_draw_, step_start_;
+  long step_ = -1;  // the step inside() last heard of
   bool drawn_ = false;
 };
 

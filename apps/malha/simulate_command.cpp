@@ -1,4 +1,6 @@
 // `malha simulate SCENE.json --out DIR`: run a scene, write frames and summary.json.
+#include <unistd.h>
+
 #include <csignal>
 #include <iostream>
 #include <memory>
@@ -18,10 +20,15 @@ struct SimulateOptions {
   bool quiet = false, progress = false;
 };
 
-// SIGINT and SIGTERM end a run after the step in progress: its frame and a summary that says
-// so are written (exit 130 / 143) instead of the process dying mid-run.
+// SIGINT and SIGTERM end a run at once, back at the start of the step in progress: that
+// step's predecessor's frame, checkpoint and a summary that says so are written (exit 130 /
+// 143) instead of the process dying mid-run. A second signal while they are written ends the
+// process there: every file is written atomically, so the last checkpoint stays whole.
 volatile std::sig_atomic_t g_signal = 0;
-extern "C" void on_signal(int sig) { g_signal = sig; }
+extern "C" void on_signal(int sig) {
+  if (g_signal != 0) _exit(128 + sig);
+  g_signal = sig;
+}
 
 int run(const SimulateOptions& o) {
   // The kernels' results do not depend on the thread count (solver/parallel.hpp): a resumed
@@ -34,6 +41,7 @@ int run(const SimulateOptions& o) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   const io::SceneRun::Ending ending = scene_run.run([] { return g_signal != 0; }, [&](const io::RunProgress& p) {
+    if (p.in_step) return progress.inside(p.step, p.t, p.in_step->substep, p.in_step->substeps, p.in_step->work);
     progress.step(p.step, p.t, p.substeps_taken);
     if (p.frame_written) progress.frame(p.frame, p.step, p.t);
   });
@@ -55,7 +63,7 @@ int run(const SimulateOptions& o) {
   }
   if (ending == io::SceneRun::Ending::stopped) {
     std::cerr << "malha: " << scene_run.scene_file() << ": interrupted by signal " << interrupted << " after step " << done
-              << "; its frame and summary.json are written\n";
+              << "; its frame, summary.json" << (scene_run.checkpoints() ? " and checkpoint.json" : "") << " are written\n";
     return 128 + interrupted;
   }
   return 0;
@@ -94,7 +102,8 @@ Command add_simulate_command(CLI::App& app) {
   sub->footer("Exit status: 0 on success; 2 for a bad scene, mesh or option, or an output directory in\n"
               "use; 3 when the run became singular, non-finite or diverged (by its motion or its energy\n"
               "balance; summary.json is still written and says where); 130 / 143 after SIGINT / SIGTERM\n"
-              "(the run stops after the step in progress, writes its frame and a summary that says so).");
+              "(the run stops at once, back at the start of the step in progress, and writes that state's\n"
+              "frame, checkpoint and a summary that says so; a second signal ends it at once).");
   return {sub, [o]() { return run(*o); }};
 }
 

@@ -77,7 +77,7 @@ void ImplicitNewton::step(State& s, const Points& F) {
   double last_move = 0, value = phi.value(x);
   Eigen::MatrixXd b(3 * nf, 1), delta;
   for (int iter = 0; iter < most_iterations && !converged; ++iter) {
-    ++stats_.iterations;
+    count_iteration();
     auto t0 = Clock::now();
     const Points grad = phi.gradient(x);
     for (int f = 0; f < nf; ++f)

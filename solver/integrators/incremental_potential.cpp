@@ -32,8 +32,10 @@ IntegratorHistory StepHistory::save() const {
 
 void StepHistory::restore(const IntegratorHistory& h, Eigen::Index dofs) {
   if (h.points.size() != 4 || h.numbers.size() != 3) throw Error("the implicit step history does not fit this integrator");
+  // Its states all taken (after a step), or none yet (before the first).
   for (const Points& P : h.points)
-    if (P.rows() != 0 && P.rows() != dofs) throw Error("the implicit step history does not fit this problem");
+    if (P.rows() != h.points[0].rows() || (P.rows() != 0 && P.rows() != dofs))
+      throw Error("the implicit step history does not fit this problem");
   previous_ = State{h.points[0], h.points[1], h.numbers[0]};
   last_ = State{h.points[2], h.points[3], h.numbers[1]};
   dt_ = h.numbers[2];

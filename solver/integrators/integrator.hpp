@@ -2,6 +2,7 @@
 // What every time integrator offers the simulation loop, and the statistics they collect.
 // Integrators are peers: each reads assemble -> reduce (DofMap) -> solve -> scatter over the
 // same terms, and a new one is one more file here plus a line in make_integrator().
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -73,6 +74,10 @@ class Integrator {
   /// so the two share one evaluation. The two most recent evaluations are kept: a reference
   /// stays valid through the next call and ends at the one after.
   const ElasticEvaluation& elastic_at(const Points& R, bool force) const;
+  /// Called at every inner iteration (a Newton or L-BFGS iteration), after statistics() has
+  /// counted it: the simulation's watch over long steps. It may throw to abandon the step,
+  /// which leaves the integrator fit only for destruction.
+  void set_iteration_hook(std::function<void()> hook) { iteration_hook_ = std::move(hook); }
   /// Continues the statistics of an earlier part of the run (a resumed checkpoint).
   void continue_statistics(const RunStatistics& earlier) {
     const LinearSolverKind active = stats_.active_solver;
@@ -87,8 +92,14 @@ class Integrator {
   bool in_contact_ = false;
   /// Evaluations always include the force (an integrator that reads it every step).
   bool evaluates_force_ = false;
+  /// Counts one inner iteration and tells the hook.
+  void count_iteration() {
+    ++stats_.iterations;
+    if (iteration_hook_) iteration_hook_();
+  }
 
  private:
+  std::function<void()> iteration_hook_;
   const ElasticModel& evaluated_model_;
   mutable ElasticEvaluation evaluated_[2];
   mutable int newest_ = 0;

@@ -153,7 +153,9 @@ void PaperScheme::restore_history(const IntegratorHistory& h) {
   const std::size_t parked = h.points.empty() ? 0 : h.points.size() - 1;
   bool fits = !h.points.empty() && h.numbers.size() == 1 + 2 * parked && parked <= most_parked;
   for (const Points& P : h.points) fits = fits && (P.rows() == 0 || P.rows() == n);
-  for (std::size_t k = 0; fits && k < parked; ++k) fits = h.numbers[1 + 2 * k] > 0 && h.numbers[1 + 2 * k] != options_.dt;
+  // A parked factor was made at a state: never an empty one.
+  for (std::size_t k = 0; fits && k < parked; ++k)
+    fits = h.numbers[1 + 2 * k] > 0 && h.numbers[1 + 2 * k] != options_.dt && h.points[1 + k].rows() == n;
   if (!fits) throw Error("the paper scheme's history does not fit this problem");
   // Each parked factor made again at its own dt, in the saved order, then the one in use.
   const double dt = options_.dt;

@@ -190,7 +190,7 @@ void QuasiNewton::step(State& s, const Points& F) {
   double solve_seconds = 0;
   const std::vector<int>& free = dofs_.free_dofs();
   for (int iter = 0; iter < most_iterations && !converged; ++iter) {
-    ++stats_.iterations;
+    count_iteration();
     const auto ts = Clock::now();
     Eigen::MatrixXd d = -apply_inverse(g, H0);
     solve_seconds += seconds_since(ts);

@@ -5,11 +5,14 @@
 
 - with --progress and standard error not a terminal: one plain line per frame, naming it;
 - with --quiet (even with --progress): nothing on standard error or output;
+- on a terminal, a step that takes long shows its substep and iterations as it goes;
 - summary.json read again and again while a run goes on: every read is valid JSON, some say
   "complete": false with steps that never decrease, and the last says "complete": true.
 """
 import json
 import os
+import pty
+import signal
 import shutil
 import subprocess
 import sys
@@ -36,6 +39,37 @@ check(all(f"frame {i + 1}: step {6 * (i + 1)}/60" in l for i, l in enumerate(lin
 r = subprocess.run([malha, "simulate", fig1, "--out", os.path.join(work, "q"), "--overwrite", "--steps", "60", "--progress",
                     "--quiet"], capture_output=True, text=True)
 check(r.returncode == 0 and r.stderr == "" and r.stdout == "", f"--quiet printed: {r.stdout!r} {r.stderr!r}")
+
+# On a terminal: a sheet thrown at 2 km/s onto a plate, whose first step takes 80,000 substeps.
+thrown = {"surface": {"kind": "plane", "rows": 48, "cols": 48}, "material": {"density": 0.02, "damping": 0.04},
+          "dt": 0.1, "steps": 2, "initial": {"velocity": [0, -2000, 0]}, "integrator": "quasi_newton",
+          "max_substeps": 1000000, "max_step_iterations": 10000000,
+          "obstacles": [{"kind": "plane", "point": [0, -0.05, 0], "normal": [0, 1, 0], "size": 3}]}
+path = os.path.join(work, "thrown.json")
+json.dump(thrown, open(path, "w"))
+main_fd, tty_fd = pty.openpty()
+proc = subprocess.Popen([malha, "simulate", path, "--out", os.path.join(work, "thrown"), "--overwrite", "--progress"],
+                        stdout=subprocess.DEVNULL, stderr=tty_fd)
+os.close(tty_fd)
+time.sleep(3)
+proc.send_signal(signal.SIGTERM)
+proc.wait()
+shown = b""
+while True:
+    try:
+        chunk = os.read(main_fd, 65536)
+    except OSError:
+        break
+    if not chunk:
+        break
+    shown += chunk
+os.close(main_fd)
+draws = [d.strip() for d in shown.decode(errors="replace").split("\r") if "substep" in d]
+check(proc.returncode == 143, f"the thrown sheet exited {proc.returncode}")
+check(len(draws) >= 3, f"expected the step's line redrawn as it goes, got {draws}")
+check(all(d.startswith("step 1/2") for d in draws), f"in-step lines: {draws}")
+works = [int(d.split(" iterations")[0].split()[-1]) for d in draws]
+check(works == sorted(works) and works[-1] > works[0], f"iterations do not grow: {works}")
 
 # A run of a few seconds: the 25 x 36 sphere of Figure 4's kind, frames every 10 steps.
 scene = json.load(open(os.path.join(scenes, "figure4_sphere_stays_closed.json")))

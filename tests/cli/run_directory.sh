@@ -8,6 +8,10 @@
 #   lock           a second run into a directory in use is refused with the first one's pid, also
 #                  with the pid file deleted mid-run or listed in the manifest
 #   signal         SIGTERM ends the run after a step: frame, summary "interrupted": true, exit 143
+#   signal_in_step SIGTERM inside a 40-second step ends the run within 5 s, back at the step's
+#                  start (checkpoint at step 0); stopped inside any step and resumed, a run
+#                  gives frames and logs bit-identical to an uninterrupted run's; a second
+#                  signal ends the run at once, leaving any checkpoint whole
 #   inputs         a resume works from another working directory, and is refused once the mesh
 #                  changed since the run started
 #   resume         runs stopped at several steps and resumed give frames and energy log
@@ -96,6 +100,46 @@ case $case_ in
     grep -q '"interrupted": true' "$work/d/summary.json" || fail "summary does not say interrupted"
     n=$(ls "$work/d" | grep -c '^frame_.*\.obj$')
     [ "$n" -eq 2 ] || fail "expected the first frame and the interrupted step's frame, got $n"
+    ;;
+  signal_in_step)
+    # A sheet thrown at 2 km/s onto a sampled plane: its first step takes 80,000 contact substeps.
+    long=$work/long.json
+    cat > "$long" <<'JSON'
+{"surface": {"kind": "plane", "rows": 48, "cols": 48}, "material": {"density": 0.02, "damping": 0.04},
+ "dt": 0.1, "steps": 2, "initial": {"velocity": [0, -2000, 0]}, "integrator": "quasi_newton",
+ "max_substeps": 1000000, "max_step_iterations": 10000000,
+ "obstacles": [{"kind": "plane", "point": [0, -0.05, 0], "normal": [0, 1, 0], "size": 3}],
+ "output": {"every": 1}}
+JSON
+    "$malha" simulate "$long" --out "$work/d" --checkpoint-every 1 --quiet 2>"$work/err" & pid=$!
+    sleep 2
+    t0=$(date +%s.%N); kill -TERM $pid; wait $pid; rc=$?; t1=$(date +%s.%N)
+    [ $rc -eq 143 ] || fail "expected exit 143, got $rc: $(cat "$work/err")"
+    awk -v a="$t0" -v b="$t1" 'BEGIN { exit !(b - a < 5) }' || fail "took $t0 -> $t1 to stop"
+    grep -q '"interrupted": true' "$work/d/summary.json" || fail "summary does not say interrupted"
+    grep -q '"steps": 0,' "$work/d/summary.json" || fail "summary: $(grep '"steps"' "$work/d/summary.json")"
+    grep -Eq '"step": ?0[,}]' "$work/d/checkpoint.json" || fail "no checkpoint at step 0"
+    grep -q "after step 0" "$work/err" || fail "message: $(cat "$work/err")"
+    # Twice: the second signal ends the process while the first one's files are written.
+    "$malha" simulate "$long" --out "$work/e" --checkpoint-every 1 --quiet 2>/dev/null & pid=$!
+    sleep 1
+    kill -TERM $pid; kill -TERM $pid; wait $pid; rc=$?
+    [ $rc -eq 143 ] || fail "two signals: expected exit 143, got $rc"
+    if [ -e "$work/e/checkpoint.json" ]; then
+      run --resume "$work/e" --steps 0 || fail "two signals: the checkpoint left does not resume"
+    fi
+    # Steps of about 0.4 s (450 substeps each), stopped inside the second and resumed.
+    sed 's/"rows": 48, "cols": 48/"rows": 40, "cols": 40/; s/-2000/-60/; s/"steps": 2/"steps": 4/; s/"dt": 0.1/"dt": 0.02/' \
+      "$long" > "$work/short.json"
+    run "$work/short.json" --out "$work/whole" || fail "uninterrupted run"
+    "$malha" simulate "$work/short.json" --out "$work/part" --checkpoint-every 2 --quiet 2>/dev/null & pid=$!
+    sleep 0.7
+    kill -TERM $pid; wait $pid; rc=$?
+    [ $rc -eq 143 ] || fail "short run: expected exit 143, got $rc"
+    run --resume "$work/part" || fail "resume"
+    for f in "$work"/whole/frame_*.obj "$work/whole/energy.csv" "$work/whole/steps.csv"; do
+      cmp -s "$f" "$work/part/$(basename "$f")" || fail "stopped and resumed: $(basename "$f") differs"
+    done
     ;;
   resume | resume_implicit)
     # Contact, substeps, friction: every piece of state; ParaView frames too (frames.pvd is
