@@ -170,7 +170,10 @@ void check_start_outside(const Problem& s, const std::vector<ObstacleOptions>& o
     double deepest = 0;
     Eigen::Index at = -1;
     for (Eigen::Index i = 0; i < start.R.rows(); ++i) {
-      const double d = ob.signed_distance(start.R.row(i).transpose(), start.t);
+      // A sphere's own implicit function is exact and cheaper than a search of its samples.
+      const Eigen::Vector3d p = start.R.row(i).transpose();
+      const std::optional<double> h = ob.implicit(p, start.t);
+      const double d = h ? *h : ob.signed_distance(p, start.t);
       if (d < deepest) {
         deepest = d;
         at = i;
