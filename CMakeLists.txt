@@ -315,7 +315,7 @@ if(MALHA_BUILD_TESTS)
 endif()
 
 if(MALHA_FUZZ)
-  foreach(reader off obj scene)
+  foreach(reader off obj scene checkpoint)
     add_executable(fuzz_${reader} tests/fuzz/fuzz_${reader}.cpp)
     target_link_libraries(fuzz_${reader} PRIVATE Malha::io Malha::solver Malha::topology)
     target_link_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer)

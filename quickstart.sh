@@ -40,6 +40,23 @@ build() {
   cmake --build build -j "$(nproc)"
 }
 
+# Seed checkpoints for fuzz_checkpoint: Figure 1 with each integrator's history (BDF2's steps,
+# reused factors), written by the release build.
+checkpoint_corpus() {
+  local corpus=$1 work=build-san/checkpoint_runs name keys
+  mkdir -p "$work"
+  for name in paper explicit implicit quasi_newton quasi_newton_newton; do
+    case $name in
+      paper | explicit) keys="\"integrator\": \"$name\"" ;;
+      quasi_newton_newton) keys='"integrator": "quasi_newton", "initial_hessian": "newton", "time_scheme": "bdf2"' ;;
+      *) keys="\"integrator\": \"$name\", \"time_scheme\": \"bdf2\"" ;;
+    esac
+    sed "1s/{/{$keys, /" data/scenes/figure1_two_fixed_points.json > "$work/$name.json"
+    ./build/malha simulate "$work/$name.json" --out "$work/$name" --overwrite --steps 3 --checkpoint-every 3 --quiet
+    cp "$work/$name/checkpoint.json" "$corpus/$name.json"
+  done
+}
+
 case "${1:-}" in
   demo)
     install_missing
@@ -65,13 +82,14 @@ case "${1:-}" in
     long_physics+='|SelfContactOracle.ASheetDrapedOverASphereFoldsWithoutIntersecting'
     long_physics+='|SelfContactScenes.CoulombHoldsBelowTheFrictionAngleAndSlidesAbove'
     ctest --test-dir build-san --output-on-failure -j "$(nproc)" -E "$long_physics"
-    for reader in off obj scene; do
+    for reader in off obj scene checkpoint; do
       corpus=build-san/corpus_$reader
       mkdir -p "$corpus"
       case $reader in
         off) cp data/*.off data/malformed/*.off "$corpus"/ ;;
         obj) cp data/*.obj data/malformed/*.obj "$corpus"/ ;;
         scene) cp data/scenes/*.json data/malformed/*.json "$corpus"/ ;;
+        checkpoint) checkpoint_corpus "$corpus" ;;
       esac
       log=build-san/fuzz_$reader.log
       if ! ./build-san/fuzz_$reader -max_total_time="${MALHA_FUZZ_SECONDS:-10}" -rss_limit_mb=2048 -timeout=10 \

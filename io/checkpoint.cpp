@@ -112,8 +112,9 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
   io::write_file_atomically(path, j.dump() + "\n");
 }
 
-Checkpoint read_checkpoint(const std::string& path) {
-  const std::string text = io::read_file(path);
+Checkpoint read_checkpoint(const std::string& path) { return parse_checkpoint(io::read_file(path), path); }
+
+Checkpoint parse_checkpoint(const std::string& text, const std::string& path) {
   const json j = parse_json(text, path);
   // Every field range-checked by its key path before it is converted or used (a checkpoint is
   // a file anyone can edit), like a scene key.

@@ -27,5 +27,7 @@ struct Checkpoint {
 void write_checkpoint(const std::string& path, const Checkpoint& c);
 /// Throws InputError (`FILE: what is wrong`) for a missing or damaged checkpoint.
 Checkpoint read_checkpoint(const std::string& path);
+/// The same for a checkpoint's text, named `path` in messages.
+Checkpoint parse_checkpoint(const std::string& text, const std::string& path);
 
 }  // namespace malha::io
