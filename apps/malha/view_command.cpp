@@ -5,6 +5,7 @@
 #include <unistd.h>
 #include <sys/wait.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
+#include <stdexcept>
 
 #include "apps/malha/commands.hpp"
 #include "malha/io/json_text_impl.hpp"
@@ -115,6 +117,17 @@ long checked_summary(const json& summary, const std::string& file, const std::st
   return frames;
 }
 
+// The axis nearest to against gravity, as the camera's up ([0, 1, 0] without a problem or gravity).
+json up_axis(const Problem* problem) {
+  json up = {0, 1, 0};
+  if (!problem || problem->gravity.norm() == 0) return up;
+  Eigen::Index axis = 0;
+  problem->gravity.cwiseAbs().maxCoeff(&axis);
+  up = {0, 0, 0};
+  up[static_cast<std::size_t>(axis)] = problem->gravity[axis] < 0 ? 1 : -1;
+  return up;
+}
+
 /// Writes DIR/index.html; returns its path. `frames`, when given, receives the run's frame count.
 std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
   const fs::path summary_path = fs::path(dir) / "summary.json";
@@ -169,6 +182,7 @@ std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
   data["fixed"] = fixed;
   data["seams"] = seams;
   data["has_obstacles"] = !obstacles.empty();
+  data["up"] = up_axis(problem.get());
   const bool self_contact = fields && fields->problem().self_contact;
   data["has_self_contact"] = self_contact;
   const std::vector<double> times = frame_times(dir, summary, frames);
@@ -234,12 +248,43 @@ std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
 namespace {
 
 struct RenderOptions {
-  std::string dir, out, frames, field = "none";
+  std::string dir, out, frames, field = "none", range, up, title;
   long frame = -1;
   int width = 960, height = 720;
 };
 
+// "a,b" with finite a < b, as the page reads it.
+std::string checked_range(const std::string& text) {
+  const std::size_t comma = text.find(',');
+  try {
+    std::size_t used_a = 0, used_b = 0;
+    if (comma == std::string::npos) throw std::invalid_argument("no comma");
+    const std::string a_text = text.substr(0, comma), b_text = text.substr(comma + 1);
+    const double a = std::stod(a_text, &used_a), b = std::stod(b_text, &used_b);
+    if (used_a != a_text.size() || used_b != b_text.size() || !std::isfinite(a) || !std::isfinite(b) || !(a < b))
+      throw std::invalid_argument("not a range");
+    char out[64];
+    std::snprintf(out, sizeof out, "%.17g,%.17g", a, b);
+    return out;
+  } catch (const std::exception&) {
+    throw Error("--range: " + quote_token(text) + " is not two finite numbers a,b with a < b");
+  }
+}
+
+// Every byte but letters and digits as %XX: the title reaches the page through the URL.
+std::string url_encoded(const std::string& text) {
+  static const char* hex = "0123456789ABCDEF";
+  std::string out;
+  for (const char c : text) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (std::isalnum(u)) out += c;
+    else out += {'%', hex[u >> 4], hex[u & 15]};
+  }
+  return out;
+}
+
 int render(const RenderOptions& o) {
+  const std::string range = o.range.empty() ? std::string() : checked_range(o.range);
   long frames = 0;
   const std::string page = fs::absolute(write_viewer(o.dir, &frames)).string();
   auto check_frame = [&](long k, const char* option) {
@@ -254,6 +299,9 @@ int render(const RenderOptions& o) {
   if (out.extension() != ".png") throw Error("--out: " + o.out + " is not a .png file");
   if (!fs::is_directory(out.parent_path())) throw Error("--out: " + out.parent_path().string() + " is not a directory");
   std::string hash = "render&field=" + o.field + "&width=" + std::to_string(o.width) + "&height=" + std::to_string(o.height);
+  if (!range.empty()) hash += "&range=" + range;
+  if (!o.up.empty()) hash += "&up=" + o.up;
+  if (!o.title.empty()) hash += "&title=" + url_encoded(o.title);
   if (!o.frames.empty()) {
     if (!std::regex_match(o.frames, std::regex("[0-9]{1,9}(,[0-9]{1,9})*"))) throw Error("--frames: '" + o.frames + "' is not a list like 0,10,20");
     hash += "&frames=" + o.frames;
@@ -316,6 +364,13 @@ Command add_render_command(CLI::App& app) {
   sub->add_option("--frames", o->frames, "frames side by side, e.g. 0,20,40 (in place of --frame)");
   sub->add_option("--field", o->field, "colour: none, stretch, speed, contact_distance, self_contact_distance")
       ->check(CLI::IsMember({"none", "stretch", "speed", "contact_distance", "self_contact_distance"}));
+  sub->add_option("--range", o->range, "the colour bar's range a,b for every panel (default: the drawn frames' own)")
+      ->type_name("A,B");
+  sub->add_option("--up", o->up, "the camera's up axis (default: the axis nearest to against the scene's gravity)")
+      ->check(CLI::IsMember({"x", "y", "z", "-x", "-y", "-z"}));
+  sub->add_option("--title", o->title, "a line of text above the picture")->check([](const std::string& t) {
+    return t.size() <= 200 ? std::string() : std::string("at most 200 characters");
+  });
   sub->add_option("--width", o->width, "picture width in pixels")->check(CLI::Range(16, 8192));
   sub->add_option("--height", o->height, "picture height in pixels")->check(CLI::Range(16, 8192));
   return {sub, [o]() { return render(*o); }};

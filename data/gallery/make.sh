@@ -17,3 +17,7 @@ for scene in figure1_two_fixed_points figure2_cylinder_opens figure3_sphere_unro
   "$malha" render "$work/$scene" --frame "$last" --width 480 --height 360 --out "data/gallery/$scene.png" > /dev/null
   echo "data/gallery/$scene.png: frame $last"
 done
+# A strip for print: Figure 5's first 1.2 s on one colour range, with its bar, times and title.
+"$malha" render "$work/figure5_plane_onto_sphere" --frames 0,10,20,40 --field contact_distance --width 1200 --height 360 \
+  --title "Figure 5: a sheet with one fixed corner falls onto a sampled sphere" --out data/gallery/render_strip.png > /dev/null
+echo "data/gallery/render_strip.png: frames 0, 10, 20, 40"

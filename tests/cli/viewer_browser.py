@@ -5,7 +5,10 @@
 
 For a run of Figure 4 and one of a mesh scene: the page reports the number of frames it loaded
 and that WebGL drew; a rendered PNG has the requested size, is not blank, shows the surface's
-colour, and the surface's pixels change between two frames of the moving scene.
+colour, and the surface's pixels change between two frames of the moving scene. A picture for
+print: a strip's panels share one colour range (the union of the frames' own, or --range), drawn
+as a colour bar with the field's name; a value maps to the ramp's colour in every panel; the
+camera's up axis follows gravity (or --up); the title and each panel's time are drawn.
 """
 import json
 import os
@@ -85,6 +88,61 @@ for name, scene_file, steps, every in [("fig4", "figure4_sphere_stays_closed.jso
         pictures.append(mask)
     changed = len(pictures[0] ^ pictures[1])
     check(changed > 0.01 * 320 * 240, f"{name}: the surface moved but only {changed} pixels changed")
+
+
+def page_status(out, hash_):
+    """The viewer page's status element after it drew with this URL hash."""
+    page = "file://" + os.path.abspath(os.path.join(out, "index.html")) + "#" + hash_
+    dom = subprocess.run(CHROMIUM + ["--dump-dom", page], capture_output=True, text=True).stdout
+    m = re.search(r'<div id="status"([^>]*)>', dom)
+    return dict(re.findall(r'data-(\w+)="([^"]*)"', m.group(1))) if m else {}, dom
+
+
+def dominant(px, x, y):
+    """Which of r, g, b is largest at (x, y)."""
+    return "rgb"[max(range(3), key=lambda c: px[x, y][c])]
+
+
+fig4 = os.path.join(work, "fig4")
+last = json.load(open(os.path.join(fig4, "summary.json")))["frames"] - 1
+ranges = [tuple(map(float, page_status(fig4, f"render&field=stretch&frame={k}")[0].get("range", "nan,nan").split(",")))
+          for k in (0, last)]
+strip = tuple(map(float, page_status(fig4, f"render&field=stretch&frames=0,{last}")[0].get("range", "nan,nan").split(",")))
+check(ranges[0] != ranges[1], f"frames 0 and {last} have the same stretch range {ranges[0]}: nothing to compare")
+check(strip == (min(ranges[0][0], ranges[1][0]), max(ranges[0][1], ranges[1][1])),
+      f"the strip's range {strip} is not the union of its frames' {ranges}")
+# Stretch is 1 everywhere at rest: on 0.5 to 1.5 the ramp's middle, green, also in the strip's
+# first panel (a range of its own would make it blue).
+png = os.path.join(work, "strip.png")
+r = subprocess.run([malha, "render", fig4, "--frames", f"0,{last}", "--field", "stretch", "--range", "0.5,1.5",
+                    "--title", "Figure 4 <sphere> & seams", "--out", png, "--width", "640", "--height", "300"],
+                   capture_output=True, text=True)
+check(r.returncode == 0, f"strip render exited {r.returncode}: {r.stderr}")
+img = Image.open(png).convert("RGB")
+px = img.load()
+w, h = img.size
+panel = [dominant(px, x, y) for y in range(40, h - 50) for x in range(0, w // 2)
+         if max(px[x, y]) - min(px[x, y]) > 60]  # coloured, not the grey background
+check(len(panel) > 500 and panel.count("g") > 0.9 * len(panel),
+      f"frame 0 at stretch 1 on 0.5..1.5 is not green: {len(panel)} coloured pixels, {panel.count('g')} green")
+bar_y = h - 46 + 14
+check([dominant(px, int(w * f), bar_y) for f in (0.26, 0.5, 0.74)] == ["b", "g", "r"],
+      f"the colour bar does not run blue, green, red at y {bar_y}: {[px[int(w * f), bar_y] for f in (0.26, 0.5, 0.74)]}")
+dark = sum(1 for y in range(0, 30) for x in range(w) if max(px[x, y]) < 100)
+check(dark > 100, f"no title drawn above the picture ({dark} dark pixels)")
+status, dom = page_status(fig4, "render&field=stretch&range=0.5,1.5&title=Figure%204%20%3Csphere%3E&frames=0," + str(last))
+check("Figure 4 &lt;sphere&gt;" in dom, "the title is not on the page as text")
+check("stretch (" in dom and "frame 0, t = 0 s" in dom, "the colour bar's name or a panel's time is missing")
+# Up: against gravity, or as asked.
+check(page_status(fig4, "render&frame=0")[0].get("up") == "0,1,0", "fig4 (gravity -y): up is not y")
+check(page_status(fig4, "render&frame=0&up=-z")[0].get("up") == "0,0,-1", "--up -z was not taken")
+genus2 = simulate("genus2", "mesh_drop_genus2.json", 4, 2)
+subprocess.run([malha, "view", genus2], check=True, capture_output=True)
+check(page_status(genus2, "render&frame=0")[0].get("up") == "0,0,1", "the genus-2 drop (gravity -z): up is not z")
+for bad in ("1", "2,1", "0,inf", "a,b"):
+    r = subprocess.run([malha, "render", fig4, "--range", bad, "--out", os.path.join(work, "x.png")], capture_output=True, text=True)
+    check(r.returncode == 2 and "--range" in r.stderr, f"--range {bad}: exit {r.returncode} {r.stderr}")
+
 r = subprocess.run([malha, "render", os.path.join(work, "fig4"), "--frame", "999", "--out", os.path.join(work, "x.png")],
                    capture_output=True, text=True)
 check(r.returncode == 2 and "frame 999 does not exist" in r.stderr, f"render of a frame past the end: {r.returncode} {r.stderr}")
