@@ -15,8 +15,8 @@ cd "$(dirname "$0")"
 # (python3-pil reads the pictures back). python3-matplotlib draws a sweep's charts; parallel
 # (GNU parallel) is the launcher the tests run a sweep's manifest with. pkgconf: the installed
 # package's test builds a program from malha.pc. pybind11-dev, python3-pybind11, python3-dev and
-# python3-pytest: the Python package and its tests.
-packages=(build-essential cmake libeigen3-dev libcgal-dev libsuitesparse-dev libgtest-dev
+# python3-pytest: the Python package and its tests. zlib1g-dev: compressed ParaView frames.
+packages=(build-essential cmake libeigen3-dev libcgal-dev libsuitesparse-dev zlib1g-dev libgtest-dev
           libbenchmark-dev libcli11-dev nlohmann-json3-dev clang libclang-rt-14-dev libomp-14-dev libopenblas0-pthread pkgconf
           python3-meshio python3-numpy libjs-three chromium python3-pil python3-matplotlib parallel
           pybind11-dev python3-pybind11 python3-pytest python3-dev)

@@ -108,6 +108,7 @@ io::VtkFrame FrameFields::at(const State& s, const PolygonSoup& frame, const Col
   const std::size_t n = problem_.output_dof.size();
   io::VtkFrame out;
   out.surface = &frame;
+  out.time = s.t;
   out.lines = seam_lines_;
   io::VtkField velocity{"velocity", 3, {}}, fixed{"fixed", 1, {}}, stretch{"stretch_ratio", 1, {}};
   velocity.values.reserve(3 * n);
@@ -127,7 +128,8 @@ io::VtkFrame FrameFields::at(const State& s, const PolygonSoup& frame, const Col
   return out;
 }
 
-ParaViewOutput::ParaViewOutput(const Problem& problem, RunDirectory& dir, long resumed_frames) : fields_(problem), dir_(dir) {
+ParaViewOutput::ParaViewOutput(const Problem& problem, RunDirectory& dir, long resumed_frames, VtkEncoding encoding)
+    : fields_(problem), dir_(dir), encoding_(encoding) {
   if (resumed_frames < 0) return;
   const std::string pvd = dir_.file("frames.pvd");
   if (!std::filesystem::exists(pvd)) throw Error(pvd + ": missing; the run being resumed wrote ParaView frames");
@@ -145,7 +147,7 @@ ParaViewOutput::ParaViewOutput(const Problem& problem, RunDirectory& dir, long r
 void ParaViewOutput::write(long index, const State& s, const PolygonSoup& frame, const Collisions& collisions) {
   char name[32];
   std::snprintf(name, sizeof name, "frame_%05ld.vtu", index);
-  io::write_file_atomically(dir_.file(name), io::format_vtu(fields_.at(s, frame, collisions)));
+  io::write_file_atomically(dir_.file(name), io::format_vtu(fields_.at(s, frame, collisions), encoding_));
   // A frame written again (a resumed run's, at the same index) replaces its entry.
   while (!entries_.empty() && entries_.size() > static_cast<std::size_t>(index)) entries_.pop_back();
   entries_.emplace_back(s.t, name);

@@ -46,13 +46,14 @@ class FrameFields {
 class ParaViewOutput {
  public:
   /// `resumed_frames` >= 0: a resumed run, whose frames.pvd lists that many frames to keep.
-  ParaViewOutput(const Problem& problem, RunDirectory& dir, long resumed_frames);
+  ParaViewOutput(const Problem& problem, RunDirectory& dir, long resumed_frames, VtkEncoding encoding = VtkEncoding::binary);
   /// Writes frame `index`, `frame` being the state's output frame.
   void write(long index, const State& s, const PolygonSoup& frame, const Collisions& collisions);
 
  private:
   FrameFields fields_;
   RunDirectory& dir_;
+  VtkEncoding encoding_;
   std::vector<std::pair<double, std::string>> entries_;
 };
 

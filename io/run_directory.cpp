@@ -27,7 +27,9 @@ bool ends_with(const std::string& s, const std::string& tail) {
 }  // namespace
 
 bool is_run_file_name(const std::string& name) {
-  if (name == "summary.json" || name == "energy.csv" || name == "steps.csv" || name == "checkpoint.json") return true;
+  if (name == "summary.json" || name == "energy.csv" || name == "steps.csv" || name == "frames.csv" ||
+      name == "checkpoint.json")
+    return true;
   // frame_ + at least five digits + .obj or .off
   if (name.rfind("frame_", 0) != 0 || !(ends_with(name, ".obj") || ends_with(name, ".off"))) return false;
   const std::string digits = name.substr(6, name.size() - 10);

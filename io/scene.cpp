@@ -472,6 +472,12 @@ Scene parse(const std::string& text, const std::string& name, const PolygonSoup*
         s.formats.push_back(*fmt);
       }
     }
+    if (r.has("vtu_encoding")) {
+      const json& e = r.get("vtu_encoding");
+      const std::string encoding = e.is_string() ? e.get<std::string>() : "";
+      if (encoding != "binary" && encoding != "ascii") r.fail("expected \"binary\" or \"ascii\"", "vtu_encoding");
+      s.vtu_encoding = encoding == "binary" ? VtkEncoding::binary : VtkEncoding::ascii;
+    }
     r.finish();
   }
   top.finish();

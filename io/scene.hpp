@@ -9,6 +9,7 @@
 
 #include "malha/io/mesh_io.hpp"
 #include "malha/io/mesh_layout.hpp"
+#include "malha/io/vtk_io.hpp"
 #include "malha/solver/problem.hpp"
 
 namespace malha::io {
@@ -35,6 +36,7 @@ struct Scene {
   std::vector<MeshFormat> formats{MeshFormat::obj};
   /// ParaView frames too ("vtu" in formats): frame_NNNNN.vtu with fields and frames.pvd.
   bool vtu = false;
+  VtkEncoding vtu_encoding = VtkEncoding::binary;  ///< "vtu_encoding": "binary" or "ascii"
   /// A mesh surface's file layout: frames in the file's own format keep it (MeshLayout).
   std::shared_ptr<const MeshLayout> surface_layout;
   /// "integrator": "auto": the method and dt are the cheapest run of a sweep's results.csv

@@ -52,6 +52,15 @@ std::string step_row(long step, double t, const Simulation::StepReport& r, doubl
                 energy_residual, r.close_pairs, r.impulses, r.zone_rounds, separation);
   return row;
 }
+// DIR/frames.csv, one row per frame: its number, the step it was taken after and its simulated
+// time (exact), for readers that do not parse frames.pvd.
+std::string frame_row(long step, long frame, double t) {
+  char row[96];
+  std::snprintf(row, sizeof row, "%ld,%ld,%.17g\n", step, frame, t);
+  return row;
+}
+const char* const kFramesHeader = "step,frame,t\n";
+
 const char* const kStepsHeader =
     "step,t,substeps,iterations,residual,energy_residual,close_pairs,impulses,zone_rounds,min_separation\n";
 
@@ -120,7 +129,7 @@ struct SceneRun::Impl {
   long frames = 0, first = 1, done = 0;
   bool extra_frame = false, stopped = false;
   double max_drift = 0, max_gap = 0, frame_distance = 0, earlier_wall = 0;
-  std::optional<CsvLog> energy_log, steps_log;
+  std::optional<CsvLog> energy_log, steps_log, frames_log;
   std::optional<ParaViewOutput> paraview;
   std::string error, summary;
 
@@ -236,7 +245,8 @@ void SceneRun::Impl::start_directory() {
   const long every = scene.output_every;
   energy_log.emplace(dir->file("energy.csv"), kEnergyHeader, resumed_step, [every](long k) { return k % every == 0; });
   steps_log.emplace(dir->file("steps.csv"), kStepsHeader, resumed_step, [](long) { return true; });
-  if (scene.vtu) paraview.emplace(s, *dir, resumed ? resumed->frames : -1);
+  frames_log.emplace(dir->file("frames.csv"), kFramesHeader, resumed_step, [every](long k) { return k % every == 0; });
+  if (scene.vtu) paraview.emplace(s, *dir, resumed ? resumed->frames : -1, scene.vtu_encoding);
   if (resumed) {
     sim->restore(resumed->simulation);
     frames = resumed->frames;
@@ -247,6 +257,8 @@ void SceneRun::Impl::start_directory() {
     earlier_wall = resumed->wall_seconds;
   } else {
     sim->begin(st);
+    frames_log->add(frame_row(0, frames, st.t));
+    frames_log->flush();
     write_frame(frames++);
     energy_log->add(energy_row(0, st.t, sim->energy().ledger()));
     energy_log->flush();
@@ -277,6 +289,8 @@ void SceneRun::Impl::write_frame(long index) {
 // Frame number `frames` after step k, with its energy row and exact obstacle distance.
 void SceneRun::Impl::frame_at(long k) {
   write_frame(frames);
+  frames_log->add(frame_row(k, frames, st.t));
+  frames_log->flush();
   energy_log->add(energy_row(k, st.t, sim->energy().ledger()));
   energy_log->flush();
   steps_log->flush();

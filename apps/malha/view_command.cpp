@@ -76,9 +76,23 @@ std::string frame_path(const std::string& dir, const json& summary, long k) {
   return (fs::path(dir) / name).string();
 }
 
-// Each frame's simulated time: frames.pvd when the run wrote one, else from the step count.
+// Each frame's simulated time: DIR/frames.csv, else frames.pvd, else from the step count.
 std::vector<double> frame_times(const std::string& dir, const json& summary, long frames) {
   std::vector<double> t;
+  // DIR/frames.csv (step,frame,t), when it lists every frame in order.
+  const fs::path csv = fs::path(dir) / "frames.csv";
+  if (fs::exists(csv)) {
+    std::istringstream rows(io::read_file(csv.string()));
+    std::string row;
+    std::getline(rows, row);  // the header
+    long step = 0, frame = 0;
+    double time = 0;
+    while (std::getline(rows, row) && std::sscanf(row.c_str(), "%ld,%ld,%lf", &step, &frame, &time) == 3 &&
+           frame == static_cast<long>(t.size()) && std::isfinite(time))
+      t.push_back(time);
+    if (static_cast<long>(t.size()) == frames) return t;
+    t.clear();
+  }
   const fs::path pvd = fs::path(dir) / "frames.pvd";
   if (fs::exists(pvd)) {
     const std::string text = io::read_file(pvd.string());

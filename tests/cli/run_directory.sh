@@ -137,7 +137,7 @@ JSON
     kill -TERM $pid; wait $pid; rc=$?
     [ $rc -eq 143 ] || fail "short run: expected exit 143, got $rc"
     run --resume "$work/part" || fail "resume"
-    for f in "$work"/whole/frame_*.obj "$work/whole/energy.csv" "$work/whole/steps.csv"; do
+    for f in "$work"/whole/frame_*.obj "$work/whole/energy.csv" "$work/whole/steps.csv" "$work/whole/frames.csv"; do
       cmp -s "$f" "$work/part/$(basename "$f")" || fail "stopped and resumed: $(basename "$f") differs"
     done
     ;;
@@ -159,7 +159,7 @@ JSON
     for stop in 1 13 24 37; do
       run "$scene" --out "$work/part$stop" --steps $stop --every 6 --checkpoint-every 5 || fail "run to $stop"
       run --resume "$work/part$stop" --steps 60 || fail "resume after $stop"
-      for f in "$work"/whole/frame_*.obj "$work"/whole/frame_*.vtu "$work/whole/frames.pvd" "$work/whole/energy.csv" "$work/whole/steps.csv"; do
+      for f in "$work"/whole/frame_*.obj "$work"/whole/frame_*.vtu "$work/whole/frames.pvd" "$work/whole/energy.csv" "$work/whole/steps.csv" "$work/whole/frames.csv"; do
         cmp -s "$f" "$work/part$stop/$(basename "$f")" || fail "stopped at $stop: $(basename "$f") differs"
       done
       [ "$(ls "$work/part$stop" | grep -c '^frame_.*\.obj$')" = "$(ls "$work/whole" | grep -c '^frame_.*\.obj$')" ] ||
@@ -177,7 +177,7 @@ JSON
     for stop in 1 84 97; do
       run "$scene" --out "$work/part$stop" --steps $stop --every 10 --checkpoint-every 5 || fail "run to $stop"
       run --resume "$work/part$stop" --steps 110 || fail "resume after $stop"
-      for f in "$work"/whole/frame_*.obj "$work/whole/energy.csv" "$work/whole/steps.csv"; do
+      for f in "$work"/whole/frame_*.obj "$work/whole/energy.csv" "$work/whole/steps.csv" "$work/whole/frames.csv"; do
         cmp -s "$f" "$work/part$stop/$(basename "$f")" || fail "stopped at $stop: $(basename "$f") differs"
       done
     done

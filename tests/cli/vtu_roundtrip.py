@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """ParaView frames read back through a real reader (meshio): every frame's points and faces are
 the OBJ frame's, the fields mean what they say, and frames.pvd lists every frame with its
-simulated time.
+simulated time, as does each file's TimeValue and DIR/frames.csv; binary (the default) and ASCII
+frames read back identically.
 
     vtu_roundtrip.py MALHA SCENES WORK
 """
@@ -35,9 +36,11 @@ def obj(path):
     return np.array(v), f
 
 
-def run(name, scene_file, steps):
+def run(name, scene_file, steps, encoding=None):
     scene = json.load(open(os.path.join(scenes, scene_file)))
     scene["output"] = {"every": 1, "formats": ["obj", "vtu"]}
+    if encoding:
+        scene["output"]["vtu_encoding"] = encoding
     scene["steps"] = steps
     scene.pop("duration", None)
     for o in scene.get("obstacles", []):  # mesh obstacles resolve beside the original scene
@@ -60,12 +63,17 @@ for name, scene_file, steps in [("fig4", "figure4_sphere_stays_closed.json", 8),
     pvd = open(os.path.join(out, "frames.pvd")).read()
     entries = re.findall(r'timestep="([^"]+)" part="0" file="([^"]+)"', pvd)
     check(len(entries) == summary["frames"] == steps + 1, f"{name}: {len(entries)} pvd entries for {summary['frames']} frames")
+    frames_csv = [l.split(",") for l in open(os.path.join(out, "frames.csv")).read().splitlines()[1:]]
+    check([int(r[1]) for r in frames_csv] == list(range(summary["frames"])), f"{name}: frames.csv lists {len(frames_csv)} frames")
     previous = None
     least = math.inf
     for k, (t, file) in enumerate(entries):
         check(file == f"frame_{k:05d}.vtu", f"{name}: entry {k} names {file}")
         check(abs(float(t) - k * dt) <= 1e-12, f"{name}: frame {k} at t = {t}, expected {k * dt}")
         m = meshio.read(os.path.join(out, file))
+        check(m.field_data.get("TimeValue", [None])[0] == float(t), f"{name}: frame {k}'s TimeValue is not the pvd's {t}")
+        check(k >= len(frames_csv) or (int(frames_csv[k][0]) == k and float(frames_csv[k][2]) == float(t)),
+              f"{name}: frames.csv row {k} is {frames_csv[k] if k < len(frames_csv) else None}, the pvd's time {t}")
         v, faces = obj(os.path.join(out, f"frame_{k:05d}.obj"))
         check(m.points.shape == v.shape and np.abs(m.points - v).max() <= 1e-12 * max(1.0, np.abs(v).max()),
               f"{name}: frame {k} points differ from the OBJ frame's")
@@ -115,6 +123,27 @@ for name, scene_file, steps in [("fig4", "figure4_sphere_stays_closed.json", 8),
         check(least >= summary["self_collision"]["min_separation"] - 1e-12,
               f"{name}: the frames' least separation {least} is below the summary's {summary['self_collision']['min_separation']}")
     check("vtu" in summary["frame_formats"], f"{name}: the summary does not list vtu")
+
+# The same frames in ASCII: every array the same numbers, the binary files smaller.
+_, binary = run("fig4", "figure4_sphere_stays_closed.json", 8)
+_, ascii_ = run("fig4_ascii", "figure4_sphere_stays_closed.json", 8, "ascii")
+sizes = [0, 0]
+for k in range(9):
+    a, b = (meshio.read(os.path.join(d, f"frame_{k:05d}.vtu")) for d in (binary, ascii_))
+    sizes[0] += os.path.getsize(os.path.join(binary, f"frame_{k:05d}.vtu"))
+    sizes[1] += os.path.getsize(os.path.join(ascii_, f"frame_{k:05d}.vtu"))
+    same = np.array_equal(a.points, b.points) and len(a.cells) == len(b.cells) and all(
+        x.type == y.type and np.array_equal(x.data, y.data) for x, y in zip(a.cells, b.cells))
+    same = same and a.point_data.keys() == b.point_data.keys() and all(
+        np.array_equal(a.point_data[f], b.point_data[f], equal_nan=True) for f in a.point_data)
+    same = same and all(np.array_equal(x, y, equal_nan=True) for x, y in zip(a.cell_data["area_ratio"], b.cell_data["area_ratio"]))
+    check(same and a.field_data["TimeValue"][0] == b.field_data["TimeValue"][0], f"frame {k}: binary and ASCII differ")
+check(sizes[0] < sizes[1] / 2, f"binary frames {sizes[0]} bytes, ASCII {sizes[1]}: not smaller")
+print(f"fig4: binary frames {sizes[0]} bytes, ASCII {sizes[1]} ({sizes[1] / sizes[0]:.1f}x)")
+bad = os.path.join(work, "bad.json")
+open(bad, "w").write('{"surface": {}, "output": {"formats": ["vtu"], "vtu_encoding": "base64"}}')
+r = subprocess.run([malha, "simulate", bad, "--out", os.path.join(work, "bad"), "--overwrite"], capture_output=True, text=True)
+check(r.returncode == 2 and "output.vtu_encoding" in r.stderr, f"a bad vtu_encoding: exit {r.returncode} {r.stderr}")
 
 for f in failures:
     print("FAIL", f)
