@@ -36,6 +36,12 @@ add_test(NAME cli.inspect_json COMMAND ${EXPECT} 0 "\"euler_characteristic\": 2"
   $<TARGET_FILE:malha> inspect ${DATA}/cube.off --json)
 add_test(NAME cli.inspect_weld_closes_uv_sphere COMMAND ${EXPECT} 0 "closed +yes"
   $<TARGET_FILE:malha> inspect ${DATA}/uv_sphere_seams.obj --weld auto)
+# inspect welds as simulate does; unwelded it says what welding closes, never "no problems".
+add_test(NAME cli.inspect_welds_by_default COMMAND ${EXPECT} 0 "unwelded, as the file has it: 1 boundary loop, not closed"
+  $<TARGET_FILE:malha> inspect ${DATA}/uv_sphere_seams.obj)
+add_test(NAME cli.inspect_no_weld_says_what_welding_closes COMMAND ${EXPECT} 0
+  "welded as a simulation welds it .*: 0 boundary loops, closed, genus 0, 31 vertices merged"
+  $<TARGET_FILE:malha> inspect ${DATA}/uv_sphere_seams.obj --no-weld)
 add_test(NAME cli.inspect_malformed_exits_2 COMMAND ${EXPECT} 2 "bad_header.off:1: bad header"
   $<TARGET_FILE:malha> inspect ${DATA}/malformed/bad_header.off)
 add_test(NAME cli.inspect_missing_file_exits_2 COMMAND ${EXPECT} 2 "cannot open"

@@ -195,6 +195,22 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> coincident_pairs(const Eige
   return pairs;
 }
 
+TopologyReport diagnose_with_weld_note(const PolygonSoup& soup, const BuildOptions& options) {
+  TopologyReport r = diagnose_surface(soup, options);
+  BuildOptions other;
+  if (!options.weld_tolerance) other.weld_tolerance = -1.0;
+  const TopologyReport q = diagnose_surface(soup, other);
+  if (q.boundary_loops == r.boundary_loops && q.closed == r.closed && q.genus == r.genus) return r;
+  const std::string says = std::to_string(q.boundary_loops) + (q.boundary_loops == 1 ? " boundary loop, " : " boundary loops, ") +
+                           (q.closed ? "closed" : "not closed") + (q.genus ? ", genus " + std::to_string(*q.genus) : "");
+  if (options.weld_tolerance)
+    r.problems.push_back("unwelded, as the file has it: " + says);
+  else
+    r.problems.push_back("welded as a simulation welds it (the default tolerance): " + says + ", " +
+                         std::to_string(q.welded_vertices) + " vertices merged");
+  return r;
+}
+
 TopologyReport diagnose_surface(const PolygonSoup& soup, const BuildOptions& options) {
   Prepared p = prepare(soup, options);
   if (!p.orientation.orientable) {

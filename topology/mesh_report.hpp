@@ -36,5 +36,9 @@ struct BuildOptions {
 
 /// The report alone; unlike build_surface it also describes non-orientable soups.
 TopologyReport diagnose_surface(const PolygonSoup& soup, const BuildOptions& options = {});
+/// The same, with a note when the other choice of welding (none, against the default
+/// tolerance a simulation welds an imported surface with) has other boundary loops, closure or
+/// genus: a report of a file is then never at odds with what a simulation of it builds.
+TopologyReport diagnose_with_weld_note(const PolygonSoup& soup, const BuildOptions& options = {});
 
 }  // namespace malha

@@ -1,4 +1,5 @@
-// `malha inspect FILE`: the topology report of a mesh file.
+// `malha inspect FILE`: the topology report of a mesh file, welded as `malha simulate` welds an
+// imported surface unless --no-weld; where welding changes the topology, both are said.
 #include <charconv>
 #include <cmath>
 #include <iostream>
@@ -16,7 +17,8 @@ namespace {
 
 struct InspectOptions {
   std::string file;
-  std::optional<std::string> weld;  // not given: no welding; "auto": relative default; else absolute tolerance
+  std::string weld = "auto";  // "auto": relative default (simulate's); else an absolute tolerance
+  bool no_weld = false;
   bool json = false;
 };
 
@@ -45,18 +47,18 @@ void print_human(const std::string& file, const TopologyReport& r) {
 
 BuildOptions build_options(const InspectOptions& o) {
   BuildOptions b;
-  if (!o.weld) return b;
-  if (*o.weld == "auto") {
+  if (o.no_weld) return b;
+  if (o.weld == "auto") {
     b.weld_tolerance = -1.0;
     return b;
   }
   // A decimal number, nothing else: no empty string, no hexadecimal (0x10), no trailing text.
   double tol = 0;
-  const char* first = o.weld->data();
-  const char* last = first + o.weld->size();
+  const char* first = o.weld.data();
+  const char* last = first + o.weld.size();
   const auto [p, ec] = std::from_chars(first, last, tol);
-  if (o.weld->empty() || ec != std::errc() || p != last || !std::isfinite(tol) || tol < 0)
-    throw Error("--weld: " + quote_token(*o.weld) + " is not 'auto' or a decimal tolerance >= 0");
+  if (o.weld.empty() || ec != std::errc() || p != last || !std::isfinite(tol) || tol < 0)
+    throw Error("--weld: " + quote_token(o.weld) + " is not 'auto' or a decimal tolerance >= 0");
   b.weld_tolerance = tol;
   return b;
 }
@@ -70,15 +72,17 @@ Command add_inspect_command(CLI::App& app) {
                  "components, Euler characteristic, genus, and what import had to repair.");
   sub->add_option("FILE", opts->file, "mesh file (.off or .obj)")->required();
   sub->add_option("--weld", opts->weld,
-                  "merge vertices closer than TOLERANCE first (an absolute distance, or 'auto'\n"
-                  "for 1e-6 of the bounding-box diagonal); closes duplicated UV seams")
+                  "merge vertices closer than TOLERANCE first (an absolute distance, or 'auto', the\n"
+                  "default and what simulate does: 1e-6 of the bounding-box diagonal); closes duplicated\n"
+                  "UV seams")
       ->type_name("TOLERANCE");
+  sub->add_flag("--no-weld", opts->no_weld, "report the file's own vertices, unwelded");
   sub->add_flag("--json", opts->json, "print one JSON object instead of the table");
   sub->footer("Exit status: 0 on success, 2 for a malformed file or bad option (message on stderr).");
   return {sub, [opts]() {
             const BuildOptions b = build_options(*opts);
             const PolygonSoup soup = io::read_mesh(opts->file);
-            const TopologyReport r = diagnose_surface(soup, b);
+            const TopologyReport r = diagnose_with_weld_note(soup, b);
             if (opts->json)
               std::cout << io::format_topology_report(r) << "\n";
             else

@@ -309,7 +309,7 @@ PYBIND11_MODULE(_malha, m) {
      py::arg("path"), py::arg("positions"), py::arg("faces"), py::arg("uv") = py::none(), py::arg("face_uv") = py::none(),
      "Writes OFF or OBJ (by extension; OBJ keeps uv) with round-trip precision, atomically.");
   m.def("topology_report_json", [](const py::object& positions, const py::object& faces, const py::object& weld) {
-    return io::format_topology_report(diagnose_surface(soup_from(positions, faces), weld_options(weld)));
+    return io::format_topology_report(diagnose_with_weld_note(soup_from(positions, faces), weld_options(weld)));
   }, py::arg("positions"), py::arg("faces"), py::arg("weld") = py::none());
   m.def("run_scene", [](const std::optional<std::string>& scene, const std::optional<std::string>& out,
                         const std::optional<std::string>& resume, std::optional<long> steps, std::optional<long> every,

@@ -38,11 +38,12 @@ def test_mixed_faces_come_back_as_a_list(tmp_path):
     assert [list(f) for f in f2] == faces
 
 
-@pytest.mark.parametrize("name,weld", [("cube.off", None), ("torus.off", None), ("mobius.off", None),
-                                       ("uv_sphere_seams.obj", "auto"), ("meshes/genus2.off", None)])
+@pytest.mark.parametrize("name,weld", [("cube.off", None), ("torus.off", "auto"), ("mobius.off", None),
+                                       ("uv_sphere_seams.obj", "auto"), ("uv_sphere_seams.obj", None),
+                                       ("meshes/genus2.off", "auto")])
 def test_topology_report_equals_inspect(name, weld):
     path = os.path.join(DATA, name)
-    args = [EXE, "inspect", path, "--json"] + (["--weld", weld] if weld else [])
+    args = [EXE, "inspect", path, "--json"] + (["--weld", weld] if weld else ["--no-weld"])
     expected = json.loads(subprocess.run(args, check=True, capture_output=True, text=True).stdout)
     assert malha.inspect(path, weld=weld) == expected
 

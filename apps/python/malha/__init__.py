@@ -26,13 +26,15 @@ __all__ = ["Error", "InputError", "OptionError", "TopologyError", "SolverError",
 
 
 def topology_report(positions, faces, weld=None):
-    """The topology report of a surface as a dict (what `malha inspect --json` prints).
+    """The topology report of a surface as a dict (what `malha inspect --json` prints), with a
+    note when the other choice of welding changes its boundary loops, closure or genus.
     weld: None (no welding), "auto" (1e-6 of the bounding-box diagonal) or a tolerance."""
     from ._malha import topology_report_json
     return _json.loads(topology_report_json(positions, faces, weld))
 
 
-def inspect(path, weld=None):
-    """The topology report of an OFF or OBJ file, as `malha inspect PATH --json`."""
+def inspect(path, weld="auto"):
+    """The topology report of an OFF or OBJ file, as `malha inspect PATH --json` (welded as a
+    simulation welds it, unless weld=None: `--no-weld`)."""
     positions, faces = read_mesh(path)
     return topology_report(positions, faces, weld)
