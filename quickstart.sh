@@ -7,23 +7,28 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 
-# libomp-14-dev: clang's OpenMP runtime (the sanitizer build's kernels run threaded as the
-# release build's do). libopenblas0-pthread: Debian's alternatives then give CHOLMOD an optimized BLAS in place of
-# the reference one (the measured speeds assume it). python3-meshio: the tests read the
-# ParaView frames back with a real reader. libjs-three and chromium: `malha view` inlines
-# three.js, `malha render` and the viewer's tests draw through headless Chromium
-# (python3-pil reads the pictures back). python3-matplotlib draws a sweep's charts; parallel
-# (GNU parallel) is the launcher the tests run a sweep's manifest with. pkgconf: the installed
-# package's test builds a program from malha.pc. pybind11-dev, python3-pybind11, python3-dev and
-# python3-pytest: the Python package and its tests. zlib1g-dev: compressed ParaView frames.
-packages=(build-essential cmake libeigen3-dev libcgal-dev libsuitesparse-dev zlib1g-dev libgtest-dev
-          libbenchmark-dev libcli11-dev nlohmann-json3-dev clang libclang-rt-14-dev libomp-14-dev libopenblas0-pthread pkgconf
-          python3-meshio python3-numpy libjs-three chromium python3-pil python3-matplotlib parallel
-          pybind11-dev python3-pybind11 python3-pytest python3-dev)
+# The demo builds the program and runs one scene: a compiler, CMake and the libraries it links
+# (Eigen, CGAL, SuiteSparse, zlib for compressed ParaView frames, CLI11, nlohmann-json), and
+# libopenblas0-pthread: Debian's alternatives then give CHOLMOD an optimized BLAS in place of the
+# reference one (the measured speeds assume it).
+demo_packages=(build-essential cmake libeigen3-dev libcgal-dev libsuitesparse-dev zlib1g-dev libcli11-dev
+               nlohmann-json3-dev libopenblas0-pthread)
+# The tests add: GoogleTest and Google Benchmark; clang, its sanitizer and libFuzzer runtime and
+# libomp-14-dev (the sanitizer build's kernels run threaded as the release build's do);
+# python3-meshio (the tests read the ParaView frames back with a real reader); libjs-three and
+# chromium (`malha view` inlines three.js, `malha render` and the viewer's tests draw through
+# headless Chromium; python3-pil reads the pictures back); python3-matplotlib (a sweep's charts);
+# parallel (GNU parallel, the launcher the tests run a sweep's manifest with); pkgconf (the
+# installed package's test builds a program from malha.pc); pybind11-dev, python3-pybind11,
+# python3-dev and python3-pytest (the Python package and its tests).
+test_packages=("${demo_packages[@]}" libgtest-dev libbenchmark-dev clang libclang-rt-14-dev libomp-14-dev pkgconf
+               python3-meshio python3-numpy libjs-three chromium python3-pil python3-matplotlib parallel
+               pybind11-dev python3-pybind11 python3-pytest python3-dev)
 
+# install_missing PACKAGE...: apt-get installs those not installed yet.
 install_missing() {
   local missing=()
-  for p in "${packages[@]}"; do
+  for p in "$@"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
   if [ ${#missing[@]} -gt 0 ]; then
@@ -59,12 +64,12 @@ checkpoint_corpus() {
 
 case "${1:-}" in
   demo)
-    install_missing
+    install_missing "${demo_packages[@]}"
     build -DMALHA_BUILD_TESTS=OFF -DMALHA_BUILD_BENCHMARKS=OFF
     ./build/malha simulate data/scenes/figure4_sphere_stays_closed.json --out out/figure4 --overwrite
     ;;
   test)
-    install_missing
+    install_missing "${test_packages[@]}"
     build -DMALHA_WERROR=ON -DMALHA_BUILD_TESTS=ON -DMALHA_BUILD_BENCHMARKS=ON
     ctest --test-dir build --output-on-failure -j "$(nproc)"
     # The same suite under AddressSanitizer and UBSan, with clang so that the readers' libFuzzer
