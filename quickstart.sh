@@ -20,8 +20,9 @@ demo_packages=(build-essential cmake libeigen3-dev libcgal-dev libsuitesparse-de
 # headless Chromium; python3-pil reads the pictures back); python3-matplotlib (a sweep's charts);
 # parallel (GNU parallel, the launcher the tests run a sweep's manifest with); pkgconf (the
 # installed package's test builds a program from malha.pc); pybind11-dev, python3-pybind11,
-# python3-dev and python3-pytest (the Python package and its tests).
-test_packages=("${demo_packages[@]}" libgtest-dev libbenchmark-dev clang libclang-rt-14-dev libomp-14-dev pkgconf
+# python3-dev and python3-pytest (the Python package and its tests); strace (the test that
+# frames and logs are fsynced).
+test_packages=("${demo_packages[@]}" libgtest-dev libbenchmark-dev clang libclang-rt-14-dev libomp-14-dev pkgconf strace
                python3-meshio python3-numpy libjs-three chromium python3-pil python3-matplotlib parallel
                pybind11-dev python3-pybind11 python3-pytest python3-dev)
 

@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
@@ -379,6 +380,33 @@ std::string format_obj(const PolygonSoup& soup) {
   return out;
 }
 
+namespace {
+std::atomic<bool> g_durable{true};
+
+// fsync, retried on EINTR; false with errno set on failure.
+bool sync_fd(int fd) {
+  int r;
+  do {
+    r = ::fsync(fd);
+  } while (r != 0 && errno == EINTR);
+  return r == 0;
+}
+
+// The directory holding `path`, synced so that a rename into it survives a power loss.
+void sync_directory_of(const std::string& path) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  const int fd = ::open(parent.empty() ? "." : parent.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) throw Error(path + ": cannot sync its directory: " + std::strerror(errno));
+  const bool ok = sync_fd(fd);
+  const int saved = errno;
+  ::close(fd);
+  if (!ok) throw Error(path + ": cannot sync its directory: " + std::strerror(saved));
+}
+}  // namespace
+
+void set_durable_writes(bool on) { g_durable = on; }
+bool durable_writes() { return g_durable; }
+
 void write_file_atomically(const std::string& path, const std::string& text) {
   // A temporary of our own in the destination's directory, created exclusively under a unique
   // name (mkstemps: O_CREAT | O_EXCL, so nothing planted there, a symlink included, is ever
@@ -409,7 +437,13 @@ void write_file_atomically(const std::string& path, const std::string& text) {
     ::umask(m);
     return m;
   }();
-  if (::fchmod(fd, 0666 & ~mask) != 0 || ::close(fd) != 0) {
+  if (::fchmod(fd, 0666 & ~mask) != 0 || (g_durable && !sync_fd(fd))) {
+    const std::string why = std::strerror(errno);
+    ::close(fd);
+    std::remove(tmp.c_str());
+    throw Error(path + ": write failed: " + why);
+  }
+  if (::close(fd) != 0) {
     std::remove(tmp.c_str());
     throw Error(path + ": write failed: " + std::strerror(errno));
   }
@@ -418,6 +452,7 @@ void write_file_atomically(const std::string& path, const std::string& text) {
     std::remove(tmp.c_str());
     throw Error(path + ": cannot replace: " + why);
   }
+  if (g_durable) sync_directory_of(path);
 }
 
 void append_to_file(const std::string& path, const std::string& text) {
@@ -427,7 +462,11 @@ void append_to_file(const std::string& path, const std::string& text) {
   do {
     n = ::write(fd, text.data(), text.size());
   } while (n < 0 && errno == EINTR);
-  const int saved = errno;
+  int saved = errno;
+  if (n == static_cast<ssize_t>(text.size()) && g_durable && !sync_fd(fd)) {
+    saved = errno;
+    n = -1;
+  }
   ::close(fd);
   if (n != static_cast<ssize_t>(text.size())) throw Error(path + ": write failed: " + std::strerror(saved));
 }

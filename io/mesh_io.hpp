@@ -44,12 +44,19 @@ std::string format_obj(const PolygonSoup& soup);
 
 /// Writes text to `path` through a temporary file and an atomic rename. The temporary,
 /// `PATH.XXXXXX.tmp-malha` beside the destination, is created exclusively under a unique name,
-/// so nothing already at any name (a planted symlink) is opened. Throws Error.
+/// so nothing already at any name (a planted symlink) is opened. With durable writes (the
+/// default) the temporary is fsynced before the rename and the directory after it, so that
+/// after a power loss the file is the old one or the new one, whole. Throws Error.
 void write_file_atomically(const std::string& path, const std::string& text);
 
 /// Appends `text` to `path` (created if missing, never through a symlink) in one write, so a
-/// killed process leaves every earlier line whole. Throws Error.
+/// killed process leaves every earlier line whole; fsynced with durable writes. Throws Error.
 void append_to_file(const std::string& path, const std::string& text);
+
+/// Whether the two writes above reach the disk before they return (fsync): on by default, off
+/// for scratch runs (`malha simulate --no-fsync`). Process-wide.
+void set_durable_writes(bool on);
+bool durable_writes();
 
 /// Reads a whole file; throws InputError for a missing, unreadable or directory path.
 std::string read_file(const std::string& path);

@@ -140,6 +140,9 @@ foreach(case setup_failure user_files no_manifest planted_tmp killed_tmp lock si
   add_test(NAME cli.run_directory_${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_directory.sh ${case}
     $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/run_directory)
 endforeach()
+# Frames, logs and summaries reach the disk before they count (strace), unless --no-fsync.
+add_test(NAME cli.durable_writes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/durable.sh
+  $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/durable)
 # ParaView frames through a real reader (Debian's python3-meshio).
 add_test(NAME cli.vtu_roundtrip COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/vtu_roundtrip.py
   $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/vtu_roundtrip)

@@ -7,6 +7,7 @@
 
 #include "apps/malha/commands.hpp"
 #include "apps/malha/progress.hpp"
+#include "malha/io/mesh_io.hpp"
 #include "malha/io/scene_run.hpp"
 #include "malha/solver/parallel.hpp"
 
@@ -17,7 +18,7 @@ namespace {
 struct SimulateOptions {
   io::RunOptions run;  // what the library's run takes; the rest is the program's own
   int threads = 1;
-  bool quiet = false, progress = false;
+  bool quiet = false, progress = false, no_fsync = false;
 };
 
 // SIGINT and SIGTERM end a run at once, back at the start of the step in progress: that
@@ -34,6 +35,7 @@ int run(const SimulateOptions& o) {
   // The kernels' results do not depend on the thread count (solver/parallel.hpp): a resumed
   // run may take another.
   set_threads(o.threads);
+  io::set_durable_writes(!o.no_fsync);
   io::SceneRun scene_run(o.run);
   // Runs of more than 2 s say how far they have got (--progress: from the start).
   Progress progress(!o.quiet, o.progress ? 0.0 : 2.0, scene_run.first_step(), scene_run.steps_requested());
@@ -95,6 +97,9 @@ Command add_simulate_command(CLI::App& app) {
       ->check(CLI::Range(1, 1024));
   sub->add_flag("--overwrite", o->run.overwrite,
                 "replace an earlier run in DIR: exactly the files its manifest lists (a user's files stay)");
+  sub->add_flag("--no-fsync", o->no_fsync,
+                "do not wait for frames, logs, summary and checkpoints to reach the disk (a scratch run: after a\n"
+                "power loss its last files may be lost or empty)");
   sub->add_flag("--quiet", o->quiet, "print nothing on success, and no progress");
   sub->add_flag("--progress", o->progress,
                 "show progress from the start (otherwise once a run has taken 2 s): one updating line on a terminal, "
