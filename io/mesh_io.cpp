@@ -46,7 +46,14 @@ class LineReader {
         while (i < line.size() && is_space(line[i])) ++i;
         std::size_t j = i;
         while (j < line.size() && !is_space(line[j])) ++j;
-        if (j > i) tokens_.push_back(line.substr(i, j - i));
+        if (j > i) {
+          // Bounded by what a line can mean, not by its length: a file of one 1 GB line would
+          // otherwise cost 16 bytes per token before anything is checked.
+          if (tokens_.size() == kMaxTokens)
+            fail("more than " + std::to_string(kMaxTokens) +
+                 " fields on one line (a vertex or polygon per line, as OFF and OBJ have them)");
+          tokens_.push_back(line.substr(i, j - i));
+        }
         i = j;
       }
       if (!tokens_.empty()) return true;
@@ -87,6 +94,7 @@ class LineReader {
 
  private:
   static bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+  static constexpr std::size_t kMaxTokens = std::size_t(1) << 20;
   const std::string& text_;
   std::string name_;
   std::size_t pos_ = 0;

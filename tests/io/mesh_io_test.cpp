@@ -114,6 +114,25 @@ INSTANTIATE_TEST_SUITE_P(
       return n;
     });
 
+// A file of one enormous line is refused by its field count, before its fields take memory
+// in proportion to the line (a 1 GB one-line OFF once needed more than 14 GB).
+TEST(MeshIO, OneLineWithMillionsOfFieldsIsRefusedByItsFieldCount) {
+  std::string line;
+  for (int i = 0; i < (1 << 20) + 1; ++i) line += "0 ";
+  for (const auto& [text, name] : {std::pair{"OFF\n3 1 0\n" + line + "\n", std::string("one_line.off")},
+                                   std::pair{"v 0 0 0\nf " + line + "\n", std::string("one_line.obj")}}) {
+    try {
+      (void)(name.back() == 'f' ? parse_off(text, name) : parse_obj(text, name));
+      ADD_FAILURE() << name << " was read";
+    } catch (const InputError& e) {
+      const int line_no = name.back() == 'f' ? 3 : 2;
+      EXPECT_EQ(std::string(e.what()), name + ":" + std::to_string(line_no) +
+                                           ": more than 1048576 fields on one line (a vertex or polygon per line, as OFF "
+                                           "and OBJ have them)");
+    }
+  }
+}
+
 TEST(MeshIO, DirectoryAndMissingPathAndUnknownExtension) {
   EXPECT_THROW(read_mesh(data("")), InputError);  // the data directory itself
   try {
