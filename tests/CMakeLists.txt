@@ -101,6 +101,14 @@ add_test(NAME cli.generate_uv_sphere COMMAND ${EXPECT} 0 "uv_sphere.obj: 115 ver
 add_test(NAME cli.generate_refuses_an_existing_file COMMAND ${EXPECT} 2 "uv_sphere.obj: exists \\(pass --overwrite"
   $<TARGET_FILE:malha> generate sphere --rows 9 --cols 12 --out ${GENOUT}/uv_sphere.obj)
 set_tests_properties(cli.generate_refuses_an_existing_file PROPERTIES DEPENDS cli.generate_uv_sphere)
+# A dangling symlink at --out is something there: refused, and the link stays.
+add_test(NAME cli.generate_refuses_a_dangling_symlink COMMAND ${EXPECT} 2 "dangling.obj: exists \\(pass --overwrite"
+  sh -c "mkdir -p \"$2\" && rm -f \"$2/dangling.obj\" && ln -s /nonexistent/x.obj \"$2/dangling.obj\" &&
+         { \"$1\" generate plane --out \"$2/dangling.obj\"; rc=$?; [ -L \"$2/dangling.obj\" ] || exit 9; exit $rc; }"
+  sh $<TARGET_FILE:malha> ${GENOUT})
+# The memory a generated mesh needs is checked before it is generated (the process's limits).
+add_test(NAME cli.generate_over_the_memory_limit_exits_2 COMMAND ${EXPECT} 2 "plane of about 2.63e\\+05 vertices needs about 0.2 GB"
+  env MALHA_MAX_MEMORY_BYTES=100000000 $<TARGET_FILE:malha> generate plane --rows 512 --cols 512 --out ${GENOUT}/big.obj)
 add_test(NAME cli.generate_off_with_vt_exits_2 COMMAND ${EXPECT} 2 "OFF has no texture coordinates"
   $<TARGET_FILE:malha> generate torus --out ${GENOUT}/torus.off)
 add_test(NAME cli.generate_bad_kind_exits_2 COMMAND ${EXPECT} 2 "KIND: cube not in"

@@ -7,6 +7,7 @@
 
 #include "apps/malha/commands.hpp"
 #include "malha/io/mesh_io.hpp"
+#include "malha/solver/memory_limit.hpp"
 #include "malha/topology/error.hpp"
 #include "malha/topology/mesh_generators.hpp"
 #include "malha/topology/surface.hpp"
@@ -40,6 +41,26 @@ void check(const GenerateOptions& o) {
       std::snprintf(text, sizeof text, "%g", value);
       throw Error(std::string(name) + ": " + text + " is not a length in [1e-6, 1e6]");
     }
+}
+
+// Generating, welding and checking a mesh peaks at about 650 bytes per vertex (measured: 490 to
+// 630 for planes from 512^2 to 2048^2, 600 for the irregular sphere, 430 for the quad sphere),
+// checked before anything is generated against what the process may use.
+void check_memory(const GenerateOptions& o) {
+  const double l = o.level;
+  const double vertices = is_grid_kind(o.kind)        ? (o.rows + 1.0) * (o.cols + 1.0)
+                          : o.kind == "irregular_sphere" ? 1.31 * l * l + 2
+                          : o.kind == "genus2"           ? 50 * l * l
+                                                         : 6 * l * l + 2;
+  const double needed = 650 * vertices + 30e6, limit = memory_limit();
+  if (needed > limit) {
+    char what[256];
+    std::snprintf(what, sizeof what,
+                  "%s of about %.3g vertices needs about %.2g GB to generate and check, more than the %.2g GB this process may "
+                  "use (the least of MemAvailable, its cgroup's limit, RLIMIT_AS and MALHA_MAX_MEMORY_BYTES)",
+                  o.kind.c_str(), vertices, needed / 1e9, limit / 1e9);
+    throw Error(what);
+  }
 }
 
 PolygonSoup generate(const GenerateOptions& o) {
@@ -93,11 +114,13 @@ Command add_generate_command(CLI::App& app) {
             const io::MeshFormat format = io::format_from_path(o->out);
             if (format == io::MeshFormat::off && is_grid_kind(o->kind) && !o->no_uv)
               throw Error("--out " + o->out + ": OFF has no texture coordinates; write .obj, or pass --no-uv");
+            // Anything at the name, a dangling symlink included, is there: replaced only when asked.
             std::error_code ec;
-            const bool exists = std::filesystem::exists(o->out, ec);
-            if (ec) throw Error("--out " + o->out + ": " + ec.message());
+            const bool exists = std::filesystem::exists(std::filesystem::symlink_status(o->out, ec));
+            if (ec && ec != std::errc::no_such_file_or_directory) throw Error("--out " + o->out + ": " + ec.message());
             if (exists && !o->overwrite) throw Error("--out " + o->out + ": exists (pass --overwrite to replace it)");
             check(*o);
+            check_memory(*o);
             const PolygonSoup soup = generate(*o);
             // The mesh is checked as a simulation would build it before anything is written.
             BuildOptions b;
