@@ -10,6 +10,26 @@ namespace {
 struct TooDeep {};
 }  // namespace
 
+bool valid_utf8(const std::string& text) {
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  const auto* end = p + text.size();
+  while (p < end) {
+    const unsigned char c = *p;
+    // The sequence length and the least code point it may encode (no overlong forms).
+    const int n = c < 0x80 ? 1 : (c >> 5) == 6 ? 2 : (c >> 4) == 14 ? 3 : (c >> 3) == 30 ? 4 : 0;
+    if (n == 0 || end - p < n) return false;
+    unsigned long code = n == 1 ? c : c & (0x7f >> n);
+    for (int k = 1; k < n; ++k) {
+      if ((p[k] >> 6) != 2) return false;
+      code = (code << 6) | (p[k] & 0x3f);
+    }
+    const unsigned long least[] = {0, 0, 0x80, 0x800, 0x10000};
+    if (code < least[n] || code > 0x10ffff || (code >= 0xd800 && code <= 0xdfff)) return false;
+    p += n;
+  }
+  return true;
+}
+
 json parse_json(const std::string& text, const std::string& file) {
   try {
     // The callback sees every value's depth as it is read, before anything deeper is built.

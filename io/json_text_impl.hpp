@@ -15,6 +15,10 @@ namespace malha::io {
 /// Deeper nesting is refused: what Malha writes nests at most five levels.
 constexpr int kMaxJsonDepth = 64;
 
+/// Whether `text` is well-formed UTF-8 (what a JSON string can hold: a path that is not cannot
+/// be recorded in a summary or checkpoint, and is refused before a run starts).
+bool valid_utf8(const std::string& text);
+
 /// Parses `text` read from `file`. Throws InputError naming the file and the line of a syntax
 /// error ("JSON syntax error ..."), or nesting deeper than kMaxJsonDepth.
 nlohmann::json parse_json(const std::string& text, const std::string& file);

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "malha/io/checkpoint.hpp"
+#include "malha/io/json_text_impl.hpp"
 #include "malha/io/version.hpp"
 #include "malha/io/csv_log.hpp"
 #include "malha/io/mesh_io.hpp"
@@ -188,6 +189,10 @@ void SceneRun::Impl::read_scene() {
   scene_file = resumed ? resumed->scene_file : fs::absolute(o.scene).lexically_normal().string();
   scene_text = resumed ? resumed->scene_text : read_file(o.scene);  // read once
   scene = parse_scene(scene_text, scene_file);
+  // The run's JSON files record these paths: refused up front when JSON cannot hold them.
+  if (!valid_utf8(scene_file)) throw InputError(quote_token(scene_file), 0, "the scene's path is not valid UTF-8; rename it");
+  for (const InputFile& input : scene.inputs)
+    if (!valid_utf8(input.path)) throw InputError(scene_file, 0, quote_token(input.path) + ": a path that is not valid UTF-8; rename it");
   if (resumed) check_inputs(*resumed, scene.inputs, (fs::path(out) / "checkpoint.json").string());
   if (resumed) {
     scene.problem.dt = resumed->dt;

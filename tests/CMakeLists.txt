@@ -101,6 +101,11 @@ add_test(NAME cli.generate_uv_sphere COMMAND ${EXPECT} 0 "uv_sphere.obj: 115 ver
 add_test(NAME cli.generate_refuses_an_existing_file COMMAND ${EXPECT} 2 "uv_sphere.obj: exists \\(pass --overwrite"
   $<TARGET_FILE:malha> generate sphere --rows 9 --cols 12 --out ${GENOUT}/uv_sphere.obj)
 set_tests_properties(cli.generate_refuses_an_existing_file PROPERTIES DEPENDS cli.generate_uv_sphere)
+# A scene whose path is not UTF-8 (a summary cannot record it) is refused before DIR is made.
+add_test(NAME cli.simulate_non_utf8_scene_path_exits_2 COMMAND ${EXPECT} 2 "the scene's path is not valid UTF-8"
+  sh -c "mkdir -p \"$3\" && bad=\"$3/$(printf 'scene\\377')\" && cp \"$2\" \"$bad.json\" && rm -rf \"$3/out\" &&
+         { \"$1\" simulate \"$bad.json\" --out \"$3/out\"; rc=$?; [ ! -e \"$3/out\" ] || exit 9; exit $rc; }"
+  sh $<TARGET_FILE:malha> ${SCENES}/figure1_two_fixed_points.json ${SIMOUT}/utf8)
 # A dangling symlink at --out is something there: refused, and the link stays.
 add_test(NAME cli.generate_refuses_a_dangling_symlink COMMAND ${EXPECT} 2 "dangling.obj: exists \\(pass --overwrite"
   sh -c "mkdir -p \"$2\" && rm -f \"$2/dangling.obj\" && ln -s /nonexistent/x.obj \"$2/dangling.obj\" &&
