@@ -6,6 +6,7 @@
 
 #include "malha/io/json_text_impl.hpp"
 #include "malha/io/mesh_io.hpp"
+#include "malha/io/version.hpp"
 
 namespace malha::io {
 
@@ -64,6 +65,7 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
   for (const InputFile& in : c.inputs) inputs.push_back({{"file", in.path}, {"hash", in.hash}});
   const json j = {
       {"malha_checkpoint", 3},
+      {"malha_version", version()},
       {"scene_file", c.scene_file},
       {"scene_text", c.scene_text},
       {"inputs", inputs},
@@ -122,6 +124,7 @@ Checkpoint parse_checkpoint(const std::string& text, const std::string& path) {
   if (!j.is_object() || f.integer("malha_checkpoint", 0, 1000) != 3)
     throw InputError(path, 0, "not a checkpoint this version of malha wrote");
   Checkpoint c;
+  c.malha_version = f.string("malha_version");
   c.scene_file = f.string("scene_file");
   c.scene_text = f.string("scene_text");
   if (!f.at("inputs").is_array() || f.at("inputs").size() > 10000) f.fail("inputs", "expected an array of {file, hash}");

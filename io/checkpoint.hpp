@@ -12,6 +12,7 @@
 namespace malha::io {
 
 struct Checkpoint {
+  std::string malha_version;  ///< the program that wrote it (version()); a resume needs the same
   std::string scene_file, scene_text;
   /// The files the scene read when the run started, with their contents' hashes.
   std::vector<InputFile> inputs;

@@ -181,7 +181,12 @@ void SceneRun::Impl::read_scene() {
     if (!o.scene.empty() || !o.out.empty() || o.dt != -1 || o.every > 0 || o.overwrite)
       throw Error("--resume DIR continues the run in DIR as it was started: give no SCENE, --out, --dt, --every or --overwrite");
     out = o.resume;
-    resumed = read_checkpoint((fs::path(out) / "checkpoint.json").string());
+    const std::string file = (fs::path(out) / "checkpoint.json").string();
+    resumed = read_checkpoint(file);
+    // Bit for bit only with the program that began the run.
+    if (resumed->malha_version != version())
+      throw InputError(file, 0, "malha_version: written by malha " + quote_token(resumed->malha_version) + ", this is " +
+                                    version() + ": finish the run with the program that began it, or start it again");
   } else if (o.scene.empty() || o.out.empty()) {
     throw Error("give SCENE and --out DIR (or --resume DIR)");
   }

@@ -13,7 +13,7 @@
 #                  gives frames and logs bit-identical to an uninterrupted run's; a second
 #                  signal ends the run at once, leaving any checkpoint whole
 #   inputs         a resume works from another working directory, and is refused once the mesh
-#                  changed since the run started
+#                  changed since the run started, or with another program version's checkpoint
 #   resume         runs stopped at several steps and resumed give frames and energy log
 #                  bit-identical to an uninterrupted run's
 #   resume_self_contact  the same for a sphere crushed by a plate into contact with itself
@@ -197,6 +197,11 @@ JSON
     out=$(run --resume "$work/r2" --steps 20 2>&1); rc=$?
     [ $rc -eq 2 ] || fail "resume over a changed mesh: expected exit 2, got $rc: $out"
     grep -q "mesh.obj changed since the run started" <<<"$out" || fail "message: $out"
+    # Another program's checkpoint (its version edited): refused, naming both versions.
+    sed -i 's/"malha_version":"[^"]*"/"malha_version":"0.0.9"/' "$work/r/checkpoint.json"
+    out=$(run --resume "$work/r" --steps 30 2>&1); rc=$?
+    [ $rc -eq 2 ] || fail "resume with another version's checkpoint: expected exit 2, got $rc: $out"
+    grep -q "malha_version: written by malha '0.0.9', this is" <<<"$out" || fail "message: $out"
     ;;
   *) fail "unknown case" ;;
 esac
