@@ -128,20 +128,35 @@ io::VtkFrame FrameFields::at(const State& s, const PolygonSoup& frame, const Col
   return out;
 }
 
-ParaViewOutput::ParaViewOutput(const Problem& problem, RunDirectory& dir, long resumed_frames, VtkEncoding encoding)
-    : fields_(problem), dir_(dir), encoding_(encoding) {
-  if (resumed_frames < 0) return;
-  const std::string pvd = dir_.file("frames.pvd");
+namespace {
+
+// A series' entries as this class writes them (one DataSet line each), the first `count` of them;
+// Error when it lists fewer.
+std::vector<std::pair<double, std::string>> read_series(const std::string& pvd, long count) {
   if (!std::filesystem::exists(pvd)) throw Error(pvd + ": missing; the run being resumed wrote ParaView frames");
-  // Our own format: one DataSet line per frame.
   const std::string text = io::read_file(pvd);
   const std::regex entry("timestep=\"([^\"]+)\" part=\"0\" file=\"([^\"]+)\"");
+  std::vector<std::pair<double, std::string>> out;
   for (auto it = std::sregex_iterator(text.begin(), text.end(), entry); it != std::sregex_iterator(); ++it) {
-    if (static_cast<long>(entries_.size()) == resumed_frames) break;
-    entries_.emplace_back(std::stod((*it)[1].str()), (*it)[2].str());
+    if (static_cast<long>(out.size()) == count) break;
+    out.emplace_back(std::stod((*it)[1].str()), (*it)[2].str());
   }
-  if (static_cast<long>(entries_.size()) != resumed_frames)
-    throw Error(pvd + ": lists " + std::to_string(entries_.size()) + " frames, the checkpoint " + std::to_string(resumed_frames));
+  if (static_cast<long>(out.size()) != count)
+    throw Error(pvd + ": lists " + std::to_string(out.size()) + " frames, the checkpoint " + std::to_string(count));
+  return out;
+}
+
+}  // namespace
+
+ParaViewOutput::ParaViewOutput(const Problem& problem, RunDirectory& dir, long resumed_frames, VtkEncoding encoding)
+    : fields_(problem), dir_(dir), encoding_(encoding) {
+  for (const Obstacle& o : problem.obstacles) {
+    obstacle_samples_.push_back(o.drawing_samples(20000));
+    obstacles_move_ = obstacles_move_ || o.moves();
+  }
+  if (resumed_frames < 0) return;
+  entries_ = read_series(dir_.file("frames.pvd"), resumed_frames);
+  if (!obstacle_samples_.empty()) obstacle_entries_ = read_series(dir_.file("obstacles.pvd"), resumed_frames);
 }
 
 void ParaViewOutput::write(long index, const State& s, const PolygonSoup& frame, const Collisions& collisions) {
@@ -152,6 +167,41 @@ void ParaViewOutput::write(long index, const State& s, const PolygonSoup& frame,
   while (!entries_.empty() && entries_.size() > static_cast<std::size_t>(index)) entries_.pop_back();
   entries_.emplace_back(s.t, name);
   io::write_file_atomically(dir_.file("frames.pvd"), io::format_pvd(entries_));
+  if (!obstacle_samples_.empty()) write_obstacles(index, s.t);
+}
+
+// The obstacles at frame `index` (time t): static ones once, in one file every entry names.
+void ParaViewOutput::write_obstacles(long index, double t) {
+  char name[32];
+  std::snprintf(name, sizeof name, obstacles_move_ ? "obstacles_%05ld.vtu" : "obstacles.vtu", index);
+  if (obstacles_move_ || index == 0 || !std::filesystem::exists(dir_.file(name))) {
+    const std::vector<Obstacle>& obstacles = fields_.problem().obstacles;
+    PolygonSoup points;
+    VtkField which{"obstacle", 1, {}};
+    std::vector<Eigen::RowVector3d> world;
+    for (std::size_t k = 0; k < obstacles.size(); ++k) {
+      const Eigen::Matrix<double, 3, 4> pose = obstacles[k].pose(t);
+      const Points& P = obstacle_samples_[k];
+      for (Eigen::Index i = 0; i < P.rows(); ++i) {
+        world.push_back((pose.leftCols<3>() * P.row(i).transpose() + pose.col(3)).transpose());
+        which.values.push_back(static_cast<double>(k));
+      }
+    }
+    points.positions.resize(static_cast<Eigen::Index>(world.size()), 3);
+    for (std::size_t i = 0; i < world.size(); ++i) {
+      points.positions.row(static_cast<Eigen::Index>(i)) = world[i];
+      points.face_vertices.push_back(static_cast<std::uint32_t>(i));
+      points.face_start.push_back(static_cast<std::uint32_t>(i + 1));
+    }
+    io::VtkFrame frame;
+    frame.surface = &points;
+    frame.time = t;
+    frame.point_fields = {std::move(which)};
+    io::write_file_atomically(dir_.file(name), io::format_vtu(frame, encoding_));
+  }
+  while (!obstacle_entries_.empty() && obstacle_entries_.size() > static_cast<std::size_t>(index)) obstacle_entries_.pop_back();
+  obstacle_entries_.emplace_back(t, name);
+  io::write_file_atomically(dir_.file("obstacles.pvd"), io::format_pvd(obstacle_entries_));
 }
 
 }  // namespace malha::io

@@ -1,6 +1,9 @@
 #pragma once
 // A run's frames for ParaView: DIR/frame_NNNNN.vtu beside the OBJ/OFF frames and DIR/frames.pvd,
-// rewritten (atomically) at every frame, listing them with their simulated times. Besides the
+// rewritten (atomically) at every frame, listing them with their simulated times. With
+// obstacles, also DIR/obstacles.pvd: their samples (at most 20,000 each) as points in their pose
+// at each frame, with each point's obstacle number; one DIR/obstacles.vtu when none moves, else
+// DIR/obstacles_NNNNN.vtu per frame. Besides the
 // surface a frame shows per vertex the velocity, the stretch ratio (sqrt of the deformed over
 // the rest area of the faces around it), the signed distance to the nearest obstacle, with
 // self-contact the distance to the nearest element sharing no node (SelfContact::
@@ -51,10 +54,14 @@ class ParaViewOutput {
   void write(long index, const State& s, const PolygonSoup& frame, const Collisions& collisions);
 
  private:
+  void write_obstacles(long index, double t);
+
   FrameFields fields_;
   RunDirectory& dir_;
   VtkEncoding encoding_;
-  std::vector<std::pair<double, std::string>> entries_;
+  std::vector<std::pair<double, std::string>> entries_, obstacle_entries_;
+  std::vector<Points> obstacle_samples_;  // each obstacle's drawing samples, modelled pose
+  bool obstacles_move_ = false;
 };
 
 }  // namespace malha::io

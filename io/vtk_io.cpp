@@ -118,14 +118,14 @@ std::string format_vtu(const VtkFrame& frame, VtkEncoding encoding) {
     for (int k = 0; k < 3; ++k) xyz[3 * i + static_cast<std::size_t>(k)] = s.positions(static_cast<Eigen::Index>(i), k);
   w.array(" NumberOfComponents=\"3\"", xyz, 3);
   out += "      </Points>\n      <Cells>\n";
-  // Connectivity a polygon per line; VTK cell types: 5 triangle, 9 quad, 7 polygon, 3 line.
+  // Connectivity a polygon per line; VTK cell types: 1 vertex, 3 line, 5 triangle, 9 quad, 7 polygon.
   std::vector<std::int64_t> connectivity(s.face_vertices.begin(), s.face_vertices.end()), offsets;
   std::vector<std::uint8_t> types;
   std::int64_t offset = 0;
   for (std::size_t f = 0; f < faces; ++f) {
     const std::uint32_t n = s.face_start[f + 1] - s.face_start[f];
     offsets.push_back(offset += n);
-    types.push_back(n == 3 ? 5 : n == 4 ? 9 : 7);
+    types.push_back(n == 1 ? 1 : n == 2 ? 3 : n == 3 ? 5 : n == 4 ? 9 : 7);
   }
   for (const auto& [a, b] : frame.lines) {
     connectivity.push_back(a);

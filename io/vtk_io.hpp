@@ -19,7 +19,9 @@ struct VtkField {
   std::vector<double> values;
 };
 
-/// One frame: the surface's polygons, a set of line cells after them (the seams), and fields.
+/// One frame: the surface's polygons (a polygon of one corner is a vertex cell, of two a line:
+/// a point set is a soup of one-corner faces), a set of line cells after them (the seams), and
+/// fields.
 /// Cell fields have one value per polygon; the line cells get NaN ("no value") in them.
 struct VtkFrame {
   const PolygonSoup* surface = nullptr;

@@ -85,6 +85,8 @@ class Obstacle {
   void set_motion(const std::vector<double>& times, const std::vector<Eigen::Vector3d>& offsets,
                   const std::vector<Eigen::Vector3d>& rotations);
   Eigen::Vector3d reference_point() const { return reference_; }
+  /// Whether a path moves it (set_motion with two or more keyframes).
+  bool moves() const { return motion_.moves(); }
   /// Every k-th sample (k chosen for at most `at_most`), in the modelled pose, for drawing.
   Points drawing_samples(std::size_t at_most) const;
   /// The pose at t as a 3 x 4 matrix [Q | o]: world = Q * modelled + o.
