@@ -11,7 +11,11 @@
 // sheet at 16^2 .. 128^2 (0.2 s simulated each), with the exponent p of wall ~ N^p fitted by
 // least squares over the sizes.
 //
-//   bench_accuracy [SCENE] [--reference-dt DT] [--growth]
+// --tolerances instead of the method table: quasi-Newton BDF2 at two steps and several
+// step_tolerance values against the same reference, so that what a tolerance costs and what
+// error it leaves are read off one table (the solver's error beside the time discretization's).
+//
+//   bench_accuracy [SCENE] [--reference-dt DT] [--growth | --tolerances]
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -123,10 +127,11 @@ double largest(const Points& a, const Points& b) { return (a - b).rowwise().norm
 int main(int argc, char** argv) {
   std::string path = "data/scenes/stiff_sheet_64.json";
   double dt_ref = 0.000625;
-  bool growth = false;
+  bool growth = false, tolerances = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--reference-dt") && i + 1 < argc) dt_ref = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--growth")) growth = true;
+    else if (!std::strcmp(argv[i], "--tolerances")) tolerances = true;
     else path = argv[i];
   }
   try {
@@ -143,7 +148,12 @@ int main(int argc, char** argv) {
     std::printf("reference: BDF2 at dt %g and %g (%.1f s and %.1f s wall), RMS difference %.3g m, largest %.3g m; "
                 "extrapolated\n\n",
                 coarse.dt, fine.dt, a.wall, b.wall, rms(a.R, b.R), largest(a.R, b.R));
-    std::vector<Method> methods = {
+    std::vector<Method> methods;
+    if (tolerances) {
+      for (double dt : {0.005, 0.0025})
+        for (double tol : {1e-6, 1e-5, 3e-5, 1e-4, 3e-4})
+          methods.push_back({"quasi-Newton, BDF2", IntegratorKind::quasi_newton, TimeScheme::bdf2, dt, 1e-11, tol});
+    } else methods = {
         {"paper, exact solve every step", IntegratorKind::paper, TimeScheme::backward_euler, 0.0005, 0},
         {"paper, reused factor", IntegratorKind::paper, TimeScheme::backward_euler, 0.0005},
         {"paper, reused factor", IntegratorKind::paper, TimeScheme::backward_euler, 0.00025},
@@ -155,15 +165,17 @@ int main(int argc, char** argv) {
         {"quasi-Newton, BDF2", IntegratorKind::quasi_newton, TimeScheme::bdf2, 0.004},
         {"quasi-Newton, BDF2", IntegratorKind::quasi_newton, TimeScheme::bdf2, 0.0025},
     };
-    std::printf("| method | dt | steps | wall s | linear solves | factorizations | iterations | RMS error m | largest m |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("| method | dt | step_tolerance | steps | wall s | linear solves | factorizations | iterations | RMS error m | "
+                "largest m |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
     for (const Method& m : methods) {
       const Outcome r = run(scene, m, duration);
       if (!r.finite) {
-        std::printf("| %s | %g | | %.2f | | | | failed: %s | |\n", m.name, m.dt, r.wall, r.error.c_str());
+        std::printf("| %s | %g | %g | | %.2f | | | | failed: %s | |\n", m.name, m.dt, m.step_tolerance, r.wall, r.error.c_str());
         continue;
       }
-      std::printf("| %s | %g | %ld | %.2f | %ld | %ld | %ld | %.3g | %.3g |\n", m.name, m.dt, r.stats.steps, r.wall,
+      std::printf("| %s | %g | %g | %ld | %.2f | %ld | %ld | %ld | %.3g | %.3g |\n", m.name, m.dt, m.step_tolerance, r.stats.steps,
+                  r.wall,
                   r.stats.linear_solves, r.stats.factorizations, r.stats.iterations, rms(r.R, reference),
                   largest(r.R, reference));
       std::fflush(stdout);

@@ -4,7 +4,10 @@
 #   stability      eta against the dimensionless dt / (h sqrt(mu / eta)): finite and bounded
 #                  runs as dots, failed runs as crosses, one panel per method
 # Each as PNG and SVG in DIR/charts/, with plotted.json (the points as drawn, read back from
-# the figures) and report.txt (orders, the Pareto front, cost ratios at equal error).
+# the figures) and report.txt (orders, the Pareto front, cost ratios at equal error, the runs
+# that diverged and where). Each method has its own colour, marker and line style (lines that
+# coincide stay apart); legends sit outside the axes; a run that diverged has no error, and is
+# drawn as its method's marker, hollow, on the top edge at its wall time or dt.
 import csv
 import json
 import math
@@ -26,6 +29,10 @@ with open(os.path.join(sweep_dir, "results.csv"), newline="") as f:
 runs = [r for r in rows if r["role"] == "run" and r["wall_seconds"] != ""]
 methods = sorted({r["method"] for r in runs}, key=lambda m: [r["method"] for r in runs].index(m))
 colours = {m: plt.cm.tab10(i % 10) for i, m in enumerate(methods)}
+MARKERS = "os^Dv<>PX*"
+STYLES = ["-", "--", "-.", ":"]
+styles = {m: dict(color=colours[m], marker=MARKERS[i % len(MARKERS)], linestyle=STYLES[i % len(STYLES)])
+          for i, m in enumerate(methods)}
 uncertainty = [float(r["reference_uncertainty"]) for r in rows if r["reference_uncertainty"] != ""]
 uncertainty = max(uncertainty) if uncertainty else None
 
@@ -37,8 +44,24 @@ def ok(r):
 def save(fig, name):
     fig.tight_layout()
     for ext in ("png", "svg"):
-        fig.savefig(os.path.join(out, name + "." + ext), dpi=110)
+        fig.savefig(os.path.join(out, name + "." + ext), dpi=110, bbox_inches="tight")
     plt.close(fig)
+
+
+def legend_outside(ax):
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+
+
+def diverged_on_edge(ax, key, plotted_key):
+    """Each diverged run as its method's hollow marker on the top edge, at x = its `key`."""
+    for m in methods:
+        xs = [float(r[key]) for r in diverged if r["method"] == m and r[key] != ""]
+        if not xs:
+            continue
+        (line,) = ax.plot(xs, [1.0] * len(xs), styles[m]["marker"], markersize=9, markerfacecolor="none",
+                          markeredgecolor=colours[m], clip_on=False, transform=ax.get_xaxis_transform(),
+                          label=m + " diverged (top edge)")
+        plotted[plotted_key].setdefault("diverged", {})[m] = [p[0] for p in points(line)]
 
 
 def points(line):
@@ -47,6 +70,7 @@ def points(line):
 
 plotted = {"error_vs_wall": {}, "error_vs_dt": {}, "stability": {}, "orders": {}}
 report = []
+diverged = [r for r in runs if not (r["finite"] == "true" and r["bounded"] == "true")]
 
 # --- error against wall time, with the Pareto front ---------------------------------------
 good = [r for r in runs if ok(r) and float(r["error_rms"]) > 0]
@@ -56,7 +80,7 @@ if good:
         pts = sorted((float(r["wall_seconds"]), float(r["error_rms"])) for r in good if r["method"] == m)
         if not pts:
             continue
-        (line,) = ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", color=colours[m], label=m)
+        (line,) = ax.loglog([p[0] for p in pts], [p[1] for p in pts], label=m, **styles[m])
         plotted["error_vs_wall"][m] = points(line)
     front, best = [], math.inf
     for r in sorted(good, key=lambda r: (float(r["wall_seconds"]), float(r["error_rms"]))):
@@ -71,11 +95,12 @@ if good:
     plotted["error_vs_wall"]["pareto"] = points(line)
     if uncertainty:
         ax.axhline(uncertainty, color="grey", linestyle=":", linewidth=1, label="reference uncertainty")
+    diverged_on_edge(ax, "wall_seconds", "error_vs_wall")
     ax.set_xlabel("wall time (s)")
     ax.set_ylabel("RMS node error against the reference (m)")
     ax.set_title(title + ": error against cost")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    legend_outside(ax)
     save(fig, "error_vs_wall")
     report.append("Pareto front (cheapest first):")
     for r in front:
@@ -100,15 +125,16 @@ if good:
             order = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
             plotted["orders"][m] = order
             label = "%s (order %.2f)" % (m, order)
-        (line,) = ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", color=colours[m], label=label)
+        (line,) = ax.loglog([p[0] for p in pts], [p[1] for p in pts], label=label, **styles[m])
         plotted["error_vs_dt"][m] = points(line)
     if uncertainty:
         ax.axhline(uncertainty, color="grey", linestyle=":", linewidth=1, label="reference uncertainty")
+    diverged_on_edge(ax, "dt", "error_vs_dt")
     ax.set_xlabel("dt (s)")
     ax.set_ylabel("RMS node error against the reference (m)")
     ax.set_title(title + ": error against time step")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    legend_outside(ax)
     save(fig, "error_vs_dt")
     report.append("Measured orders in dt:")
     for m, p in plotted["orders"].items():
@@ -157,6 +183,10 @@ if stab and len({r["dimensionless_dt"] for r in stab}) >= 2:
                           label="diverged")
         plotted["stability"][m] = {"stable": points(ls), "failed": points(lf)}
         ax.set_title(m, fontsize=10)
+        # Ticks at the swept values: a range inside one decade has no labelled major tick.
+        swept = sorted({float(r["dimensionless_dt"]) for r in stab})
+        ax.set_xticks(swept)
+        ax.set_xticklabels(["%.2g" % x for x in swept])
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.grid(True, which="both", alpha=0.3)
         if i % cols == 0:
@@ -170,9 +200,17 @@ if stab and len({r["dimensionless_dt"] for r in stab}) >= 2:
                 m, eta, "%.3g" % max(se) if se else "-", "%.3g" % min(fe) if fe else "-"))
     for j in range(len(methods), nrows * cols):
         axes[j // cols][j % cols].set_visible(False)
-    axes[0][0].legend(fontsize=7)
+        above = axes[j // cols - 1][j % cols]  # the panel above a hidden one gets the x axis
+        above.tick_params(labelbottom=True)
+        above.set_xlabel("dt / (h sqrt(mu/eta))")
+    axes[0][0].legend(fontsize=7, loc="lower left", bbox_to_anchor=(0.0, 1.12), ncol=2, borderaxespad=0.0)
     fig.suptitle(title + ": where each method stays finite and bounded")
     save(fig, "stability")
+
+if diverged:
+    report.append("Diverged (no error; drawn on the charts' top edge):")
+    for r in diverged:
+        report.append("  %-18s dt %-9s failed at step %s: %s" % (r["method"], r["dt"], r["failed_step"] or "?", r["message"]))
 
 with open(os.path.join(out, "plotted.json"), "w") as f:
     json.dump(plotted, f, indent=1)

@@ -72,6 +72,16 @@ for m in {x["method"] for x in runs}:
                     if x["method"] == m and not (x["finite"] == "true" and x["bounded"] == "true"))
     got = sorted(tuple(p) for p in plotted["stability"][m]["failed"])
     check(got == failed, f"stability {m}: plotted failures {got}, CSV {failed}")
+    # Runs that diverged have no error: drawn on the top edge at their wall time and dt.
+    gone = [x for x in runs if x["method"] == m and not (x["finite"] == "true" and x["bounded"] == "true")]
+    got = sorted(plotted["error_vs_wall"].get("diverged", {}).get(m, []))
+    check(got == sorted(float(x["wall_seconds"]) for x in gone), f"error_vs_wall {m}: diverged drawn at {got}")
+    got = sorted(plotted["error_vs_dt"].get("diverged", {}).get(m, []))
+    check(got == sorted(float(x["dt"]) for x in gone), f"error_vs_dt {m}: diverged drawn at {got}")
+report_text = open(os.path.join(one, "charts", "report.txt")).read()
+for x in runs:
+    if not (x["finite"] == "true" and x["bounded"] == "true"):
+        check(f"failed at step {x['failed_step']}" in report_text, f"report.txt does not say where {x['method']} at dt {x['dt']} failed")
 front = [tuple(p) for p in plotted["error_vs_wall"]["pareto"]]
 check(len(front) >= 1 and all(b[0] >= a[0] and b[1] < a[1] for a, b in zip(front, front[1:])),
       f"the Pareto front is not cheaper-and-worse to dearer-and-better: {front}")
