@@ -164,6 +164,7 @@ add_library(malha_io
   io/run_directory.cpp
   io/csv_log.cpp
   io/paraview_output.cpp
+  io/gltf_io.cpp
   io/scene_run.cpp
   io/version.cpp)
 add_library(Malha::io ALIAS malha_io)
@@ -187,6 +188,8 @@ add_executable(malha
   apps/malha/simulate_command.cpp
   apps/malha/progress.cpp
   apps/malha/view_command.cpp
+  apps/malha/run_reader.cpp
+  apps/malha/export_command.cpp
   apps/malha/sweep.cpp
   apps/malha/sweep_command.cpp
   apps/malha/generate_command.cpp)

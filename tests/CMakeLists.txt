@@ -159,6 +159,9 @@ add_test(NAME cli.durable_writes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/durable
 # ParaView frames through a real reader (Debian's python3-meshio).
 add_test(NAME cli.vtu_roundtrip COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/vtu_roundtrip.py
   $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/vtu_roundtrip)
+# malha export's glTF, read back with struct and with three.js's GLTFLoader in Chromium.
+add_test(NAME cli.gltf_export COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/gltf_export.py
+  $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/gltf_export)
 # The viewer page in headless Chromium, and malha render's pictures.
 add_test(NAME cli.viewer_browser COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/viewer_browser.py
   $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/viewer_browser)

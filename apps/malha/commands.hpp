@@ -15,6 +15,7 @@ Command add_inspect_command(CLI::App& app);
 Command add_simulate_command(CLI::App& app);
 Command add_view_command(CLI::App& app);
 Command add_render_command(CLI::App& app);
+Command add_export_command(CLI::App& app);
 Command add_sweep_command(CLI::App& app);
 Command add_collect_command(CLI::App& app);
 Command add_generate_command(CLI::App& app);

@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
       malha::app::add_simulate_command(app),
       malha::app::add_view_command(app),
       malha::app::add_render_command(app),
+      malha::app::add_export_command(app),
       malha::app::add_sweep_command(app),
       malha::app::add_collect_command(app),
       malha::app::add_generate_command(app),

@@ -18,6 +18,7 @@
 #include <stdexcept>
 
 #include "apps/malha/commands.hpp"
+#include "apps/malha/run_reader.hpp"
 #include "malha/io/json_text_impl.hpp"
 #include "malha/io/paraview_output.hpp"
 #include "malha/io/run_directory.hpp"
@@ -63,73 +64,7 @@ std::string read_script(const std::string& path) {
   return text;
 }
 
-// A frame file of the run: OBJ if it wrote OBJ, else OFF.
-std::string frame_path(const std::string& dir, const json& summary, long k) {
-  char name[32];
-  bool obj = false, off = false;
-  for (const auto& f : summary.at("frame_formats")) {
-    obj = obj || f == "obj";
-    off = off || f == "off";
-  }
-  if (!obj && !off) throw Error(dir + ": the run wrote no OBJ or OFF frames (the viewer reads those)");
-  std::snprintf(name, sizeof name, "frame_%05ld.%s", k, obj ? "obj" : "off");
-  return (fs::path(dir) / name).string();
-}
-
-// Each frame's simulated time: DIR/frames.csv, else frames.pvd, else from the step count.
-std::vector<double> frame_times(const std::string& dir, const json& summary, long frames) {
-  std::vector<double> t;
-  // DIR/frames.csv (step,frame,t), when it lists every frame in order.
-  const fs::path csv = fs::path(dir) / "frames.csv";
-  if (fs::exists(csv)) {
-    std::istringstream rows(io::read_file(csv.string()));
-    std::string row;
-    std::getline(rows, row);  // the header
-    long step = 0, frame = 0;
-    double time = 0;
-    while (std::getline(rows, row) && std::sscanf(row.c_str(), "%ld,%ld,%lf", &step, &frame, &time) == 3 &&
-           frame == static_cast<long>(t.size()) && std::isfinite(time))
-      t.push_back(time);
-    if (static_cast<long>(t.size()) == frames) return t;
-    t.clear();
-  }
-  const fs::path pvd = fs::path(dir) / "frames.pvd";
-  if (fs::exists(pvd)) {
-    const std::string text = io::read_file(pvd.string());
-    const std::regex entry("timestep=\"([^\"]+)\"");
-    for (auto it = std::sregex_iterator(text.begin(), text.end(), entry); it != std::sregex_iterator(); ++it)
-      t.push_back(std::stod((*it)[1].str()));
-    if (static_cast<long>(t.size()) == frames) return t;
-    t.clear();
-  }
-  const double dt = summary.at("dt").get<double>();
-  const long every = summary.value("output_every", 1L);
-  for (long k = 0; k < frames; ++k) t.push_back(static_cast<double>(k * every) * dt);
-  if (frames > 1) t.back() = std::min(t.back(), summary.at("simulated_seconds").get<double>());
-  return t;
-}
-
 }  // namespace
-
-// The summary's fields the page uses, checked before any is used (a summary is a file anyone
-// can edit): the frame count, and that its last frame is there before anything is allocated
-// for them all. Returns the frame count.
-long checked_summary(const json& summary, const std::string& file, const std::string& dir) {
-  const io::JsonFields f(summary, "", file);
-  if (!summary.is_object()) throw InputError(file, 0, "not a run summary (a JSON object)");
-  const long frames = f.integer("frames", 0, 100000000);
-  if (frames < 1) throw Error(dir + ": the run wrote no frames");
-  if (!f.at("frame_formats").is_array()) f.fail("frame_formats", "expected an array of format names");
-  for (const json& x : f.at("frame_formats"))
-    if (!x.is_string()) f.fail("frame_formats", "expected an array of format names");
-  f.finite("dt", 0);
-  f.finite("simulated_seconds", 0);
-  if (f.has("output_every")) f.integer("output_every", 1, 1000000000);
-  if (f.has("scene")) f.string("scene");
-  const std::string last = frame_path(dir, summary, frames - 1);
-  if (!fs::is_regular_file(last)) f.fail("frames", std::to_string(frames) + ", but " + last + " is missing");
-  return frames;
-}
 
 // The axis nearest to against gravity, as the camera's up ([0, 1, 0] without a problem or gravity).
 json up_axis(const Problem* problem) {
@@ -144,31 +79,16 @@ json up_axis(const Problem* problem) {
 
 /// Writes DIR/index.html; returns its path. `frames`, when given, receives the run's frame count.
 std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
-  const fs::path summary_path = fs::path(dir) / "summary.json";
-  if (!fs::is_regular_file(summary_path)) throw Error(dir + ": no summary.json: not a malha run directory");
-  const json summary = io::parse_json(io::read_file(summary_path.string()), summary_path.string());
-  const long frames = checked_summary(summary, summary_path.string(), dir);
+  const RunFrames run = read_run(dir);
+  const json& summary = run.summary;
+  const long frames = run.frames;
   if (frame_count) *frame_count = frames;
   const std::string three = read_script(three_dir() + "/three.min.js");
   const std::string orbit = read_script(three_dir() + "/examples/js/controls/OrbitControls.js");
-
-  // The problem, when its scene can still be read: fixed points, seams and obstacles.
-  std::vector<std::string> notes;
-  std::shared_ptr<const Problem> problem;
-  const std::string scene = summary.value("scene", std::string());
-  try {
-    io::Scene s = io::read_scene(scene);
-    s.auto_integrator.reset();  // the integrator does not change what is drawn
-    problem = io::build_problem(s);
-  } catch (const Error& e) {
-    notes.push_back("Fixed points, seams and obstacles are not shown: the scene could not be read (" + std::string(e.what()) + ").");
-  }
-  const PolygonSoup first = io::read_mesh(frame_path(dir, summary, 0));
+  const std::vector<std::string>& notes = run.notes;
+  const std::shared_ptr<const Problem>& problem = run.problem;
+  const PolygonSoup first = io::read_mesh(run.frame_path(0));
   const std::size_t n = static_cast<std::size_t>(first.positions.rows());
-  if (problem && problem->output_dof.size() != n) {
-    notes.push_back("The scene " + scene + " no longer matches the frames; fixed points, seams and obstacles are not shown.");
-    problem.reset();
-  }
   std::optional<io::FrameFields> fields;
   if (problem) fields.emplace(*problem);
   const std::vector<Obstacle> obstacles = problem ? problem->obstacles : std::vector<Obstacle>{};
@@ -199,11 +119,11 @@ std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
   data["up"] = up_axis(problem.get());
   const bool self_contact = fields && fields->problem().self_contact;
   data["has_self_contact"] = self_contact;
-  const std::vector<double> times = frame_times(dir, summary, frames);
+  const std::vector<double>& times = run.times;
   json frame_list = json::array();
   for (long k = 0; k < frames; ++k) {
-    const PolygonSoup f = k == 0 ? first : io::read_mesh(frame_path(dir, summary, k));
-    if (static_cast<std::size_t>(f.positions.rows()) != n) throw Error(frame_path(dir, summary, k) + ": a different vertex count than frame 0");
+    const PolygonSoup f = k == 0 ? first : io::read_mesh(run.frame_path(k));
+    if (static_cast<std::size_t>(f.positions.rows()) != n) throw Error(run.frame_path(k) + ": a different vertex count than frame 0");
     std::vector<float> values;
     values.reserve(5 * n);
     for (std::size_t i = 0; i < n; ++i)
@@ -253,8 +173,8 @@ std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
   fill("/*MALHA_THREE*/", three);
   fill("/*MALHA_ORBIT*/", orbit);
   fill("/*MALHA_DATA*/", payload);
-  io::RunDirectory run(dir, false, true);  // refused while a run writes there; listed in its manifest
-  const std::string out = run.file("index.html");
+  io::RunDirectory directory(dir, false, true);  // refused while a run writes there; listed in its manifest
+  const std::string out = directory.file("index.html");
   io::write_file_atomically(out, page);
   return out;
 }
