@@ -437,6 +437,7 @@ Scene parse(const std::string& text, const std::string& name, const PolygonSoup*
     SelfContactParameters c;
     c.thickness = r.number("thickness", 0, 0, HUGE_VAL, true);
     c.friction = r.number("friction", 0, 0, HUGE_VAL);
+    c.max_zone_rounds = static_cast<int>(r.integer("max_zone_rounds", c.max_zone_rounds, 1, 100000));
     r.finish();
     p.self_contact = c;
   }

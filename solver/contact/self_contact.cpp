@@ -277,7 +277,8 @@ SelfContactReport SelfContact::filter(const Points& X0, Points& X1, Points& V1_o
         throw SolverError("self-contact: impact zones did not resolve in " + std::to_string(report.zone_rounds) +
                           " rounds; " + describe(hits.front().pair) + " still come within " +
                           std::to_string(SelfContactParameters::kGuarantee * parameters_.thickness) +
-                          " (a zone that holds moving fixed points cannot move rigidly: lower dt)");
+                          " (a zone that holds moving fixed points cannot move rigidly: lower dt, or raise "
+                          "self_collision.max_zone_rounds)");
       rigid_zones(hits, X0, D, V1, dt, report);
       ++report.zone_rounds;
       hits = approaching(X0, D);

@@ -309,6 +309,11 @@ TEST(SelfContactScenes, BadThicknessIsAClearError) {
   EXPECT_NE(message(R"({"friction": 0.2})").find("missing key 'thickness'"), std::string::npos);
   EXPECT_NE(message(R"({"thickness": 0})").find("out of range"), std::string::npos);
   EXPECT_NE(message(R"({"thickness": 0.01, "mu": 1})").find("mu"), std::string::npos);
+  EXPECT_NE(message(R"({"thickness": 0.01, "max_zone_rounds": 0})").find("self_collision.max_zone_rounds"), std::string::npos);
+  // The impact zones' bound reaches the pass.
+  const auto p = testing::problem_from_json(base + R"({"thickness": 0.01, "max_zone_rounds": 7}})");
+  ASSERT_TRUE(p->self_contact.has_value());
+  EXPECT_EQ(p->self_contact->max_zone_rounds, 7);
 }
 
 }  // namespace
