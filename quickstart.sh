@@ -88,7 +88,7 @@ case "${1:-}" in
     long_physics+='|SelfContactOracle.ASheetDrapedOverASphereFoldsWithoutIntersecting'
     long_physics+='|SelfContactScenes.CoulombHoldsBelowTheFrictionAngleAndSlidesAbove'
     ctest --test-dir build-san --output-on-failure -j "$(nproc)" -E "$long_physics"
-    for reader in off obj scene checkpoint; do
+    for reader in off obj scene checkpoint summary; do
       corpus=build-san/corpus_$reader
       mkdir -p "$corpus"
       case $reader in
@@ -96,6 +96,8 @@ case "${1:-}" in
         obj) cp data/*.obj data/malformed/*.obj "$corpus"/ ;;
         scene) cp data/scenes/*.json data/malformed/*.json "$corpus"/ ;;
         checkpoint) checkpoint_corpus "$corpus" ;;
+        # The summaries of the checkpoint seeds' runs (made just before).
+        summary) for run in build-san/checkpoint_runs/*/; do cp "$run/summary.json" "$corpus/$(basename "$run").json"; done ;;
       esac
       log=build-san/fuzz_$reader.log
       if ! ./build-san/fuzz_$reader -max_total_time="${MALHA_FUZZ_SECONDS:-10}" -rss_limit_mb=2048 -timeout=10 \

@@ -186,14 +186,15 @@ Checkpoint parse_checkpoint(const std::string& text, const std::string& path) {
   n.statistics.active_solver = *solver;
   const JsonFields h = s.sub("history");
   // The integrator's history holds states of the surface (BDF2's previous step): each is the
-  // state's size, or the integrator would read past it; before the first step (a run stopped
-  // inside it) none is taken yet.
+  // state's size, or the integrator would read past it, or empty: not taken yet (before the
+  // first step) or not kept (the paper scheme's factor state without a reused factor). Each
+  // integrator's restore_history says which may be empty.
   const json& history = h.at("points");
   if (!history.is_array() || history.size() > 16) h.fail("points", "expected at most 16 states");
   for (std::size_t k = 0; k < history.size(); ++k) {
     const json wrapped = {{std::to_string(k), history[k]}};
     n.history.points.push_back(
-        points(JsonFields(wrapped, "simulation.history.points.", path), std::to_string(k), c.state.R.rows(), c.step == 0));
+        points(JsonFields(wrapped, "simulation.history.points.", path), std::to_string(k), c.state.R.rows(), true));
   }
   const json& numbers = h.at("numbers");
   if (!numbers.is_array() || numbers.size() > 64) h.fail("numbers", "expected at most 64 numbers");

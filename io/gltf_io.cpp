@@ -1,5 +1,6 @@
 #include "malha/io/gltf_io.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <limits>
@@ -79,8 +80,13 @@ void add_surface(const GltfRun& run, Builder& b, const std::vector<float>& times
   const std::size_t n = static_cast<std::size_t>(run.frames[0].rows()), f = run.frames.size();
   for (const std::uint32_t v : run.triangles)
     if (v >= n) throw Error("glTF: a triangle names vertex " + std::to_string(v) + " of " + std::to_string(n));
+  std::uint32_t least = 0, most = 0;
+  if (!run.triangles.empty()) {
+    least = *std::min_element(run.triangles.begin(), run.triangles.end());
+    most = *std::max_element(run.triangles.begin(), run.triangles.end());
+  }
   const int indices = b.accessor(run.triangles.data(), run.triangles.size() * 4, run.triangles.size(), "SCALAR", kUnsignedInt,
-                                 kElementArrayBuffer, json::array({0}), json::array({n ? n - 1 : 0}));
+                                 kElementArrayBuffer, json::array({least}), json::array({most}));
   const std::vector<float> base = as_float(run.frames[0]);
   json primitive = {{"attributes", {{"POSITION", b.positions(base)}}}, {"indices", indices}, {"mode", kTriangles}};
   json targets = json::array();
@@ -131,7 +137,16 @@ void add_obstacles(const GltfRun& run, Builder& b, const std::vector<float>& tim
     std::vector<float> translation, rotation;
     for (const auto& p : o.poses) {
       for (int c = 0; c < 3; ++c) translation.push_back(static_cast<float>(p(c, 3)));
-      for (float x : quaternion(p.leftCols<3>())) rotation.push_back(x);
+      std::vector<float> q = quaternion(p.leftCols<3>());
+      // q and -q are one rotation: keep consecutive keys on one side, so that a reader that
+      // interpolates the components does not spin the obstacle the long way round.
+      if (rotation.size() >= 4) {
+        float dot = 0;
+        for (int c = 0; c < 4; ++c) dot += q[static_cast<std::size_t>(c)] * rotation[rotation.size() - 4 + static_cast<std::size_t>(c)];
+        if (dot < 0)
+          for (float& x : q) x = -x;
+      }
+      rotation.insert(rotation.end(), q.begin(), q.end());
     }
     json& animation = b.gltf["animations"][0];
     const int input = animation["samplers"].empty() ? b.scalars(times, true) : animation["samplers"][0]["input"].get<int>();

@@ -408,7 +408,8 @@ void sync_directory_of(const std::string& path) {
   const bool ok = sync_fd(fd);
   const int saved = errno;
   ::close(fd);
-  if (!ok) throw Error(path + ": cannot sync its directory: " + std::strerror(saved));
+  // Some file systems cannot sync a directory (EINVAL): the file itself is synced.
+  if (!ok && saved != EINVAL && saved != ENOTSUP) throw Error(path + ": cannot sync its directory: " + std::strerror(saved));
 }
 }  // namespace
 

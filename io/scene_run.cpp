@@ -129,6 +129,7 @@ struct SceneRun::Impl {
   std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
   long frames = 0, first = 1, done = 0;
   bool extra_frame = false, stopped = false;
+  long abandoned_step = -1;  // the step a stop abandoned midway, or -1
   double max_drift = 0, max_gap = 0, frame_distance = 0, earlier_wall = 0;
   std::optional<CsvLog> energy_log, steps_log, frames_log;
   std::optional<ParaViewOutput> paraview;
@@ -142,6 +143,7 @@ struct SceneRun::Impl {
   void write_frame(long index);
   void frame_at(long step);
   void stop_in_step(const State& before, const Simulation::Snapshot& snapshot);
+  void back_to(const State& before, const Simulation::Snapshot& snapshot);
   void checkpoint(long step);
   void write_summary(bool complete);
   double wall() const {
@@ -296,6 +298,16 @@ void SceneRun::Impl::write_frame(long index) {
   if (paraview) paraview->write(index, st, frame, sim->collisions());
 }
 
+// The state and counters saved at a step's start, in a new simulation (the one the step ran in
+// is mid-step), with the solver those counters say was in use (an LU fallback's).
+void SceneRun::Impl::back_to(const State& before, const Simulation::Snapshot& snapshot) {
+  st = before;
+  IntegratorOptions solver_options = integrator;
+  if (snapshot.statistics.fallback_step >= 0) solver_options.solver = snapshot.statistics.active_solver;
+  sim = std::make_unique<Simulation>(problem, solver_options);
+  sim->restore(snapshot);
+}
+
 // Frame number `frames` after step k, with its energy row and exact obstacle distance.
 void SceneRun::Impl::frame_at(long k) {
   write_frame(frames);
@@ -394,6 +406,7 @@ void SceneRun::Impl::write_summary(bool complete) {
   j["energy"] = ledger_json(sm.energy());
   j["finite"] = error.empty();
   j["interrupted"] = stopped;
+  j["abandoned_step"] = abandoned_step >= 0 ? json(abandoned_step) : json(nullptr);
   j["error"] = error.empty() ? json(nullptr) : json(error);
   j["obstacles"] = collisions.obstacles().size();
   j["min_obstacle_distance"] =
@@ -460,6 +473,9 @@ SceneRun::Ending SceneRun::run(const std::function<bool()>& stop, const std::fun
       sim.advance(r.st);
     } catch (const SolverError& e) {
       r.error = e.what();
+      // Mid-step (a singular system, the work bound): the summary says the state it stopped
+      // at, the last whole step's, where that was kept.
+      if (stop) r.back_to(before, snapshot);
       break;
     } catch (const StepAbandoned&) {
       r.stop_in_step(before, snapshot);
@@ -487,6 +503,7 @@ SceneRun::Ending SceneRun::run(const std::function<bool()>& stop, const std::fun
     if (progress) progress(p);
     if (r.stopped) break;
   }
+  r.sim->set_watch({});  // it refers to this call's stop and progress
   r.steps_log->flush();
   if (r.extra_frame && r.done % every != 0) ++r.frames;
   r.write_summary(true);
@@ -499,10 +516,11 @@ SceneRun::Ending SceneRun::run(const std::function<bool()>& stop, const std::fun
 // as a stop after step `done` would: that step's frame (unless it has one), and a checkpoint.
 void SceneRun::Impl::stop_in_step(const State& before, const Simulation::Snapshot& snapshot) {
   stopped = true;
-  st = before;
-  sim = std::make_unique<Simulation>(problem, integrator);
-  sim->restore(snapshot);
-  const bool has_frame = done < first || done % scene.output_every == 0;
+  abandoned_step = done + 1;
+  back_to(before, snapshot);
+  // A regular frame (step 0's included) is written; any other step's frame is this stop's
+  // extra frame, also after a resume from such a step (its frame and rows were dropped then).
+  const bool has_frame = done % scene.output_every == 0;
   if (!has_frame) {
     frame_at(done);
     extra_frame = true;

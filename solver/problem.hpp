@@ -61,7 +61,7 @@ struct Problem {
   long max_substeps = 10000;  ///< most substeps one step may take near obstacles
   /// Most work one step may take: Newton or L-BFGS iterations over all its substeps, a substep
   /// without any counting one (Simulation::advance stops the step beyond it).
-  long max_step_iterations = 20000;
+  long max_step_iterations = 100000;
   /// The state at t = 0 (solver/initial_conditions.hpp): the rest shape and no velocity
   /// unless the scene says otherwise.
   Points initial_positions, initial_velocities;

@@ -153,7 +153,7 @@ struct ProblemOptions {
   std::optional<LinearSolverKind> solver;
   /// Most substeps one step may take near obstacles; a step that needs more stops the run.
   long max_substeps = 10000;
-  long max_step_iterations = 20000;  ///< Problem::max_step_iterations
+  long max_step_iterations = 100000;  ///< Problem::max_step_iterations
 };
 
 }  // namespace malha

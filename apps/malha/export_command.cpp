@@ -35,7 +35,9 @@ int export_run(const ExportOptions& o) {
   const PolygonSoup first = io::read_mesh(run.frame_path(0));
   // Every frame's positions are held at once (double, then float32 in the asset).
   const double frames = static_cast<double>((run.frames + o.every - 1) / o.every);
-  const double needed = frames * static_cast<double>(first.positions.rows()) * 40 + 50e6;
+  // Positions in double and float32, and the weights animation's frames x (frames - 1) floats,
+  // each copied into the asset's buffer and out.
+  const double needed = frames * static_cast<double>(first.positions.rows()) * 40 + frames * frames * 12 + 50e6;
   if (needed > memory_limit())
     throw Error(o.dir + ": " + std::to_string(static_cast<long>(frames)) + " frames of " + std::to_string(first.positions.rows()) +
                 " vertices need about " + std::to_string(static_cast<long>(needed / 1e6)) +

@@ -35,16 +35,16 @@ void Progress::step(long k, double t, long substeps) {
 
 void Progress::inside(long k, double t, long substep, long substeps, long work) {
   const auto now = std::chrono::steady_clock::now();
-  if (k != step_) {
+  if (k != step_) {  // a new step: its clock starts (the per-step line keeps its own)
     step_ = k;
     step_start_ = now;
-    last_draw_ = now;
+    inside_draw_ = now;
     return;
   }
   const double in_step = std::chrono::duration<double>(now - step_start_).count();
-  const double since = std::chrono::duration<double>(now - last_draw_).count();
+  const double since = std::chrono::duration<double>(now - inside_draw_).count();
   if (!enabled_ || in_step < 1.0 || since < (terminal_ ? 0.2 : 10.0)) return;
-  last_draw_ = now;
+  inside_draw_ = now;
   char buf[200];
   std::snprintf(buf, sizeof buf, "step %ld/%ld  t = %.4g s  substep %ld/%ld  %ld iterations  %.0f s in this step", k, total_, t,
                 substep, substeps, work, in_step);

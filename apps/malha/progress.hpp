@@ -30,7 +30,7 @@ class Progress {
   double after_;
   long first_, total_;
   long substeps_ = 0;
-  std::chrono::steady_clock::time_point start_, last_draw_, step_start_;
+  std::chrono::steady_clock::time_point start_, last_draw_, step_start_, inside_draw_;
   long step_ = -1;  // the step inside() last heard of
   bool drawn_ = false;
 };

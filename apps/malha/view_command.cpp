@@ -233,7 +233,7 @@ int render(const RenderOptions& o) {
   if (out.extension() != ".png") throw Error("--out: " + o.out + " is not a .png file");
   if (!fs::is_directory(out.parent_path())) throw Error("--out: " + out.parent_path().string() + " is not a directory");
   std::string hash = "render&field=" + o.field + "&width=" + std::to_string(o.width) + "&height=" + std::to_string(o.height);
-  if (!range.empty()) hash += "&range=" + range;
+  if (!range.empty()) hash += "&range=" + url_encoded(range);  // "1e+20": a '+' would read as a space
   if (!o.up.empty()) hash += "&up=" + o.up;
   if (!o.title.empty()) hash += "&title=" + url_encoded(o.title);
   if (!o.frames.empty()) {

@@ -71,6 +71,27 @@ check(all(d.startswith("step 1/2") for d in draws), f"in-step lines: {draws}")
 works = [int(d.split(" iterations")[0].split()[-1]) for d in draws]
 check(works == sorted(works) and works[-1] > works[0], f"iterations do not grow: {works}")
 
+# On a terminal, a run of many short steps (about 2 s): the per-step line is redrawn as it goes
+# (every 0.2 s), not held back by the in-step line's clock.
+main_fd, tty_fd = pty.openpty()
+proc = subprocess.Popen([malha, "simulate", fig1, "--out", os.path.join(work, "short_steps"), "--overwrite", "--steps", "20000",
+                         "--every", "20000", "--progress", "--no-fsync"], stdout=subprocess.DEVNULL, stderr=tty_fd)
+os.close(tty_fd)
+shown = b""
+while True:
+    try:
+        chunk = os.read(main_fd, 65536)
+    except OSError:
+        break
+    if not chunk:
+        break
+    shown += chunk
+proc.wait()
+os.close(main_fd)
+steps_drawn = {d.split()[1] for d in shown.decode(errors="replace").split("\r") if d.startswith("step ") and "ms/step" in d}
+check(proc.returncode == 0, f"the short-step run exited {proc.returncode}")
+check(len(steps_drawn) >= 5, f"the per-step line was drawn at {len(steps_drawn)} steps only: {sorted(steps_drawn)}")
+
 # A run of a few seconds: the 25 x 36 sphere of Figure 4's kind, frames every 10 steps.
 scene = json.load(open(os.path.join(scenes, "figure4_sphere_stays_closed.json")))
 scene["steps"], scene["output"] = 3000, {"every": 10}

@@ -16,6 +16,7 @@
 #                  changed since the run started, or with another program version's checkpoint
 #   resume         runs stopped at several steps and resumed give frames and energy log
 #                  bit-identical to an uninterrupted run's
+#   resume_paper_rows    the same with the paper's rows (an empty history state at step 10)
 #   resume_self_contact  the same for a sphere crushed by a plate into contact with itself
 #   resume_implicit  the same with BDF2 and the implicit integrator named by the fifth argument
 #                    (quasi_newton_newton: quasi-Newton with the Newton initial Hessian)
@@ -117,6 +118,7 @@ JSON
     [ $rc -eq 143 ] || fail "expected exit 143, got $rc: $(cat "$work/err")"
     awk -v a="$t0" -v b="$t1" 'BEGIN { exit !(b - a < 5) }' || fail "took $t0 -> $t1 to stop"
     grep -q '"interrupted": true' "$work/d/summary.json" || fail "summary does not say interrupted"
+    grep -q '"abandoned_step": 1,' "$work/d/summary.json" || fail "summary: $(grep '"abandoned_step"' "$work/d/summary.json")"
     grep -q '"steps": 0,' "$work/d/summary.json" || fail "summary: $(grep '"steps"' "$work/d/summary.json")"
     grep -Eq '"step": ?0[,}]' "$work/d/checkpoint.json" || fail "no checkpoint at step 0"
     grep -q "after step 0" "$work/err" || fail "message: $(cat "$work/err")"
@@ -132,13 +134,28 @@ JSON
     sed 's/"rows": 48, "cols": 48/"rows": 40, "cols": 40/; s/-2000/-60/; s/"steps": 2/"steps": 4/; s/"dt": 0.1/"dt": 0.02/' \
       "$long" > "$work/short.json"
     run "$work/short.json" --out "$work/whole" || fail "uninterrupted run"
-    "$malha" simulate "$work/short.json" --out "$work/part" --checkpoint-every 2 --quiet 2>/dev/null & pid=$!
-    sleep 0.7
-    kill -TERM $pid; wait $pid; rc=$?
-    [ $rc -eq 143 ] || fail "short run: expected exit 143, got $rc"
+    # Until a signal lands inside a step (the summary's abandoned_step), at most three tries.
+    for wait in 0.7 0.55 0.85; do
+      "$malha" simulate "$work/short.json" --out "$work/part" --overwrite --checkpoint-every 2 --quiet 2>/dev/null & pid=$!
+      sleep $wait
+      kill -TERM $pid; wait $pid; rc=$?
+      [ $rc -eq 143 ] || fail "short run: expected exit 143, got $rc"
+      grep -q '"abandoned_step": [0-9]' "$work/part/summary.json" && break
+    done
+    grep -q '"abandoned_step": [0-9]' "$work/part/summary.json" || fail "no signal landed inside a step"
     run --resume "$work/part" || fail "resume"
     for f in "$work"/whole/frame_*.obj "$work/whole/energy.csv" "$work/whole/steps.csv" "$work/whole/frames.csv"; do
       cmp -s "$f" "$work/part/$(basename "$f")" || fail "stopped and resumed: $(basename "$f") differs"
+    done
+    ;;
+  resume_paper_rows)
+    # The paper's rows keep no factor state: an empty history entry after step 0 resumes.
+    sed '1s/{/{"constraints": "paper_rows", /' "$fig1" > "$work/rows.json"
+    run "$work/rows.json" --out "$work/whole" --steps 24 --every 6 || fail "uninterrupted run"
+    run "$work/rows.json" --out "$work/part" --steps 10 --every 6 --checkpoint-every 5 || fail "first part"
+    run --resume "$work/part" --steps 24 || fail "resume"
+    for f in "$work"/whole/frame_*.obj "$work/whole/energy.csv" "$work/whole/steps.csv" "$work/whole/frames.csv"; do
+      cmp -s "$f" "$work/part/$(basename "$f")" || fail "resumed: $(basename "$f") differs"
     done
     ;;
   resume | resume_implicit)

@@ -15,13 +15,17 @@ namespace {
 
 namespace fs = std::filesystem;
 
-Checkpoint seven_steps_of_bdf2() {
+ProblemOptions bdf2_sheet() {
   ProblemOptions o;
   o.surface = GridSpec{GridKind::plane, 6, 6};
   o.integrator = IntegratorKind::implicit;
   o.time_scheme = TimeScheme::bdf2;  // a history with the previous state
   o.dt = 0.01;
-  Simulation sim(build_problem(o));
+  return o;
+}
+
+Checkpoint seven_steps_of_bdf2() {
+  Simulation sim(build_problem(bdf2_sheet()));
   Checkpoint c;
   c.scene_file = "s.json";
   c.scene_text = "{}";
@@ -94,13 +98,30 @@ TEST_F(Checkpoints, RefuseEditedFieldsByTheirKeyPath) {
   expect([](J& j) { j["R"] = J::array(); }, "R: expected 3 N finite numbers");
   expect([](J& j) { for (int k = 0; k < 3; ++k) j["V"].erase(j["V"].size() - 1); }, "V: 35 points for the state's 36");
   expect([](J& j) { j["V"].erase(j["V"].size() - 1); }, "V: expected 3 N finite numbers");
-  expect([](J& j) { j["simulation"]["history"]["points"][0] = J::array(); },
+  expect([](J& j) { j["simulation"]["history"]["points"][0] = J::array({1.0, 2.0}); },
          "simulation.history.points.0: expected 3 N finite numbers");
   expect([](J& j) { j["simulation"]["statistics"]["active_solver"] = "nope"; },
          "simulation.statistics.active_solver: not a linear solver");
   expect([](J& j) { j["simulation"]["energy"]["kinetic"] = "1"; }, "simulation.energy.kinetic: expected a finite number");
   expect([](J& j) { j["simulation"].erase("steps"); }, "simulation.steps: missing");
   expect([](J& j) { j["malha_checkpoint"] = 1; }, "not a checkpoint this version of malha wrote");
+}
+
+// A history state may be empty in the file (not taken yet, or not kept: the paper scheme's
+// factor state without a reused factor); the integrator that takes it up says whether it can.
+// BDF2's four states are all there after a step, or none is: one emptied is refused.
+TEST_F(Checkpoints, AHistoryStateEmptiedIsRefusedByTheIntegrator) {
+  nlohmann::json j = nlohmann::json::parse(text_);
+  j["simulation"]["history"]["points"][1] = nlohmann::json::array();
+  write_file_atomically(path_, j.dump());
+  const Checkpoint c = read_checkpoint(path_);
+  Simulation sim(build_problem(bdf2_sheet()));
+  try {
+    sim.restore(c.simulation);
+    ADD_FAILURE() << "a BDF2 history without its previous velocity was taken up";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("history does not fit this problem"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
