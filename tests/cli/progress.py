@@ -71,12 +71,14 @@ check(all(d.startswith("step 1/2") for d in draws), f"in-step lines: {draws}")
 works = [int(d.split(" iterations")[0].split()[-1]) for d in draws]
 check(works == sorted(works) and works[-1] > works[0], f"iterations do not grow: {works}")
 
-# On a terminal, a run of many short steps (about 2 s): the per-step line is redrawn as it goes
-# (every 0.2 s), not held back by the in-step line's clock.
+# On a terminal, a run of many short steps, stopped after 2.5 s: the per-step line is redrawn as
+# it goes (every 0.2 s), not held back by the in-step line's clock.
 main_fd, tty_fd = pty.openpty()
-proc = subprocess.Popen([malha, "simulate", fig1, "--out", os.path.join(work, "short_steps"), "--overwrite", "--steps", "20000",
-                         "--every", "20000", "--progress", "--no-fsync"], stdout=subprocess.DEVNULL, stderr=tty_fd)
+proc = subprocess.Popen([malha, "simulate", fig1, "--out", os.path.join(work, "short_steps"), "--overwrite", "--steps", "10000000",
+                         "--every", "10000000", "--progress", "--no-fsync"], stdout=subprocess.DEVNULL, stderr=tty_fd)
 os.close(tty_fd)
+time.sleep(2.5)
+proc.send_signal(signal.SIGTERM)
 shown = b""
 while True:
     try:
@@ -89,7 +91,7 @@ while True:
 proc.wait()
 os.close(main_fd)
 steps_drawn = {d.split()[1] for d in shown.decode(errors="replace").split("\r") if d.startswith("step ") and "ms/step" in d}
-check(proc.returncode == 0, f"the short-step run exited {proc.returncode}")
+check(proc.returncode == 143, f"the short-step run exited {proc.returncode}")
 check(len(steps_drawn) >= 5, f"the per-step line was drawn at {len(steps_drawn)} steps only: {sorted(steps_drawn)}")
 
 # A run of a few seconds: the 25 x 36 sphere of Figure 4's kind, frames every 10 steps.
