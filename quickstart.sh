@@ -79,11 +79,12 @@ case "${1:-}" in
     CC=clang CXX=clang++ cmake -S . -B build-san -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMALHA_FUZZ=ON -DBUILD_SHARED_LIBS=ON \
       -DMALHA_BUILD_TESTS=ON -DMALHA_BUILD_BENCHMARKS=OFF
     cmake --build build-san -j "$(nproc)"
-    # The three longest convergence studies (13 of the sanitized suite's 30 test-minutes) and the
-    # self-contact's three longest scenes (200 s under ASan; their code paths all run in smaller
-    # tests here) run in the release suite only.
+    # The four longest convergence studies (the uv torus alone took 931 of the sanitized suite's
+    # 2,681 test-seconds, 36 s in release) and the self-contact's three longest scenes (200 s
+    # under ASan; their code paths all run in smaller tests here) run in the release suite only.
     long_physics='Collision.NoNodeEverEndsInsideAClosedObstacle|MeshSurfaces.IrregularSphereRefinedConvergesToTheTensionLawRadius'
     long_physics+='|MeshSurfaces.UvMappedGridGivesTheGridStencilResultAtEveryResolution'
+    long_physics+='|MeshSurfaces.AnisotropicBendingOnAUvTorusConvergesToTheGridTorus'
     long_physics+='|SelfContactOracle.ADroppedSheetNeverCrossesNorComesWithinHalfTheThickness'
     long_physics+='|SelfContactOracle.ASheetDrapedOverASphereFoldsWithoutIntersecting'
     long_physics+='|SelfContactScenes.CoulombHoldsBelowTheFrictionAngleAndSlidesAbove'
