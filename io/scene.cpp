@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -272,6 +273,15 @@ void read_surface(ObjectReader r, Scene& s) {
   }
   GridSpec g;
   g.kind = r.choice("kind", GridKind::plane);
+  // A size the kind has no use for is refused, not ignored ("length" on a cylinder, whose
+  // length is its height, once ran a unit cylinder unawares).
+  const char* sizes = g.kind == GridKind::plane ? "width and length"
+                      : g.kind == GridKind::cylinder ? "radius and height"
+                      : g.kind == GridKind::sphere   ? "radius"
+                                                     : "radius and tube";
+  for (const char* key : {"width", "length", "radius", "height", "tube"})
+    if (r.has(key) && !std::strstr(sizes, key))
+      r.fail(std::string("a ") + name_of(g.kind) + " does not use it (its sizes: " + sizes + ")", key);
   g.rows = static_cast<int>(r.integer("rows", 16, 2, 4096));
   g.cols = static_cast<int>(r.integer("cols", 16, 2, 4096));
   g.width = r.number("width", 1.0, 0, HUGE_VAL, true);

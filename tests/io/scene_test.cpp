@@ -67,6 +67,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{R"({"surface": {}, "dt": "fast"})", "dt: expected a number"},
         BadScene{R"({"surface": {}, "dt": -1})", "dt: value -1 out of range"},
         BadScene{R"({"surface": {"rows": 1}})", "surface.rows: value 1 out of range"},
+        // A size the grid kind does not use.
+        BadScene{R"({"surface": {"kind": "cylinder", "length": 2}})",
+                 "surface.length: a cylinder does not use it (its sizes: radius and height)"},
+        BadScene{R"({"surface": {"kind": "plane", "radius": 2}})", "surface.radius: a plane does not use it"},
+        BadScene{R"({"surface": {"kind": "sphere", "height": 2}})", "surface.height: a sphere does not use it"},
+        BadScene{R"({"surface": {"kind": "torus", "width": 2}})", "surface.width: a torus does not use it"},
         BadScene{R"({"surface": {"kind": "cube"}})", "surface.kind: 'cube' is not one of"},
         BadScene{R"({"surface": {}, "material": {"eta": -0.3}})", "material.eta: must be >= 0"},
         BadScene{R"({"surface": {}, "material": {"xi": 0.1, "bending": "hinges"}})",

@@ -205,9 +205,20 @@ double grid_mesh_gap(GridSpec spec, const std::string& material, const std::stri
   // The same integrator and step on both: their time errors are alike and leave the spatial gap.
   const std::string common = R"(, "material": )" + material + ", " + loads +
                              R"(, "integrator": "quasi_newton", "time_scheme": "bdf2", "dt": 0.005, "step_tolerance": 1e-11)";
+  // The kind's own sizes (a scene refuses the others).
   char grid[256];
-  std::snprintf(grid, sizeof grid, R"({"kind": "%s", "rows": %d, "cols": %d, "radius": %.17g, "tube": %.17g, "height": %.17g})",
-                name_of(spec.kind).c_str(), spec.rows, spec.cols, spec.radius, spec.tube, spec.height);
+  if (spec.kind == GridKind::plane)
+    std::snprintf(grid, sizeof grid, R"({"kind": "plane", "rows": %d, "cols": %d, "width": %.17g, "length": %.17g})", spec.rows,
+                  spec.cols, spec.width, spec.length);
+  else if (spec.kind == GridKind::cylinder)
+    std::snprintf(grid, sizeof grid, R"({"kind": "cylinder", "rows": %d, "cols": %d, "radius": %.17g, "height": %.17g})",
+                  spec.rows, spec.cols, spec.radius, spec.height);
+  else if (spec.kind == GridKind::sphere)
+    std::snprintf(grid, sizeof grid, R"({"kind": "sphere", "rows": %d, "cols": %d, "radius": %.17g})", spec.rows, spec.cols,
+                  spec.radius);
+  else
+    std::snprintf(grid, sizeof grid, R"({"kind": "torus", "rows": %d, "cols": %d, "radius": %.17g, "tube": %.17g})", spec.rows,
+                  spec.cols, spec.radius, spec.tube);
   const testing::Result g = testing::run(std::string(R"({"surface": )") + grid + common + R"(, "fixed": [)" + grid_fixed + "]}", T);
   const testing::Result m =
       testing::run(R"({"surface": )" + surface_json(file, true) + common + R"(, "fixed": [)" + mesh_fixed + "]}", T);
