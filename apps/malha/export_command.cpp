@@ -26,8 +26,7 @@ struct ExportOptions {
 int export_run(const ExportOptions& o) {
   const fs::path out = fs::absolute(o.out);
   if (out.extension() != ".glb") throw Error("--out: " + o.out + " is not a .glb file");
-  std::error_code ec;
-  if (fs::exists(fs::symlink_status(out, ec)) && !o.overwrite) throw Error("--out " + o.out + ": exists (pass --overwrite to replace it)");
+  refuse_to_replace(o.out, o.overwrite);
   const RunFrames run = read_run(o.dir);
   for (const std::string& note : run.notes) std::cerr << "malha: " << o.dir << ": " << note << "\n";
   io::GltfRun g;

@@ -114,11 +114,7 @@ Command add_generate_command(CLI::App& app) {
             const io::MeshFormat format = io::format_from_path(o->out);
             if (format == io::MeshFormat::off && is_grid_kind(o->kind) && !o->no_uv)
               throw Error("--out " + o->out + ": OFF has no texture coordinates; write .obj, or pass --no-uv");
-            // Anything at the name, a dangling symlink included, is there: replaced only when asked.
-            std::error_code ec;
-            const bool exists = std::filesystem::exists(std::filesystem::symlink_status(o->out, ec));
-            if (ec && ec != std::errc::no_such_file_or_directory) throw Error("--out " + o->out + ": " + ec.message());
-            if (exists && !o->overwrite) throw Error("--out " + o->out + ": exists (pass --overwrite to replace it)");
+            refuse_to_replace(o->out, o->overwrite);
             check(*o);
             check_memory(*o);
             const PolygonSoup soup = generate(*o);

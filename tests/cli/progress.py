@@ -40,6 +40,28 @@ r = subprocess.run([malha, "simulate", fig1, "--out", os.path.join(work, "q"), "
                     "--quiet"], capture_output=True, text=True)
 check(r.returncode == 0 and r.stderr == "" and r.stdout == "", f"--quiet printed: {r.stdout!r} {r.stderr!r}")
 
+def on_terminal(args, seconds):
+    """Runs malha ARGS with standard error on a pseudo-terminal, SIGTERM after `seconds`; returns
+    the exit status and everything it drew there."""
+    main_fd, tty_fd = pty.openpty()
+    proc = subprocess.Popen([malha] + args, stdout=subprocess.DEVNULL, stderr=tty_fd)
+    os.close(tty_fd)
+    time.sleep(seconds)
+    proc.send_signal(signal.SIGTERM)
+    shown = b""
+    while True:  # until the program's end closes the terminal
+        try:
+            chunk = os.read(main_fd, 65536)
+        except OSError:
+            break
+        if not chunk:
+            break
+        shown += chunk
+    proc.wait()
+    os.close(main_fd)
+    return proc.returncode, shown.decode(errors="replace")
+
+
 # On a terminal: a sheet thrown at 2 km/s onto a plate, whose first step takes 80,000 substeps.
 thrown = {"surface": {"kind": "plane", "rows": 48, "cols": 48}, "material": {"density": 0.02, "damping": 0.04},
           "dt": 0.1, "steps": 2, "initial": {"velocity": [0, -2000, 0]}, "integrator": "quasi_newton",
@@ -47,25 +69,9 @@ thrown = {"surface": {"kind": "plane", "rows": 48, "cols": 48}, "material": {"de
           "obstacles": [{"kind": "plane", "point": [0, -0.05, 0], "normal": [0, 1, 0], "size": 3}]}
 path = os.path.join(work, "thrown.json")
 json.dump(thrown, open(path, "w"))
-main_fd, tty_fd = pty.openpty()
-proc = subprocess.Popen([malha, "simulate", path, "--out", os.path.join(work, "thrown"), "--overwrite", "--progress"],
-                        stdout=subprocess.DEVNULL, stderr=tty_fd)
-os.close(tty_fd)
-time.sleep(3)
-proc.send_signal(signal.SIGTERM)
-proc.wait()
-shown = b""
-while True:
-    try:
-        chunk = os.read(main_fd, 65536)
-    except OSError:
-        break
-    if not chunk:
-        break
-    shown += chunk
-os.close(main_fd)
-draws = [d.strip() for d in shown.decode(errors="replace").split("\r") if "substep" in d]
-check(proc.returncode == 143, f"the thrown sheet exited {proc.returncode}")
+code, shown = on_terminal(["simulate", path, "--out", os.path.join(work, "thrown"), "--overwrite", "--progress"], 3)
+draws = [d.strip() for d in shown.split("\r") if "substep" in d]
+check(code == 143, f"the thrown sheet exited {code}")
 check(len(draws) >= 3, f"expected the step's line redrawn as it goes, got {draws}")
 check(all(d.startswith("step 1/2") for d in draws), f"in-step lines: {draws}")
 works = [int(d.split(" iterations")[0].split()[-1]) for d in draws]
@@ -73,25 +79,10 @@ check(works == sorted(works) and works[-1] > works[0], f"iterations do not grow:
 
 # On a terminal, a run of many short steps, stopped after 2.5 s: the per-step line is redrawn as
 # it goes (every 0.2 s), not held back by the in-step line's clock.
-main_fd, tty_fd = pty.openpty()
-proc = subprocess.Popen([malha, "simulate", fig1, "--out", os.path.join(work, "short_steps"), "--overwrite", "--steps", "10000000",
-                         "--every", "10000000", "--progress", "--no-fsync"], stdout=subprocess.DEVNULL, stderr=tty_fd)
-os.close(tty_fd)
-time.sleep(2.5)
-proc.send_signal(signal.SIGTERM)
-shown = b""
-while True:
-    try:
-        chunk = os.read(main_fd, 65536)
-    except OSError:
-        break
-    if not chunk:
-        break
-    shown += chunk
-proc.wait()
-os.close(main_fd)
-steps_drawn = {d.split()[1] for d in shown.decode(errors="replace").split("\r") if d.startswith("step ") and "ms/step" in d}
-check(proc.returncode == 143, f"the short-step run exited {proc.returncode}")
+code2, shown = on_terminal(["simulate", fig1, "--out", os.path.join(work, "short_steps"), "--overwrite", "--steps", "10000000",
+                           "--every", "10000000", "--progress", "--no-fsync"], 2.5)
+steps_drawn = {d.split()[1] for d in shown.split("\r") if d.startswith("step ") and "ms/step" in d}
+check(code2 == 143, f"the short-step run exited {code2}")
 check(len(steps_drawn) >= 5, f"the per-step line was drawn at {len(steps_drawn)} steps only: {sorted(steps_drawn)}")
 
 # A run of a few seconds: the 25 x 36 sphere of Figure 4's kind, frames every 10 steps.
