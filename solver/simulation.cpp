@@ -11,7 +11,11 @@ namespace malha {
 Simulation::Simulation(std::shared_ptr<const Problem> problem) : Simulation(problem, problem->integrator) {}
 
 Simulation::Simulation(std::shared_ptr<const Problem> problem, const IntegratorOptions& options)
-    : problem_(std::move(problem)), monitor_(std::make_unique<Monitor>()), collisions_(problem_->obstacles), held_(problem_->num_dofs(), 0), dt_(options.dt),
+    : problem_(std::move(problem)),
+      monitor_(std::make_unique<Monitor>()),
+      collisions_(problem_->obstacles),
+      held_(problem_->num_dofs(), 0),
+      dt_(options.dt),
       min_distance_(std::numeric_limits<double>::infinity()) {
   for (const FixedPoint& p : problem_->fixed.points()) held_[p.dof] = 1;
   if (problem_->self_contact) {
