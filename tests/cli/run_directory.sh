@@ -26,6 +26,16 @@ rm -rf "$work" && mkdir -p "$work"
 fig1=$scenes/figure1_two_fixed_points.json
 fail() { printf 'FAIL %s: %s\n' "$case_" "$*"; exit 1; }
 run() { "$malha" simulate "$@" --quiet; }
+# Waits (at most 120 s) until run directory $1 holds its first frame, while process $2 lives.
+first_frame_of() {
+  local i
+  for i in $(seq 6000); do
+    [ -e "$1/frame_00000.obj" ] && return 0
+    kill -0 "$2" 2>/dev/null || return 1
+    sleep 0.02
+  done
+  return 1
+}
 
 case $case_ in
   setup_failure)
@@ -113,7 +123,10 @@ case $case_ in
  "output": {"every": 1}}
 JSON
     "$malha" simulate "$long" --out "$work/d" --checkpoint-every 1 --quiet 2>"$work/err" & pid=$!
-    sleep 2
+    # The first frame is written just before the first step starts: under a sanitizer the
+    # start-up alone can take seconds, so a fixed sleep could land before any step.
+    first_frame_of "$work/d" $pid || fail "the long run never wrote its first frame"
+    sleep 1
     t0=$(date +%s.%N); kill -TERM $pid; wait $pid; rc=$?; t1=$(date +%s.%N)
     [ $rc -eq 143 ] || fail "expected exit 143, got $rc: $(cat "$work/err")"
     awk -v a="$t0" -v b="$t1" 'BEGIN { exit !(b - a < 5) }' || fail "took $t0 -> $t1 to stop"
@@ -135,8 +148,10 @@ JSON
       "$long" > "$work/short.json"
     run "$work/short.json" --out "$work/whole" || fail "uninterrupted run"
     # Until a signal lands inside a step (the summary's abandoned_step), at most three tries.
-    for wait in 0.7 0.55 0.85; do
-      "$malha" simulate "$work/short.json" --out "$work/part" --overwrite --checkpoint-every 2 --quiet 2>/dev/null & pid=$!
+    for wait in 0.1 0.2 0.05; do
+      rm -rf "$work/part"
+      "$malha" simulate "$work/short.json" --out "$work/part" --checkpoint-every 2 --quiet 2>/dev/null & pid=$!
+      first_frame_of "$work/part" $pid || fail "the short run never wrote its first frame"
       sleep $wait
       kill -TERM $pid; wait $pid; rc=$?
       [ $rc -eq 143 ] || fail "short run: expected exit 143, got $rc"
