@@ -63,6 +63,15 @@ checkpoint_corpus() {
   done
 }
 
+# Seed for fuzz_result: the three results of the sweep its harness plans, joined as it reads them.
+result_corpus() {
+  local corpus=$1 work=build-san/result_sweep
+  rm -rf "$work"
+  ./build/malha sweep tests/fuzz/result_scene.json --out "$work" --integrators explicit --dt 0.01 --samples 2 --no-charts --quiet
+  { cat "$work/runs/0000/result.json"; echo ----; cat "$work/runs/0001/result.json"; echo ----; cat "$work/runs/0002/result.json"; } \
+    > "$corpus/sweep.json"
+}
+
 case "${1:-}" in
   demo)
     install_missing "${demo_packages[@]}"
@@ -89,7 +98,7 @@ case "${1:-}" in
     long_physics+='|SelfContactOracle.ASheetDrapedOverASphereFoldsWithoutIntersecting'
     long_physics+='|SelfContactScenes.CoulombHoldsBelowTheFrictionAngleAndSlidesAbove'
     ctest --test-dir build-san --output-on-failure -j "$(nproc)" -E "$long_physics"
-    for reader in off obj scene checkpoint summary; do
+    for reader in off obj scene checkpoint summary result; do
       corpus=build-san/corpus_$reader
       mkdir -p "$corpus"
       case $reader in
@@ -99,6 +108,7 @@ case "${1:-}" in
         checkpoint) checkpoint_corpus "$corpus" ;;
         # The summaries of the checkpoint seeds' runs (made just before).
         summary) for run in build-san/checkpoint_runs/*/; do cp "$run/summary.json" "$corpus/$(basename "$run").json"; done ;;
+        result) result_corpus "$corpus" ;;
       esac
       log=build-san/fuzz_$reader.log
       if ! ./build-san/fuzz_$reader -max_total_time="${MALHA_FUZZ_SECONDS:-10}" -rss_limit_mb=2048 -timeout=10 \
