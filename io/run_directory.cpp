@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -57,6 +58,10 @@ RunDirectory::RunDirectory(std::string dir, bool overwrite, bool resume) : dir_(
     if (pid.empty() || pid.size() > 20 || pid.find_first_not_of("0123456789") != std::string::npos) pid = "unknown";
     throw Error(dir_ + ": another malha run (process " + pid + ") is writing into this directory");
   }
+  struct stat locked {};
+  if (::fstat(lock_fd_, &locked) != 0) throw Error(dir_ + ": cannot lock: " + std::strerror(errno));
+  device_ = static_cast<unsigned long long>(locked.st_dev);
+  inode_ = static_cast<unsigned long long>(locked.st_ino);
   {
     const int fd = ::open(pid_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0666);
     const std::string me = std::to_string(::getpid());
@@ -108,7 +113,16 @@ RunDirectory::~RunDirectory() {
   if (lock_fd_ >= 0) ::close(lock_fd_);  // releases the flock; the pid file stays
 }
 
+void RunDirectory::check_in_place() const {
+  struct stat now {};
+  if (::stat(dir_.c_str(), &now) != 0 || static_cast<unsigned long long>(now.st_dev) != device_ ||
+      static_cast<unsigned long long>(now.st_ino) != inode_)
+    throw Error(dir_ + ": the run directory was moved, removed or replaced while this run wrote into it; the run "
+                "stops here (what it wrote is in the directory it started in, wherever that is now)");
+}
+
 std::string RunDirectory::file(const std::string& name) {
+  check_in_place();
   // Listed before it is written, one appended line per file: a killed run's manifest still
   // names everything it left (a torn last line names nothing that exists).
   if (written_.insert(name).second) {

@@ -26,11 +26,17 @@ class RunDirectory {
   RunDirectory& operator=(const RunDirectory&) = delete;
 
   /// The path of `name` in the directory, recorded in the manifest before anything is written.
+  /// Checks first that the path still names the directory this run locked (check_in_place).
   std::string file(const std::string& name);
+  /// Throws Error when the directory's path no longer names the directory this run locked (it
+  /// was moved or replaced mid-run): the run's files go on by path, so they would land in
+  /// another directory, beside another run's, and the lock would not cover them.
+  void check_in_place() const;
 
  private:
   std::string dir_;
   int lock_fd_ = -1;  // the directory, flocked
+  unsigned long long device_ = 0, inode_ = 0;  // what lock_fd_ is, to compare the path against
   std::set<std::string> written_;
 };
 

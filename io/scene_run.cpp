@@ -321,7 +321,8 @@ void SceneRun::Impl::frame_at(long k) {
 }
 
 void SceneRun::Impl::checkpoint(long step) {
-  steps_log->flush();  // every row up to the checkpoint is on disk before it is
+  dir->check_in_place();  // the rows flushed next go by path
+  steps_log->flush();     // every row up to the checkpoint is on disk before it is
   Checkpoint c;
   c.scene_file = scene_file;
   c.scene_text = scene_text;

@@ -149,7 +149,7 @@ add_test(NAME cli.simulate_bad_threads_exits_2 COMMAND ${EXPECT} 2 "--threads"
   $<TARGET_FILE:malha> simulate ${SCENES}/figure1_two_fixed_points.json --out ${SIMOUT}/threads0 --threads 0)
 
 # The output directory: nothing a user has there is lost, no two runs share one.
-foreach(case setup_failure user_files no_manifest planted_tmp killed_tmp lock signal signal_in_step resume resume_paper_rows resume_self_contact inputs)
+foreach(case setup_failure user_files no_manifest planted_tmp killed_tmp lock replaced signal signal_in_step resume resume_paper_rows resume_self_contact inputs)
   add_test(NAME cli.run_directory_${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_directory.sh ${case}
     $<TARGET_FILE:malha> ${SCENES} ${CMAKE_CURRENT_BINARY_DIR}/run_directory)
 endforeach()

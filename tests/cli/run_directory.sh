@@ -7,6 +7,8 @@
 #   killed_tmp     a temporary left by a killed run is removed by --overwrite
 #   lock           a second run into a directory in use is refused with the first one's pid, also
 #                  with the pid file deleted mid-run or listed in the manifest
+#   replaced       a run whose directory is moved away and replaced mid-run stops with exit 2,
+#                  writing nothing into the new directory (where a second run writes meanwhile)
 #   signal         SIGTERM ends the run after a step: frame, summary "interrupted": true, exit 143
 #   signal_in_step SIGTERM inside a 40-second step ends the run within 5 s, back at the step's
 #                  start (checkpoint at step 0); stopped inside any step and resumed, a run
@@ -26,11 +28,12 @@ rm -rf "$work" && mkdir -p "$work"
 fig1=$scenes/figure1_two_fixed_points.json
 fail() { printf 'FAIL %s: %s\n' "$case_" "$*"; exit 1; }
 run() { "$malha" simulate "$@" --quiet; }
-# Waits (at most 120 s) until run directory $1 holds its first frame, while process $2 lives.
+# Waits (at most 120 s) until run directory $1 holds its first frame (or frame $3), while
+# process $2 lives.
 first_frame_of() {
   local i
   for i in $(seq 6000); do
-    [ -e "$1/frame_00000.obj" ] && return 0
+    [ -e "$1/frame_${3:-00000}.obj" ] && return 0
     kill -0 "$2" 2>/dev/null || return 1
     sleep 0.02
   done
@@ -102,6 +105,19 @@ case $case_ in
     [ $rc -eq 2 ] && [ $rc2 -eq 2 ] || fail "with the pid file deleted or listed: exits $rc, $rc2: $out $out2"
     grep -q "another malha run" <<<"$out" || fail "message: $out"
     [ -e "$work/e/frame_00000.obj" ] || fail "the running run's first frame was removed"
+    ;;
+  replaced)
+    "$malha" simulate "$fig1" --out "$work/d" --steps 400000 --every 200 --quiet 2>"$work/err" & first=$!
+    first_frame_of "$work/d" $first 00001 || fail "the run never wrote its second frame"
+    mv "$work/d" "$work/moved" && mkdir "$work/d"
+    run "$fig1" --out "$work/d" --steps 3 --every 1 || fail "a second run into the new directory"
+    wait $first; rc=$?
+    [ $rc -eq 2 ] || { kill $first; fail "expected exit 2, got $rc"; }
+    grep -q "$work/d: the run directory was moved, removed or replaced" "$work/err" || fail "message: $(cat "$work/err")"
+    # The second run's four frames, and none of the first run's (it wrote a frame every 200 steps).
+    [ "$(ls "$work/d" | grep -c '^frame_.*\.obj$')" -eq 4 ] || fail "new directory: $(ls "$work/d" | tr '\n' ' ')"
+    grep -q '"steps": 3,' "$work/d/summary.json" || fail "the second run's summary was replaced"
+    [ -e "$work/moved/frame_00001.obj" ] || fail "the first run's frames are not where it started"
     ;;
   signal)
     "$malha" simulate "$fig1" --out "$work/d" --steps 400000 --every 100000 --quiet 2>/dev/null & pid=$!
