@@ -123,6 +123,7 @@ add_library(malha_solver
   solver/integrators/symplectic_euler.cpp
   solver/contact/rigid_motion.cpp
   solver/contact/obstacle.cpp
+  solver/contact/obstacle_drawing.cpp
   solver/contact/collision.cpp
   solver/contact/proximity.cpp
   solver/contact/surface_pairs.cpp

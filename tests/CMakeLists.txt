@@ -74,6 +74,7 @@ add_executable(solver_tests
   solver/integrators/factor_reuse_test.cpp
   solver/integrators/symplectic_euler_test.cpp
   solver/contact/collision_test.cpp
+  solver/contact/obstacle_drawing_test.cpp
   solver/contact/sampled_obstacle_test.cpp
   solver/contact/self_contact_test.cpp
   solver/step_watch_test.cpp

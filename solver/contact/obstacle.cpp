@@ -252,6 +252,7 @@ Obstacle Obstacle::sphere(const Eigen::Vector3d& center, double radius, const Co
   o.reference_ = center;
   o.center_ = center;
   o.radius_ = radius;
+  o.drawing_ = std::make_shared<const ObstacleDrawing>(sphere_drawing(center, radius));
   return o;
 }
 
@@ -296,6 +297,7 @@ Obstacle Obstacle::box(const Eigen::Vector3d& center, const Eigen::Vector3d& siz
     }
   Obstacle o = from_samples(to_points(pts), to_points(nrm), p);
   o.reference_ = center;
+  o.drawing_ = std::make_shared<const ObstacleDrawing>(box_drawing(center, size));
   return o;
 }
 
@@ -315,6 +317,8 @@ Obstacle Obstacle::plane(const Eigen::Vector3d& point, const Eigen::Vector3d& no
   o.reference_ = point;
   o.center_ = point;
   o.normal_ = n;
+  // Facing the normal: with b = n x a, a x b = a x (n x a) = |a|^2 n.
+  o.drawing_ = std::make_shared<const ObstacleDrawing>(rectangle_drawing(point - a / 2 - b / 2, a, b));
   return o;
 }
 
@@ -357,6 +361,10 @@ Obstacle Obstacle::mesh(const HalfedgeMesh& mesh, const Points& positions, const
     const Eigen::RowVector3d c = sign * cross(t).transpose();
     for (std::uint32_t v : t.key) vn.row(v) += c;
   }
+  auto drawing = std::make_shared<ObstacleDrawing>();
+  drawing->vertices = positions;
+  for (const Triangle& t : triangles)
+    drawing->triangles.insert(drawing->triangles.end(), {t.v[0], sign > 0 ? t.v[1] : t.v[2], sign > 0 ? t.v[2] : t.v[1]});
   std::vector<Eigen::Vector3d> pts, nrm;
   for (Vertex v : mesh.vertices()) {
     if (mesh.is_isolated(v) || vn.row(v.idx()).norm() == 0) continue;
@@ -374,6 +382,7 @@ Obstacle Obstacle::mesh(const HalfedgeMesh& mesh, const Points& positions, const
                   " > sqrt(2) * epsilon; sample the faces (\"sampling\": \"faces\") or raise epsilon");
     Obstacle o = from_samples(to_points(pts), to_points(nrm), p);
     o.closed_ = closed;
+    o.drawing_ = std::move(drawing);
     return o;
   }
   // Every triangle gets a barycentric lattice with k steps per edge, built from its vertices
@@ -399,6 +408,7 @@ Obstacle Obstacle::mesh(const HalfedgeMesh& mesh, const Points& positions, const
   }
   Obstacle o = from_samples(to_points(pts), to_points(nrm), p);
   o.closed_ = closed;
+  o.drawing_ = std::move(drawing);
   return o;
 }
 

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "malha/solver/contact/obstacle_drawing.hpp"
 #include "malha/solver/contact/rigid_motion.hpp"
 #include "malha/solver/types.hpp"
 #include "malha/topology/enum_names.hpp"
@@ -89,6 +90,9 @@ class Obstacle {
   bool moves() const { return motion_.moves(); }
   /// Every k-th sample (k chosen for at most `at_most`), in the modelled pose, for drawing.
   Points drawing_samples(std::size_t at_most) const;
+  /// The shape itself as triangles in the modelled pose, for drawing: a sphere, box or plate
+  /// as what it models, a mesh as its faces (oriented outward when closed).
+  const ObstacleDrawing& drawing() const { return *drawing_; }
   /// The pose at t as a 3 x 4 matrix [Q | o]: world = Q * modelled + o.
   Eigen::Matrix<double, 3, 4> pose(double t) const;
   /// Velocity of the obstacle's surface point at `world`, over [t, t + dt].
@@ -116,6 +120,7 @@ class Obstacle {
   /// the blend's radius (or normals that cancel).
   bool blend(const Eigen::Vector3d& p, double& distance, Eigen::Vector3d& normal) const;
   std::shared_ptr<const Impl> impl_;
+  std::shared_ptr<const ObstacleDrawing> drawing_;
   ContactParameters params_;
   RigidMotion motion_;
   Eigen::Vector3d reference_{0, 0, 0};
