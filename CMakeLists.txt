@@ -189,6 +189,7 @@ add_executable(malha
   apps/malha/simulate_command.cpp
   apps/malha/progress.cpp
   apps/malha/view_command.cpp
+  apps/malha/serve.cpp
   apps/malha/run_reader.cpp
   apps/malha/export_command.cpp
   apps/malha/sweep.cpp

@@ -1,5 +1,6 @@
-// `malha view DIR`: DIR/index.html, one self-contained page that plays a run's frames (three.js
-// inlined, the frames as base64 Float32 data); `malha render DIR`: a PNG of that page drawn by
+// `malha view DIR`: DIR/index.html, a page that plays a run's frames, with its data in chunk
+// files beside it (viewer_*.js: three.js, the mesh, one per frame) that it loads as it shows
+// them; `--serve` serves DIR on 127.0.0.1. `malha render DIR`: a PNG of that page drawn by
 // headless Chromium, so pictures come from the same code a user looks at.
 #include <fcntl.h>
 #include <unistd.h>
@@ -19,6 +20,7 @@
 
 #include "apps/malha/commands.hpp"
 #include "apps/malha/run_reader.hpp"
+#include "apps/malha/serve.hpp"
 #include "malha/io/json_text_impl.hpp"
 #include "malha/io/paraview_output.hpp"
 #include "malha/io/run_directory.hpp"
@@ -33,10 +35,8 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-std::string base64(const std::vector<float>& values) {
+std::string base64(const unsigned char* b, std::size_t n) {
   static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  const auto* b = reinterpret_cast<const unsigned char*>(values.data());
-  const std::size_t n = values.size() * sizeof(float);
   std::string out;
   out.reserve(4 * ((n + 2) / 3));
   for (std::size_t i = 0; i < n; i += 3) {
@@ -49,6 +49,13 @@ std::string base64(const std::vector<float>& values) {
   return out;
 }
 
+// Float32 or Uint32 values as the page's typed arrays read them (little-endian, as written).
+template <class T>
+std::string base64(const std::vector<T>& values) {
+  static_assert(sizeof(T) == 4);
+  return base64(reinterpret_cast<const unsigned char*>(values.data()), values.size() * sizeof(T));
+}
+
 std::string three_dir() {
   const char* d = std::getenv("MALHA_THREE_DIR");
   return d ? d : "/usr/share/javascript/three";
@@ -56,12 +63,9 @@ std::string three_dir() {
 
 std::string read_script(const std::string& path) {
   if (!fs::is_regular_file(path))
-    throw Error(path + ": missing; the viewer inlines three.js from Debian's libjs-three (apt-get install libjs-three, "
+    throw Error(path + ": missing; the viewer copies three.js from Debian's libjs-three (apt-get install libjs-three, "
                        "or set MALHA_THREE_DIR)");
-  std::string text = io::read_file(path);
-  // Inlined in a <script>: an end tag inside would end it early.
-  for (std::size_t p = 0; (p = text.find("</script", p)) != std::string::npos;) text.replace(p, 2, "<\\/");
-  return text;
+  return io::read_file(path);
 }
 
 }  // namespace
@@ -77,35 +81,47 @@ json up_axis(const Problem* problem) {
   return up;
 }
 
-/// Writes DIR/index.html; returns its path. `frames`, when given, receives the run's frame count.
-std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
-  const RunFrames run = read_run(dir);
-  const json& summary = run.summary;
-  const long frames = run.frames;
-  if (frame_count) *frame_count = frames;
-  const std::string three = read_script(three_dir() + "/three.min.js");
-  const std::string orbit = read_script(three_dir() + "/examples/js/controls/OrbitControls.js");
-  const std::vector<std::string>& notes = run.notes;
-  const std::shared_ptr<const Problem>& problem = run.problem;
-  const PolygonSoup first = io::read_mesh(run.frame_path(0));
-  const std::size_t n = static_cast<std::size_t>(first.positions.rows());
-  std::optional<io::FrameFields> fields;
-  if (problem) fields.emplace(*problem);
-  const std::vector<Obstacle> obstacles = problem ? problem->obstacles : std::vector<Obstacle>{};
+namespace {
 
-  json data;
-  data["summary"] = summary;
-  data["n"] = n;
-  json triangles = json::array();
+// Text for inside a <script>: "</script" ends the element and "<!--" followed by "<script"
+// changes how the rest is read, so every < and > goes as a JSON escape (JSON has them only
+// inside strings).
+std::string script_safe(const json& data) {
+  std::string out;
+  for (const char c : data.dump()) {
+    if (c == '<') out += "\\u003c";
+    else if (c == '>') out += "\\u003e";
+    else out += c;
+  }
+  return out;
+}
+
+std::string frame_chunk_name(long k) {
+  char name[40];
+  std::snprintf(name, sizeof name, "viewer_frame_%05ld.js", k);
+  return name;
+}
+
+// A chunk is a classic script that hands its data to the page: <script src> loads it from disk
+// (a file:// page may not fetch) and from `malha view --serve` alike.
+void write_chunk(io::RunDirectory& directory, const std::string& name, const std::string& kind, long index,
+                 const std::string& data) {
+  io::write_file_atomically(directory.file(name),
+                            "MALHA_CHUNK(\"" + kind + "\", " + std::to_string(index) + ", " + data + ");\n");
+}
+
+// The surface's triangles, fixed points, seams, each obstacle's drawing and its pose at every
+// frame, and the frames' times: what every frame shares.
+json mesh_chunk(const RunFrames& run, const PolygonSoup& first, const std::optional<io::FrameFields>& fields) {
+  json mesh;
+  std::vector<std::uint32_t> triangles;
   for (std::size_t f = 0; f < first.num_faces(); ++f)
-    for (std::uint32_t k = first.face_start[f] + 1; k + 1 < first.face_start[f + 1]; ++k) {
-      triangles.push_back(first.face_vertices[first.face_start[f]]);
-      triangles.push_back(first.face_vertices[k]);
-      triangles.push_back(first.face_vertices[k + 1]);
-    }
-  data["triangles"] = triangles;
+    for (std::uint32_t k = first.face_start[f] + 1; k + 1 < first.face_start[f + 1]; ++k)
+      triangles.insert(triangles.end(), {first.face_vertices[first.face_start[f]], first.face_vertices[k], first.face_vertices[k + 1]});
+  mesh["triangles"] = base64(triangles);
   json fixed = json::array(), seams = json::array();
   if (fields) {
+    const std::size_t n = static_cast<std::size_t>(first.positions.rows());
     for (std::size_t i = 0; i < n; ++i)
       if (fields->fixed()[i]) fixed.push_back(i);
     for (const auto& [a, b] : fields->seam_lines()) {
@@ -113,69 +129,90 @@ std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
       seams.push_back(b);
     }
   }
-  data["fixed"] = fixed;
-  data["seams"] = seams;
-  data["has_obstacles"] = !obstacles.empty();
-  data["up"] = up_axis(problem.get());
-  const bool self_contact = fields && fields->problem().self_contact;
-  data["has_self_contact"] = self_contact;
-  const std::vector<double>& times = run.times;
-  json frame_list = json::array();
-  for (long k = 0; k < frames; ++k) {
-    const PolygonSoup f = k == 0 ? first : io::read_mesh(run.frame_path(k));
-    if (static_cast<std::size_t>(f.positions.rows()) != n) throw Error(run.frame_path(k) + ": a different vertex count than frame 0");
-    std::vector<float> values;
-    values.reserve(5 * n);
-    for (std::size_t i = 0; i < n; ++i)
-      for (int c = 0; c < 3; ++c) values.push_back(static_cast<float>(f.positions(static_cast<Eigen::Index>(i), c)));
-    const std::vector<double> stretch = fields ? fields->stretch_ratio(f) : std::vector<double>(n, 1.0);
-    for (double s : stretch) values.push_back(static_cast<float>(s));
-    if (!obstacles.empty())
-      for (double d : io::FrameFields::contact_distance(f, obstacles, times[static_cast<std::size_t>(k)])) values.push_back(static_cast<float>(d));
-    if (self_contact)
-      for (double d : fields->self_contact_distance(f)) values.push_back(static_cast<float>(d));
-    frame_list.push_back({{"t", times[static_cast<std::size_t>(k)]}, {"data", base64(values)}});
-  }
-  data["frames"] = frame_list;
+  mesh["fixed"] = fixed;
+  mesh["seams"] = seams;
+  mesh["times"] = run.times;
   json obstacle_list = json::array();
-  for (const Obstacle& o : obstacles) {
-    const Points samples = o.drawing_samples(20000);
-    std::vector<float> values;
-    for (Eigen::Index i = 0; i < samples.rows(); ++i)
-      for (int c = 0; c < 3; ++c) values.push_back(static_cast<float>(samples(i, c)));
+  for (const Obstacle& o : run.problem ? run.problem->obstacles : std::vector<Obstacle>{}) {
+    const ObstacleDrawing& d = o.drawing();
+    std::vector<float> vertices;
+    for (Eigen::Index i = 0; i < d.vertices.rows(); ++i)
+      for (int c = 0; c < 3; ++c) vertices.push_back(static_cast<float>(d.vertices(i, c)));
     json poses = json::array();
-    for (double t : times) {
+    for (const double t : run.times) {
       const Eigen::Matrix<double, 3, 4> m = o.pose(t);
       json row = json::array();
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 4; ++c) row.push_back(m(r, c));
       poses.push_back(row);
     }
-    obstacle_list.push_back({{"samples", base64(values)}, {"poses", poses}});
+    obstacle_list.push_back(
+        {{"vertices", base64(vertices)}, {"triangles", base64(d.triangles)}, {"closed", o.closed()}, {"poses", poses}});
   }
-  data["obstacles"] = obstacle_list;
-  data["notes"] = notes;
-  // Inside <script>, "</script" ends the element and "<!--" followed by "<script" changes how
-  // the rest is read: every < and > goes as a JSON escape (they can only be inside strings).
-  std::string payload;
-  for (const char c : data.dump()) {
-    if (c == '<') payload += "\\u003c";
-    else if (c == '>') payload += "\\u003e";
-    else payload += c;
+  mesh["obstacles"] = obstacle_list;
+  return mesh;
+}
+
+// Frame k: Float32 positions, then stretch, then (with obstacles) the obstacle distance and
+// (with self-contact) the self-contact distance, per vertex.
+std::string frame_data(const RunFrames& run, const PolygonSoup& f, long k, const std::optional<io::FrameFields>& fields) {
+  const std::size_t n = static_cast<std::size_t>(f.positions.rows());
+  std::vector<float> values;
+  values.reserve(6 * n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) values.push_back(static_cast<float>(f.positions(static_cast<Eigen::Index>(i), c)));
+  const std::vector<double> stretch = fields ? fields->stretch_ratio(f) : std::vector<double>(n, 1.0);
+  for (const double s : stretch) values.push_back(static_cast<float>(s));
+  if (run.problem && !run.problem->obstacles.empty())
+    for (const double d : io::FrameFields::contact_distance(f, run.problem->obstacles, run.times[static_cast<std::size_t>(k)]))
+      values.push_back(static_cast<float>(d));
+  if (fields && fields->problem().self_contact)
+    for (const double d : fields->self_contact_distance(f)) values.push_back(static_cast<float>(d));
+  return "\"" + base64(values) + "\"";
+}
+
+}  // namespace
+
+/// Writes DIR/index.html and the chunks it loads beside it; returns the page's path. `frames`,
+/// when given, receives the run's frame count. The page holds the summary and a few counts
+/// only; a frame is read (as a chunk file) when it is shown, so the page's size does not grow
+/// with the run.
+std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
+  const RunFrames run = read_run(dir);
+  const long frames = run.frames;
+  if (frame_count) *frame_count = frames;
+  const std::string three = read_script(three_dir() + "/three.min.js");
+  const std::string orbit = read_script(three_dir() + "/examples/js/controls/OrbitControls.js");
+  const PolygonSoup first = io::read_mesh(run.frame_path(0));
+  const std::size_t n = static_cast<std::size_t>(first.positions.rows());
+  std::optional<io::FrameFields> fields;
+  if (run.problem) fields.emplace(*run.problem);
+
+  io::RunDirectory directory(dir, false, true);  // refused while a run writes there; listed in its manifest
+  io::write_file_atomically(directory.file("viewer_three.js"), three);
+  io::write_file_atomically(directory.file("viewer_orbit.js"), orbit);
+  write_chunk(directory, "viewer_mesh.js", "mesh", 0, script_safe(mesh_chunk(run, first, fields)));
+  for (long k = 0; k < frames; ++k) {
+    const PolygonSoup f = k == 0 ? first : io::read_mesh(run.frame_path(k));
+    if (static_cast<std::size_t>(f.positions.rows()) != n) throw Error(run.frame_path(k) + ": a different vertex count than frame 0");
+    write_chunk(directory, frame_chunk_name(k), "frame", k, frame_data(run, f, k, fields));
   }
 
+  json data;
+  data["summary"] = run.summary;
+  data["n"] = n;
+  data["frames"] = frames;
+  data["has_obstacles"] = run.problem && !run.problem->obstacles.empty();
+  data["has_self_contact"] = fields && fields->problem().self_contact;
+  data["up"] = up_axis(run.problem.get());
+  data["notes"] = run.notes;
   std::string page = kViewerHtml;
-  auto fill = [&page](const std::string& mark, const std::string& text) {
-    const std::size_t p = page.find(mark);
-    if (p == std::string::npos) throw Error("viewer template lacks " + mark);
-    page.replace(p, mark.size(), text);
-  };
-  fill("/*MALHA_THREE*/", three);
-  fill("/*MALHA_ORBIT*/", orbit);
-  fill("/*MALHA_DATA*/", payload);
-  io::RunDirectory directory(dir, false, true);  // refused while a run writes there; listed in its manifest
+  const std::string mark = "/*MALHA_DATA*/";
+  const std::size_t p = page.find(mark);
+  if (p == std::string::npos) throw Error("viewer template lacks " + mark);
+  page.replace(p, mark.size(), script_safe(data));
   const std::string out = directory.file("index.html");
-  io::write_file_atomically(out, page);
+  io::write_file_atomically(out, page);  // last: a page never names chunks not yet written
   return out;
 }
 
@@ -276,15 +313,32 @@ int render(const RenderOptions& o) {
 
 }  // namespace
 
+// The files a served view gives out: the page and its chunks, nothing else of the run's.
+bool viewer_file(const std::string& name) {
+  return name == "index.html" || (name.rfind("viewer_", 0) == 0 && name.size() > 10 && name.compare(name.size() - 3, 3, ".js") == 0);
+}
+
 Command add_view_command(CLI::App& app) {
-  auto dir = std::make_shared<std::string>();
+  struct ViewOptions {
+    std::string dir;
+    bool serve = false;
+    int port = 0;
+  };
+  auto o = std::make_shared<ViewOptions>();
   CLI::App* sub = app.add_subcommand("view", "Write DIR/index.html: a page that plays the run's frames (time slider, play, orbit\n"
                                              "camera, obstacles, fixed points, seams, colour by stretch, speed or contact distance,\n"
-                                             "the run's summary). Self-contained: open it from disk, no network needed.");
-  sub->add_option("DIR", *dir, "a run directory (malha simulate --out DIR)")->required();
-  return {sub, [dir]() {
-            std::cout << write_viewer(*dir) << "\n";
-            return 0;
+                                             "the run's summary), with its data beside it in DIR/viewer_*.js, loaded as frames\n"
+                                             "are shown. Open it from disk (no network needed), or with --serve.");
+  sub->add_option("DIR", o->dir, "a run directory (malha simulate --out DIR)")->required();
+  sub->add_flag("--serve", o->serve, "then serve the page on 127.0.0.1 (its URL printed) until Ctrl-C or SIGTERM");
+  sub->add_option("--port", o->port, "with --serve: the port (default: a free one)")->check(CLI::Range(0, 65535));
+  return {sub, [o]() {
+            const std::string page = write_viewer(o->dir);
+            if (!o->serve) {
+              std::cout << page << "\n";
+              return 0;
+            }
+            return serve_directory(o->dir, "index.html", o->port, viewer_file);
           }};
 }
 

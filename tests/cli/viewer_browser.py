@@ -10,11 +10,17 @@ print: a strip's panels share one colour range (the union of the frames' own, or
 as a colour bar with the field's name; a value maps to the ramp's colour in every panel; the
 camera's up axis follows gravity (or --up); the title and each panel's time are drawn.
 """
+import array
+import base64
 import json
+import math
 import os
 import re
+import signal
 import subprocess
 import sys
+import urllib.error
+import urllib.request
 
 from PIL import Image
 
@@ -46,6 +52,12 @@ def simulate(name, scene_file, steps, every):
     return out
 
 
+def status_of(dom):
+    """The viewer page's status element's data- attributes."""
+    m = re.search(r'<div id="status"([^>]*)>', dom)
+    return dict(re.findall(r'data-(\w+)="([^"]*)"', m.group(1))) if m else {}
+
+
 def surface_mask(png):
     img = Image.open(png).convert("RGB")
     px = img.load()
@@ -66,11 +78,15 @@ for name, scene_file, steps, every in [("fig4", "figure4_sphere_stays_closed.jso
     check(r.returncode == 0, f"{name}: view exited {r.returncode}: {r.stderr}")
     page = os.path.join(out, "index.html")
     dom = subprocess.run(CHROMIUM + ["--dump-dom", "file://" + os.path.abspath(page)], capture_output=True, text=True).stdout
-    m = re.search(r'<div id="status" data-frames="(\d+)" data-webgl="(\w+)"', dom)
-    check(m is not None, f"{name}: the page has no status element")
-    if m:
-        check(int(m.group(1)) == summary["frames"], f"{name}: the page loaded {m.group(1)} of {summary['frames']} frames")
-        check(m.group(2) == "drawn", f"{name}: WebGL status '{m.group(2)}'")
+    status = status_of(dom)
+    check(status.get("frames") == str(summary["frames"]), f"{name}: the page knows {status.get('frames')} of {summary['frames']} frames")
+    check(status.get("webgl") == "drawn", f"{name}: WebGL status '{status.get('webgl')}'")
+    # It opens on the last frame, having loaded only the frames its camera needs (the first and
+    # the last): three chunk files with the mesh's.
+    check(status.get("frame") == str(summary["frames"] - 1), f"{name}: the page opened on frame {status.get('frame')}")
+    check(status.get("loaded") == "2" and status.get("requests") == "3",
+          f"{name}: opening loaded {status.get('loaded')} frames in {status.get('requests')} chunk requests, not 2 in 3")
+    check("<td>ended</td><td>complete</td>" in dom, f"{name}: the summary table does not say the run completed")
     pictures = []
     for k in (0, summary["frames"] - 1):
         png = os.path.join(work, f"{name}_{k}.png")
@@ -94,8 +110,7 @@ def page_status(out, hash_):
     """The viewer page's status element after it drew with this URL hash."""
     page = "file://" + os.path.abspath(os.path.join(out, "index.html")) + "#" + hash_
     dom = subprocess.run(CHROMIUM + ["--dump-dom", page], capture_output=True, text=True).stdout
-    m = re.search(r'<div id="status"([^>]*)>', dom)
-    return dict(re.findall(r'data-(\w+)="([^"]*)"', m.group(1))) if m else {}, dom
+    return status_of(dom), dom
 
 
 def dominant(px, x, y):
@@ -150,6 +165,57 @@ check(not os.path.exists(os.path.join(work, "x.png")), "a refused render left a 
 r = subprocess.run([malha, "render", os.path.join(work, "nothing"), "--out", os.path.join(work, "x.png")],
                    capture_output=True, text=True)
 check(r.returncode == 2 and "not a malha run directory" in r.stderr, f"render of no run: {r.returncode} {r.stderr}")
+
+# Served: the page over HTTP loads frames lazily (the server's log counts the requests), and
+# nothing but the page and its chunks is served.
+server = subprocess.Popen([malha, "view", fig4, "--serve"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+url = server.stdout.readline().strip()
+check(re.fullmatch(r"http://127\.0\.0\.1:\d+/index\.html", url) is not None, f"--serve printed {url!r}")
+if url:
+    served = status_of(subprocess.run(CHROMIUM + ["--dump-dom", url], capture_output=True, text=True).stdout)
+    check(served.get("webgl") == "drawn" and served.get("frame") == str(last), f"the served page: {served}")
+    base = url.rsplit("/", 1)[0]
+    for refused in ("summary.json", "frame_00000.obj", ".malha-manifest", "..%2Fsummary.json"):
+        try:
+            code = urllib.request.urlopen(base + "/" + refused).status
+        except urllib.error.HTTPError as e:
+            code = e.code
+        check(code == 404, f"--serve gave /{refused} with status {code}")
+server.send_signal(signal.SIGTERM)
+log = server.communicate(timeout=20)[1]
+check(server.returncode == 0, f"--serve after SIGTERM exited {server.returncode}")
+frame_requests = re.findall(r"^GET /viewer_frame_\d+\.js 200$", log, re.M)
+check(len(frame_requests) == 2, f"the served page asked for {len(frame_requests)} frame chunks of {last + 1}, not 2: {log}")
+
+# Obstacles are drawn as their shapes: Figure 5's sphere (radius 0.3) arrives as triangles
+# enclosing the drawn sphere's volume, 0.71% short of the ball's.
+fig5 = simulate("fig5", "figure5_plane_onto_sphere.json", 12, 6)
+subprocess.run([malha, "view", fig5], check=True, capture_output=True)
+chunk = open(os.path.join(fig5, "viewer_mesh.js")).read()
+mesh = json.loads(chunk[chunk.index(",", chunk.index(",") + 1) + 1:chunk.rindex(")")])
+obstacle = mesh["obstacles"][0]
+xyz = array.array("f", base64.b64decode(obstacle["vertices"]))
+tri = array.array("I", base64.b64decode(obstacle["triangles"]))
+corner = lambda v: [xyz[3 * v + c] for c in range(3)]
+volume = 0.0
+for t in range(0, len(tri), 3):
+    a, b, c = corner(tri[t]), corner(tri[t + 1]), corner(tri[t + 2])
+    volume += (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0])) / 6
+radius = json.load(open(os.path.join(scenes, "figure5_plane_onto_sphere.json")))["obstacles"][0]["radius"]
+ratio = volume / (4 / 3 * math.pi * radius ** 3)
+check(abs(ratio - 0.99288) < 1e-3, f"Figure 5's sphere is drawn enclosing {ratio:.5f} of its volume")
+check(len(obstacle["poses"]) == json.load(open(os.path.join(fig5, "summary.json")))["frames"], "an obstacle pose per frame")
+
+# A run of 10^5 vertices: the page stays small (its frames are chunks beside it) and plays.
+big = simulate("big", {"surface": {"kind": "plane", "rows": 317, "cols": 317}, "dt": 1e-5, "integrator": "explicit",
+                       "initial": {"velocity": [0, 0, 1]}}, 2, 1)
+subprocess.run([malha, "view", big], check=True, capture_output=True)
+size = os.path.getsize(os.path.join(big, "index.html"))
+check(size < 1_000_000, f"the 10^5-vertex page is {size} bytes")
+played = status_of(subprocess.run(CHROMIUM[:-1] + ["--virtual-time-budget=20000", "--dump-dom",
+                                                   "file://" + os.path.abspath(os.path.join(big, "index.html")) + "#play"],
+                                  capture_output=True, text=True).stdout)
+check(played.get("webgl") == "drawn" and played.get("loaded") == "3", f"the 10^5-vertex page did not play its 3 frames: {played}")
 
 for f in failures:
     print("FAIL", f)
