@@ -43,7 +43,7 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(ZLIB REQUIRED)  # compressed ParaView frames (io/vtk_io.cpp only)
+find_package(ZLIB REQUIRED)  # compressed ParaView frames (io/vtk_io.cpp, io/vtu_reader.cpp)
 find_package(CGAL REQUIRED)  # obstacle point sets and search trees (solver/contact/obstacle.cpp only)
 
 # Debian 12 ships SuiteSparse without CMake package files: locate the two libraries by hand.
@@ -156,6 +156,7 @@ endif()
 add_library(malha_io
   io/mesh_io.cpp
   io/vtk_io.cpp
+  io/vtu_reader.cpp
   io/mesh_layout.cpp
   io/scene.cpp
   io/json_text.cpp
@@ -321,7 +322,7 @@ if(MALHA_BUILD_TESTS)
 endif()
 
 if(MALHA_FUZZ)
-  foreach(reader off obj scene checkpoint summary result)
+  foreach(reader off obj scene checkpoint summary result vtu)
     add_executable(fuzz_${reader} tests/fuzz/fuzz_${reader}.cpp)
     target_link_libraries(fuzz_${reader} PRIVATE Malha::io Malha::solver Malha::topology)
     target_link_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer)

@@ -72,6 +72,19 @@ result_corpus() {
     > "$corpus/sweep.json"
 }
 
+# Seeds for fuzz_vtu: a frame of Figure 5 (an obstacle, so seam-free cells and fields) in each
+# encoding.
+vtu_corpus() {
+  local corpus=$1 work=build-san/vtu_runs encoding
+  mkdir -p "$work"
+  for encoding in binary ascii; do
+    sed "s/\"output\": {/\"output\": {\"formats\": [\"vtu\"], \"vtu_encoding\": \"$encoding\", /" \
+      data/scenes/figure5_plane_onto_sphere.json > "$work/$encoding.json"
+    ./build/malha simulate "$work/$encoding.json" --out "$work/$encoding" --overwrite --steps 6 --quiet
+    cp "$work/$encoding/frame_00001.vtu" "$corpus/$encoding.vtu"
+  done
+}
+
 case "${1:-}" in
   demo)
     install_missing "${demo_packages[@]}"
@@ -98,7 +111,7 @@ case "${1:-}" in
     long_physics+='|SelfContactOracle.ASheetDrapedOverASphereFoldsWithoutIntersecting'
     long_physics+='|SelfContactScenes.CoulombHoldsBelowTheFrictionAngleAndSlidesAbove'
     ctest --test-dir build-san --output-on-failure -j "$(nproc)" -E "$long_physics"
-    for reader in off obj scene checkpoint summary result; do
+    for reader in off obj scene checkpoint summary result vtu; do
       corpus=build-san/corpus_$reader
       mkdir -p "$corpus"
       case $reader in
@@ -109,6 +122,7 @@ case "${1:-}" in
         # The summaries of the checkpoint seeds' runs (made just before).
         summary) for run in build-san/checkpoint_runs/*/; do cp "$run/summary.json" "$corpus/$(basename "$run").json"; done ;;
         result) result_corpus "$corpus" ;;
+        vtu) vtu_corpus "$corpus" ;;
       esac
       log=build-san/fuzz_$reader.log
       if ! ./build-san/fuzz_$reader -max_total_time="${MALHA_FUZZ_SECONDS:-10}" -rss_limit_mb=2048 -timeout=10 \

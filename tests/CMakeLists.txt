@@ -18,6 +18,7 @@ gtest_discover_tests(topology_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
 
 add_executable(io_tests
   io/mesh_io_test.cpp
+  io/vtu_reader_test.cpp
   io/checkpoint_test.cpp)
 target_link_libraries(io_tests PRIVATE Malha::io nlohmann_json::nlohmann_json GTest::gtest_main malha_warnings)
 target_compile_definitions(io_tests PRIVATE MALHA_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

@@ -31,7 +31,7 @@ int export_run(const ExportOptions& o) {
   for (const std::string& note : run.notes) std::cerr << "malha: " << o.dir << ": " << note << "\n";
   io::GltfRun g;
   g.generator = std::string("malha ") + io::version();
-  const PolygonSoup first = io::read_mesh(run.frame_path(0));
+  const PolygonSoup first = run.read_frame(0);
   // Every frame's positions are held at once (double, then float32 in the asset).
   const double frames = static_cast<double>((run.frames + o.every - 1) / o.every);
   // Positions in double and float32, and the weights animation's frames x (frames - 1) floats,
@@ -46,7 +46,7 @@ int export_run(const ExportOptions& o) {
       for (const std::uint32_t v : {first.face_vertices[first.face_start[f]], first.face_vertices[k], first.face_vertices[k + 1]})
         g.triangles.push_back(v);
   for (long k = 0; k < run.frames; k += o.every) {
-    const PolygonSoup f = k == 0 ? first : io::read_mesh(run.frame_path(k));
+    const PolygonSoup f = k == 0 ? first : run.read_frame(k);
     if (f.positions.rows() != first.positions.rows()) throw Error(run.frame_path(k) + ": a different vertex count than frame 0");
     g.frames.push_back(f.positions);
     g.times.push_back(run.times[static_cast<std::size_t>(k)]);

@@ -9,6 +9,7 @@
 #include "malha/io/json_text_impl.hpp"
 #include "malha/io/mesh_io.hpp"
 #include "malha/io/scene.hpp"
+#include "malha/io/vtu_reader.hpp"
 
 namespace malha::app {
 
@@ -17,16 +18,17 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-// A frame file of the run: OBJ if it wrote OBJ, else OFF.
+// A frame file of the run: OBJ if it wrote OBJ, else OFF, else VTU.
 std::string frame_path(const std::string& dir, const json& summary, long k) {
   char name[32];
-  bool obj = false, off = false;
+  bool obj = false, off = false, vtu = false;
   for (const auto& f : summary.at("frame_formats")) {
     obj = obj || f == "obj";
     off = off || f == "off";
+    vtu = vtu || f == "vtu";
   }
-  if (!obj && !off) throw Error(dir + ": the run wrote no OBJ or OFF frames (the viewer reads those)");
-  std::snprintf(name, sizeof name, "frame_%05ld.%s", k, obj ? "obj" : "off");
+  if (!obj && !off && !vtu) throw Error(dir + ": the run wrote no OBJ, OFF or VTU frames");
+  std::snprintf(name, sizeof name, "frame_%05ld.%s", k, obj ? "obj" : off ? "off" : "vtu");
   return (fs::path(dir) / name).string();
 }
 
@@ -87,6 +89,12 @@ long checked_summary(const json& summary, const std::string& file, const std::st
 
 std::string RunFrames::frame_path(long k) const { return app::frame_path(dir, summary, k); }
 
+PolygonSoup RunFrames::read_frame(long k) const {
+  const std::string path = frame_path(k);
+  const bool vtu = path.size() > 4 && path.compare(path.size() - 4, 4, ".vtu") == 0;
+  return vtu ? io::read_vtu_surface(path) : io::read_mesh(path);
+}
+
 RunFrames read_run(const std::string& dir) {
   RunFrames r;
   r.dir = dir;
@@ -105,7 +113,7 @@ RunFrames read_run(const std::string& dir) {
                       ").");
   }
   if (r.problem) {
-    const PolygonSoup first = io::read_mesh(r.frame_path(0));
+    const PolygonSoup first = r.read_frame(0);
     if (r.problem->output_dof.size() != static_cast<std::size_t>(first.positions.rows())) {
       r.notes.push_back("The scene " + scene + " no longer matches the frames; fixed points, seams and obstacles are not shown.");
       r.problem.reset();

@@ -183,7 +183,7 @@ std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
   if (frame_count) *frame_count = frames;
   const std::string three = read_script(three_dir() + "/three.min.js");
   const std::string orbit = read_script(three_dir() + "/examples/js/controls/OrbitControls.js");
-  const PolygonSoup first = io::read_mesh(run.frame_path(0));
+  const PolygonSoup first = run.read_frame(0);
   const std::size_t n = static_cast<std::size_t>(first.positions.rows());
   std::optional<io::FrameFields> fields;
   if (run.problem) fields.emplace(*run.problem);
@@ -193,7 +193,7 @@ std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
   io::write_file_atomically(directory.file("viewer_orbit.js"), orbit);
   write_chunk(directory, "viewer_mesh.js", "mesh", 0, script_safe(mesh_chunk(run, first, fields)));
   for (long k = 0; k < frames; ++k) {
-    const PolygonSoup f = k == 0 ? first : io::read_mesh(run.frame_path(k));
+    const PolygonSoup f = k == 0 ? first : run.read_frame(k);
     if (static_cast<std::size_t>(f.positions.rows()) != n) throw Error(run.frame_path(k) + ": a different vertex count than frame 0");
     write_chunk(directory, frame_chunk_name(k), "frame", k, frame_data(run, f, k, fields));
   }

@@ -38,7 +38,7 @@ def check(ok, what):
 
 def simulate(name, scene_file, steps, every):
     scene = json.load(open(os.path.join(scenes, scene_file))) if isinstance(scene_file, str) else scene_file
-    scene["steps"], scene["output"] = steps, {"every": every}
+    scene["steps"], scene["output"] = steps, {"every": every, **({"formats": ["vtu"]} if name == "vtu_only" else {})}
     scene.pop("duration", None)
     # Mesh paths resolve beside the scene: absolute in the copy.
     for part in [scene["surface"]] + scene.get("obstacles", []):
@@ -205,6 +205,16 @@ radius = json.load(open(os.path.join(scenes, "figure5_plane_onto_sphere.json")))
 ratio = volume / (4 / 3 * math.pi * radius ** 3)
 check(abs(ratio - 0.99288) < 1e-3, f"Figure 5's sphere is drawn enclosing {ratio:.5f} of its volume")
 check(len(obstacle["poses"]) == json.load(open(os.path.join(fig5, "summary.json")))["frames"], "an obstacle pose per frame")
+
+# A run written only as VTU is viewed from its .vtu frames.
+vtu_scene = json.load(open(os.path.join(scenes, "figure5_plane_onto_sphere.json")))
+vtu_only = simulate("vtu_only", vtu_scene, 12, 6)
+summary = json.load(open(os.path.join(vtu_only, "summary.json")))
+check(summary["frame_formats"] == ["vtu"], f"the VTU-only run wrote {summary['frame_formats']}")
+r = subprocess.run([malha, "view", vtu_only], capture_output=True, text=True)
+check(r.returncode == 0, f"view of a VTU-only run exited {r.returncode}: {r.stderr}")
+viewed = page_status(vtu_only, "")[0]
+check(viewed.get("webgl") == "drawn" and viewed.get("frame") == "2", f"the VTU-only run's page: {viewed}")
 
 # A run of 10^5 vertices: the page stays small (its frames are chunks beside it) and plays.
 big = simulate("big", {"surface": {"kind": "plane", "rows": 317, "cols": 317}, "dt": 1e-5, "integrator": "explicit",
