@@ -19,7 +19,7 @@ using json = nlohmann::json;
 // glTF's constants.
 constexpr int kFloat = 5126, kUnsignedInt = 5125;
 constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963;
-constexpr int kPoints = 0, kTriangles = 4;
+constexpr int kTriangles = 4;
 
 // The binary chunk and the JSON that describes it, grown together: each added array becomes a
 // buffer view and an accessor, 4-byte aligned.
@@ -74,21 +74,27 @@ std::vector<float> as_float(const Points& P) {
   return out;
 }
 
+// A triangle primitive over `vertices` (float32 in the asset), its indices checked.
+json triangles(Builder& b, const Points& vertices, const std::vector<std::uint32_t>& indices) {
+  const std::size_t n = static_cast<std::size_t>(vertices.rows());
+  for (const std::uint32_t v : indices)
+    if (v >= n) throw Error("glTF: a triangle names vertex " + std::to_string(v) + " of " + std::to_string(n));
+  std::uint32_t least = 0, most = 0;
+  if (!indices.empty()) {
+    least = *std::min_element(indices.begin(), indices.end());
+    most = *std::max_element(indices.begin(), indices.end());
+  }
+  const int at = b.accessor(indices.data(), indices.size() * 4, indices.size(), "SCALAR", kUnsignedInt, kElementArrayBuffer,
+                            json::array({least}), json::array({most}));
+  return {{"attributes", {{"POSITION", b.positions(as_float(vertices))}}}, {"indices", at}, {"mode", kTriangles}};
+}
+
 // The surface: frame 0 as the base, every later frame a morph target (its difference from frame
 // 0), and the weights that play them: at frame k's time target k alone at 1.
 void add_surface(const GltfRun& run, Builder& b, const std::vector<float>& times) {
   const std::size_t n = static_cast<std::size_t>(run.frames[0].rows()), f = run.frames.size();
-  for (const std::uint32_t v : run.triangles)
-    if (v >= n) throw Error("glTF: a triangle names vertex " + std::to_string(v) + " of " + std::to_string(n));
-  std::uint32_t least = 0, most = 0;
-  if (!run.triangles.empty()) {
-    least = *std::min_element(run.triangles.begin(), run.triangles.end());
-    most = *std::max_element(run.triangles.begin(), run.triangles.end());
-  }
-  const int indices = b.accessor(run.triangles.data(), run.triangles.size() * 4, run.triangles.size(), "SCALAR", kUnsignedInt,
-                                 kElementArrayBuffer, json::array({least}), json::array({most}));
   const std::vector<float> base = as_float(run.frames[0]);
-  json primitive = {{"attributes", {{"POSITION", b.positions(base)}}}, {"indices", indices}, {"mode", kTriangles}};
+  json primitive = triangles(b, run.frames[0], run.triangles);
   json targets = json::array();
   for (std::size_t k = 1; k < f; ++k) {
     if (static_cast<std::size_t>(run.frames[k].rows()) != n) throw Error("glTF: frame " + std::to_string(k) + " has another vertex count");
@@ -119,13 +125,12 @@ std::vector<float> quaternion(const Eigen::Matrix3d& Q) {
   return {static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z()), static_cast<float>(q.w())};
 }
 
-// Each obstacle: its samples as points, its pose at frame 0 as the node's, and translation and
+// Each obstacle: its shape as triangles, its pose at frame 0 as the node's, and translation and
 // rotation channels when it moves.
 void add_obstacles(const GltfRun& run, Builder& b, const std::vector<float>& times) {
   for (const GltfRun::Obstacle& o : run.obstacles) {
     if (o.poses.size() != run.frames.size()) throw Error("glTF: obstacle " + o.name + " has a pose per frame missing");
-    b.gltf["meshes"].push_back(
-        {{"name", o.name}, {"primitives", json::array({{{"attributes", {{"POSITION", b.positions(as_float(o.samples))}}}, {"mode", kPoints}}})}});
+    b.gltf["meshes"].push_back({{"name", o.name}, {"primitives", json::array({triangles(b, o.vertices, o.triangles)})}});
     json node = {{"name", o.name}, {"mesh", b.gltf["meshes"].size() - 1}};
     const Eigen::Vector3d t0 = o.poses[0].col(3);
     node["translation"] = {t0.x(), t0.y(), t0.z()};

@@ -2,7 +2,7 @@
 // A run as one animated glTF 2.0 asset (.glb, binary): the surface as a triangle mesh whose
 // frames are morph targets, played by a weights animation at the frames' simulated times (frame
 // k is target k at weight 1, linearly blended between frames), and each obstacle as a node with
-// its samples as points, moved by translation and rotation channels when it moves. Blender,
+// its shape as a triangle mesh, moved by translation and rotation channels when it moves. Blender,
 // three.js and game engines open it as one asset. Positions are float32, as glTF has them.
 #include <string>
 #include <vector>
@@ -17,7 +17,8 @@ struct GltfRun {
   std::vector<double> times;             ///< every frame's simulated time, increasing
   struct Obstacle {
     std::string name;
-    Points samples;                                   ///< in the obstacle's modelled pose
+    Points vertices;                                  ///< its shape, in the modelled pose
+    std::vector<std::uint32_t> triangles;             ///< three vertex indices each
     std::vector<Eigen::Matrix<double, 3, 4>> poses;   ///< [Q | o] at each frame's time
   };
   std::vector<Obstacle> obstacles;

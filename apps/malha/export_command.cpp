@@ -56,7 +56,8 @@ int export_run(const ExportOptions& o) {
       const Obstacle& ob = run.problem->obstacles[j];
       io::GltfRun::Obstacle x;
       x.name = "obstacle " + std::to_string(j);
-      x.samples = ob.drawing_samples(20000);
+      x.vertices = ob.drawing().vertices;
+      x.triangles = ob.drawing().triangles;
       for (const double t : g.times) x.poses.push_back(ob.pose(t));
       g.obstacles.push_back(std::move(x));
     }
@@ -72,7 +73,7 @@ Command add_export_command(CLI::App& app) {
   auto o = std::make_shared<ExportOptions>();
   CLI::App* sub = app.add_subcommand(
       "export", "Write a run as one animated glTF 2.0 asset (.glb): the surface's frames as morph targets\n"
-                "played at their simulated times, the obstacles as nodes of sample points in their pose.\n"
+                "played at their simulated times, the obstacles as nodes of their shapes in their pose.\n"
                 "Blender, three.js and game engines open it.");
   sub->add_option("DIR", o->dir, "a run directory (malha simulate --out DIR)")->required();
   sub->add_option("--out", o->out, "the .glb to write")->required();

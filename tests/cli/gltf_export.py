@@ -8,7 +8,7 @@
   the animation's times are DIR/frames.csv's; at frame k's time only target k has weight 1; the
   moving plate's translation at each frame is its path's offset.
 - three.js's GLTFLoader in headless Chromium: it parses the asset, finds the morph targets, one
-  animation as long as the run, and the obstacles' nodes.
+  animation as long as the run, and the obstacles' nodes, each its shape's triangles.
 """
 import base64
 import json
@@ -99,6 +99,16 @@ for k, t in enumerate(times):
     want = [np.interp(t, path_t, [q[1 + c] for q in plate["path"]]) for c in range(3)]
     check(np.abs(offsets[k] - want).max() < 1e-6, f"the plate at t = {t}: {offsets[k]}, its path says {want}")
 check(not any(c["target"]["node"] == 1 for c in animation["channels"]), "the resting plate has channels")
+# Each plate is drawn as its square: triangles of total area size^2, facing its normal.
+for node, obstacle in ((1, scene["obstacles"][0]), (2, plate)):
+    shape = gltf["meshes"][gltf["nodes"][node]["mesh"]]["primitives"][0]
+    xyz = accessor(gltf, binary, shape["attributes"]["POSITION"]).astype(np.float64)
+    tri = accessor(gltf, binary, shape["indices"]).reshape(-1, 3)
+    normals = np.cross(xyz[tri[:, 1]] - xyz[tri[:, 0]], xyz[tri[:, 2]] - xyz[tri[:, 0]])
+    area = np.linalg.norm(normals, axis=1).sum() / 2
+    facing = normals.sum(axis=0) / np.linalg.norm(normals.sum(axis=0))
+    check(shape["mode"] == 4 and abs(area - obstacle["size"] ** 2) < 1e-5 and np.abs(facing - obstacle["normal"]).max() < 1e-6,
+          f"obstacle node {node}: mode {shape['mode']}, area {area}, facing {facing}")
 
 # three.js's own loader, on the bytes, in a real browser.
 three = "/usr/share/javascript/three"
@@ -111,12 +121,13 @@ with open(page, "w") as f:
     f.write("""const bin = atob(b64), bytes = new Uint8Array(bin.length);
 for (let i = 0; i < bin.length; ++i) bytes[i] = bin.charCodeAt(i);
 new THREE.GLTFLoader().parse(bytes.buffer, '', function (g) {
-  let targets = -1, points = 0;
+  let targets = -1, meshes = 0;
   g.scene.traverse(function (o) {
-    if (o.isMesh) targets = o.geometry.morphAttributes.position.length;
-    if (o.isPoints) points += 1;
+    if (!o.isMesh) return;
+    meshes += 1;
+    if (o.geometry.morphAttributes.position) targets = o.geometry.morphAttributes.position.length;
   });
-  document.getElementById('out').textContent = 'targets=' + targets + ' points=' + points + ' animations=' +
+  document.getElementById('out').textContent = 'targets=' + targets + ' meshes=' + meshes + ' animations=' +
       g.animations.length + ' duration=' + g.animations[0].duration.toFixed(4);
 }, function (e) { document.getElementById('out').textContent = 'error ' + e; });
 </script></body></html>""")
@@ -125,7 +136,7 @@ dom = subprocess.run(["chromium", "--headless=new", "--no-sandbox", "--virtual-t
 m = re.search(r'<div id="out">([^<]*)</div>', dom)
 said = m.group(1) if m else dom[-300:]
 print("three.js:", said)
-check(said == f"targets=6 points=2 animations=1 duration={times[-1]:.4f}", f"three.js's GLTFLoader says: {said}")
+check(said == f"targets=6 meshes=3 animations=1 duration={times[-1]:.4f}", f"three.js's GLTFLoader says: {said}")
 
 r = subprocess.run([malha, "export", out, "--out", glb], capture_output=True, text=True)
 check(r.returncode == 2 and "exists" in r.stderr, f"export over a file: {r.returncode} {r.stderr}")
