@@ -150,13 +150,11 @@ std::vector<std::pair<double, std::string>> read_series(const std::string& pvd, 
 
 ParaViewOutput::ParaViewOutput(const Problem& problem, RunDirectory& dir, long resumed_frames, VtkEncoding encoding)
     : fields_(problem), dir_(dir), encoding_(encoding) {
-  for (const Obstacle& o : problem.obstacles) {
-    obstacle_samples_.push_back(o.drawing_samples(20000));
-    obstacles_move_ = obstacles_move_ || o.moves();
-  }
+  has_obstacles_ = !problem.obstacles.empty();
+  for (const Obstacle& o : problem.obstacles) obstacles_move_ = obstacles_move_ || o.moves();
   if (resumed_frames < 0) return;
   entries_ = read_series(dir_.file("frames.pvd"), resumed_frames);
-  if (!obstacle_samples_.empty()) obstacle_entries_ = read_series(dir_.file("obstacles.pvd"), resumed_frames);
+  if (has_obstacles_) obstacle_entries_ = read_series(dir_.file("obstacles.pvd"), resumed_frames);
 }
 
 void ParaViewOutput::write(long index, const State& s, const PolygonSoup& frame, const Collisions& collisions) {
@@ -167,7 +165,7 @@ void ParaViewOutput::write(long index, const State& s, const PolygonSoup& frame,
   while (!entries_.empty() && entries_.size() > static_cast<std::size_t>(index)) entries_.pop_back();
   entries_.emplace_back(s.t, name);
   io::write_file_atomically(dir_.file("frames.pvd"), io::format_pvd(entries_));
-  if (!obstacle_samples_.empty()) write_obstacles(index, s.t);
+  if (has_obstacles_) write_obstacles(index, s.t);
 }
 
 // The obstacles at frame `index` (time t): static ones once, in one file every entry names.
@@ -176,25 +174,24 @@ void ParaViewOutput::write_obstacles(long index, double t) {
   std::snprintf(name, sizeof name, obstacles_move_ ? "obstacles_%05ld.vtu" : "obstacles.vtu", index);
   if (obstacles_move_ || index == 0 || !std::filesystem::exists(dir_.file(name))) {
     const std::vector<Obstacle>& obstacles = fields_.problem().obstacles;
-    PolygonSoup points;
+    PolygonSoup shapes;
     VtkField which{"obstacle", 1, {}};
     std::vector<Eigen::RowVector3d> world;
     for (std::size_t k = 0; k < obstacles.size(); ++k) {
       const Eigen::Matrix<double, 3, 4> pose = obstacles[k].pose(t);
-      const Points& P = obstacle_samples_[k];
-      for (Eigen::Index i = 0; i < P.rows(); ++i) {
-        world.push_back((pose.leftCols<3>() * P.row(i).transpose() + pose.col(3)).transpose());
+      const ObstacleDrawing& d = obstacles[k].drawing();
+      const auto first = static_cast<std::uint32_t>(world.size());
+      for (Eigen::Index i = 0; i < d.vertices.rows(); ++i) {
+        world.push_back((pose.leftCols<3>() * d.vertices.row(i).transpose() + pose.col(3)).transpose());
         which.values.push_back(static_cast<double>(k));
       }
+      for (std::size_t j = 0; j < d.triangles.size(); j += 3)
+        shapes.add_face({first + d.triangles[j], first + d.triangles[j + 1], first + d.triangles[j + 2]});
     }
-    points.positions.resize(static_cast<Eigen::Index>(world.size()), 3);
-    for (std::size_t i = 0; i < world.size(); ++i) {
-      points.positions.row(static_cast<Eigen::Index>(i)) = world[i];
-      points.face_vertices.push_back(static_cast<std::uint32_t>(i));
-      points.face_start.push_back(static_cast<std::uint32_t>(i + 1));
-    }
+    shapes.positions.resize(static_cast<Eigen::Index>(world.size()), 3);
+    for (std::size_t i = 0; i < world.size(); ++i) shapes.positions.row(static_cast<Eigen::Index>(i)) = world[i];
     io::VtkFrame frame;
-    frame.surface = &points;
+    frame.surface = &shapes;
     frame.time = t;
     frame.point_fields = {std::move(which)};
     io::write_file_atomically(dir_.file(name), io::format_vtu(frame, encoding_));

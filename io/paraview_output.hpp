@@ -1,8 +1,8 @@
 #pragma once
 // A run's frames for ParaView: DIR/frame_NNNNN.vtu beside the OBJ/OFF frames and DIR/frames.pvd,
 // rewritten (atomically) at every frame, listing them with their simulated times. With
-// obstacles, also DIR/obstacles.pvd: their samples (at most 20,000 each) as points in their pose
-// at each frame, with each point's obstacle number; one DIR/obstacles.vtu when none moves, else
+// obstacles, also DIR/obstacles.pvd: their shapes as triangles (Obstacle::drawing) in their pose
+// at each frame, with each vertex's obstacle number; one DIR/obstacles.vtu when none moves, else
 // DIR/obstacles_NNNNN.vtu per frame. Besides the
 // surface a frame shows per vertex the velocity, the stretch ratio (sqrt of the deformed over
 // the rest area of the faces around it), the signed distance to the nearest obstacle, with
@@ -60,7 +60,7 @@ class ParaViewOutput {
   RunDirectory& dir_;
   VtkEncoding encoding_;
   std::vector<std::pair<double, std::string>> entries_, obstacle_entries_;
-  std::vector<Points> obstacle_samples_;  // each obstacle's drawing samples, modelled pose
+  bool has_obstacles_ = false;
   bool obstacles_move_ = false;
 };
 

@@ -123,7 +123,7 @@ for name, scene_file, steps in [("fig4", "figure4_sphere_stays_closed.json", 8),
         check(least >= summary["self_collision"]["min_separation"] - 1e-12,
               f"{name}: the frames' least separation {least} is below the summary's {summary['self_collision']['min_separation']}")
     check("vtu" in summary["frame_formats"], f"{name}: the summary does not list vtu")
-    # The obstacles' series: their samples in their pose at each frame.
+    # The obstacles' series: their shapes' triangles in their pose at each frame.
     if scene.get("obstacles"):
         series = re.findall(r'timestep="([^"]+)" part="0" file="([^"]+)"', open(os.path.join(out, "obstacles.pvd")).read())
         check([t for t, _ in series] == [t for t, _ in entries], f"{name}: obstacles.pvd's times are not the frames'")
@@ -133,18 +133,18 @@ for name, scene_file, steps in [("fig4", "figure4_sphere_stays_closed.json", 8),
         for k, (t, f) in enumerate(series):
             m = meshio.read(os.path.join(out, f))
             which = m.point_data["obstacle"].ravel()
-            check(m.cells[0].type == "vertex" and len(m.points) == len(which) > 100, f"{name}: {f} is not a point set")
+            check(m.cells[0].type == "triangle" and len(m.points) == len(which) >= 4, f"{name}: {f} is not the shapes' triangles")
             for j, o in enumerate(scene["obstacles"]):
                 p = m.points[which == j]
                 if o["kind"] == "sphere":
                     r = np.linalg.norm(p - np.array(o["center"]), axis=1)
-                    check(np.abs(r - o["radius"]).max() < 1e-9, f"{name}: {f}: samples off the sphere by {np.abs(r - o['radius']).max()}")
+                    check(np.abs(r - o["radius"]).max() < 1e-9, f"{name}: {f}: vertices off the sphere by {np.abs(r - o['radius']).max()}")
                 elif o["kind"] == "plane":
                     # The plate's offset along its path at t, linear between keyframes.
                     path = o.get("path", [[0, 0, 0, 0]])
                     offset = np.array([np.interp(float(t), [q[0] for q in path], [q[1 + c] for q in path]) for c in range(3)])
                     d = (p - np.array(o["point"]) - offset) @ np.array(o["normal"])
-                    check(np.abs(d).max() < 1e-9, f"{name}: {f}: plate {j} samples off its plane at t = {t} by {np.abs(d).max()}")
+                    check(np.abs(d).max() < 1e-9, f"{name}: {f}: plate {j} vertices off its plane at t = {t} by {np.abs(d).max()}")
 
 # The same frames in ASCII: every array the same numbers, the binary files smaller.
 _, binary = run("fig4", "figure4_sphere_stays_closed.json", 8)
