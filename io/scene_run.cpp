@@ -141,6 +141,7 @@ struct SceneRun::Impl {
   void build();
   void start_directory();
   void write_frame(long index);
+  void steps_through(const std::function<bool()>& stop, const std::function<void(const RunProgress&)>& progress);
   void frame_at(long step);
   void stop_in_step(const State& before, const Simulation::Snapshot& snapshot);
   void back_to(const State& before, const Simulation::Snapshot& snapshot);
@@ -448,12 +449,9 @@ SceneRun::~SceneRun() = default;
 
 SceneRun::Ending SceneRun::run(const std::function<bool()>& stop, const std::function<void(const RunProgress&)>& progress) {
   Impl& r = *impl_;
-  const Problem& s = *r.problem;
   const long every = r.scene.output_every, total = r.scene.steps;
   // With a stop, a long step is watched: it shows its progress and a stop ends it at once,
-  // back at the step's start (kept for that, a copy of the state and the simulation's counters).
-  State before;
-  Simulation::Snapshot snapshot;
+  // back at the step's start (steps_through keeps the state and counters there for that).
   if (stop) {
     r.sim->set_watch([&](const StepPosition& at) {
       if (progress) {
@@ -464,14 +462,37 @@ SceneRun::Ending SceneRun::run(const std::function<bool()>& stop, const std::fun
       return !stop();
     });
   }
+  try {
+    r.steps_through(stop, progress);
+  } catch (const Error&) {
+    // A write that failed because the directory was moved mid-write says so.
+    r.dir->check_in_place();
+    throw;
+  }
+  r.sim->set_watch({});  // it refers to this call's stop and progress
+  r.steps_log->flush();
+  if (r.extra_frame && r.done % every != 0) ++r.frames;
+  r.write_summary(true);
+  if (!r.error.empty()) return Ending::failed;
+  return r.stopped ? Ending::stopped : Ending::complete;
+}
+
+// Steps first..total with their frames, checkpoints and progress, until the end, a stop or a
+// solver failure.
+void SceneRun::Impl::steps_through(const std::function<bool()>& stop, const std::function<void(const RunProgress&)>& progress) {
+  Impl& r = *this;
+  const Problem& s = *r.problem;
+  const long every = r.scene.output_every, total = r.scene.steps;
+  State before;  // with a stop: the step's start, to go back to when it is abandoned
+  Simulation::Snapshot snapshot;
   for (long k = r.first; k <= total; ++k) {
-    Simulation& sim = *r.sim;
+    Simulation& simulation = *r.sim;
     if (stop) {
       before = r.st;
-      snapshot = sim.snapshot();
+      snapshot = simulation.snapshot();
     }
     try {
-      sim.advance(r.st);
+      simulation.advance(r.st);
     } catch (const SolverError& e) {
       r.error = e.what();
       // Mid-step (a singular system, the work bound): the summary says the state it stopped
@@ -483,11 +504,11 @@ SceneRun::Ending SceneRun::run(const std::function<bool()>& stop, const std::fun
       break;
     }
     r.done = k;
-    r.steps_log->add(step_row(k, r.st.t, sim.last_step(), sim.energy().ledger().residual));
+    r.steps_log->add(step_row(k, r.st.t, simulation.last_step(), simulation.energy().ledger().residual));
     r.max_drift = std::max(r.max_drift, s.fixed.max_drift(r.st.R, r.st.t));
     r.max_gap = std::max(r.max_gap, s.max_seam_gap(r.st.R));
     r.stopped = stop && stop();
-    RunProgress p{k, total, k + sim.extra_substeps(), r.st.t, false, -1, {}};
+    RunProgress p{k, total, k + simulation.extra_substeps(), r.st.t, false, -1, {}};
     // Frames every output_every steps, plus the last step's (the run's end, or a stop's). That
     // last one takes the next number but is not counted in a checkpoint: a resumed run writes
     // its regular frame there, as an uninterrupted run would have.
@@ -504,12 +525,6 @@ SceneRun::Ending SceneRun::run(const std::function<bool()>& stop, const std::fun
     if (progress) progress(p);
     if (r.stopped) break;
   }
-  r.sim->set_watch({});  // it refers to this call's stop and progress
-  r.steps_log->flush();
-  if (r.extra_frame && r.done % every != 0) ++r.frames;
-  r.write_summary(true);
-  if (!r.error.empty()) return Ending::failed;
-  return r.stopped ? Ending::stopped : Ending::complete;
 }
 
 // A stop inside step done + 1: the run goes back to where that step started, in a new

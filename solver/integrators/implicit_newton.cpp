@@ -100,7 +100,7 @@ void ImplicitNewton::step(State& s, const Points& F) {
     Points trial = x + dx;
     double trial_value = phi.value(trial);
     int halvings = 0;
-    for (; halvings < 20 && trial_value > value + 1e-4 * step * slope; ++halvings) {
+    for (; halvings < 20 && !acceptable_step(value, trial_value, slope, step); ++halvings) {
       step *= 0.5;
       trial = x + step * dx;
       trial_value = phi.value(trial);

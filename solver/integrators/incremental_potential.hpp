@@ -9,6 +9,9 @@
 // E is the elastic model's step energy, bending's normals frozen at R_n (backward Euler) or at
 // 2 R_n - R_{n-1} (BDF2, so the lag is second order too). The implicit
 // integrators differ only in how they minimize Phi.
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <vector>
 
 #include "malha/solver/integrators/dof_map.hpp"
@@ -41,6 +44,15 @@ class StepHistory {
 /// quasi-Newton's Newton initial Hessian factor.
 void assemble_step_hessian(const Problem& problem, const DofMap& dofs, const Points& frozen_at, const Points& x, double h,
                            BlockHessian& H);
+
+/// Armijo's sufficient decrease from `value` to `trial` for a step of directional derivative
+/// `slope` (< 0), or a change at the potential's rounding level: near the minimum a converging
+/// step lowers the potential by less than the value's last bits can show, and shortening it
+/// for that would stall the iteration above a tight tolerance.
+inline bool acceptable_step(double value, double trial, double slope, double step) {
+  if (trial <= value + 1e-4 * step * slope) return true;
+  return std::abs(trial - value) <= 64 * std::numeric_limits<double>::epsilon() * std::max(std::abs(value), std::abs(trial));
+}
 
 class IncrementalPotential {
  public:

@@ -211,7 +211,7 @@ void QuasiNewton::step(State& s, const Points& F) {
       trial = x;
       for (std::size_t f = 0; f < free.size(); ++f) trial.row(free[f]) += step * d.row(static_cast<Eigen::Index>(f));
       trial_value = phi.value_and_gradient(trial, full_gradient);
-      if (trial_value <= value + 1e-4 * step * slope || halvings == 30) break;
+      if (acceptable_step(value, trial_value, slope, step) || halvings == 30) break;
       step *= 0.5;
     }
     if (!std::isfinite(trial_value)) throw SolverError(where + ": the quasi-Newton iterate is not finite");

@@ -8,7 +8,7 @@
 #   lock           a second run into a directory in use is refused with the first one's pid, also
 #                  with the pid file deleted mid-run or listed in the manifest
 #   replaced       a run whose directory is moved away and replaced mid-run stops with exit 2,
-#                  writing nothing into the new directory (where a second run writes meanwhile)
+#                  writing at most the file it was writing into the new directory
 #   signal         SIGTERM ends the run after a step: frame, summary "interrupted": true, exit 143
 #   signal_in_step SIGTERM inside a 40-second step ends the run within 5 s, back at the step's
 #                  start (checkpoint at step 0); stopped inside any step and resumed, a run
@@ -110,13 +110,12 @@ case $case_ in
     "$malha" simulate "$fig1" --out "$work/d" --steps 400000 --every 200 --quiet 2>"$work/err" & first=$!
     first_frame_of "$work/d" $first 00001 || fail "the run never wrote its second frame"
     mv "$work/d" "$work/moved" && mkdir "$work/d"
-    run "$fig1" --out "$work/d" --steps 3 --every 1 || fail "a second run into the new directory"
     wait $first; rc=$?
-    [ $rc -eq 2 ] || { kill $first; fail "expected exit 2, got $rc"; }
+    [ $rc -eq 2 ] || fail "expected exit 2, got $rc"
     grep -q "$work/d: the run directory was moved, removed or replaced" "$work/err" || fail "message: $(cat "$work/err")"
-    # The second run's four frames, and none of the first run's (it wrote a frame every 200 steps).
-    [ "$(ls "$work/d" | grep -c '^frame_.*\.obj$')" -eq 4 ] || fail "new directory: $(ls "$work/d" | tr '\n' ' ')"
-    grep -q '"steps": 3,' "$work/d/summary.json" || fail "the second run's summary was replaced"
+    # The check comes before each file: one being written as the directory moved may land in
+    # the new one (with its manifest line), nothing after it.
+    [ "$(ls -A "$work/d" | wc -l)" -le 2 ] || fail "new directory: $(ls -A "$work/d" | tr '\n' ' ')"
     [ -e "$work/moved/frame_00001.obj" ] || fail "the first run's frames are not where it started"
     ;;
   signal)

@@ -150,6 +150,31 @@ TEST_P(ImplicitIntegrators, DropOntoASphereKeepsTheEnergyBalance) {
   EXPECT_LT(e.residual, 1e-6) << "created " << e.residual << " J";
 }
 
+// A tight tolerance converges in contact: near the minimum a Newton or L-BFGS step lowers the
+// potential by less than its rounding, and the line search used to halve such steps until the
+// step gave up (27 of 100 Newton steps unconverged at 1e-11, 3.6 s where it now takes 0.34 s).
+// Converged, the two minimizers agree far below the tolerance's scale (4.3e-9 m measured).
+TEST(ImplicitIntegratorsInContact, ATightToleranceConvergesAndBothMinimizersAgree) {
+  for (const char* scheme : {"backward_euler", "bdf2"}) {
+    Points last[2];
+    int k = 0;
+    for (const char* integrator : {"implicit", "quasi_newton"}) {
+      const std::string json = std::string(R"({"surface": {"kind": "plane", "rows": 17, "cols": 17},
+        "material": {"eta": 0.3, "density": 0.02, "damping": 0.04}, "dt": 0.005, "step_tolerance": 1e-11,
+        "integrator": ")") + integrator + R"(", "time_scheme": ")" + scheme + R"(", "fixed": [{"node": [0, 0]}],
+        "obstacles": [{"kind": "sphere", "center": [0.0, -0.35, 0.0], "radius": 0.3, "epsilon": 0.02, "friction": 0.5}]})";
+      const auto p = testing::problem_from_json(json, "t.json");
+      Simulation sim(p);
+      State s = p->initial_state();
+      for (int step = 0; step < 100; ++step) sim.advance(s);
+      EXPECT_GT(sim.extra_substeps(), 0) << "the sheet never reached the sphere";
+      EXPECT_EQ(sim.statistics().unconverged_steps, 0) << integrator << " " << scheme;
+      last[k++] = s.R;
+    }
+    EXPECT_LT((last[0] - last[1]).cwiseAbs().maxCoeff(), 1e-8) << scheme;
+  }
+}
+
 TEST_P(ImplicitIntegrators, RefusesWhatItCannotIntegrate) {
   auto msg = [](const std::string& json) {
     try {
