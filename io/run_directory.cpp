@@ -58,6 +58,18 @@ RunDirectory::RunDirectory(std::string dir, bool overwrite, bool resume) : dir_(
     if (pid.empty() || pid.size() > 20 || pid.find_first_not_of("0123456789") != std::string::npos) pid = "unknown";
     throw Error(dir_ + ": another malha run (process " + pid + ") is writing into this directory");
   }
+  // From here a throw must release the lock (a constructor that throws runs no destructor).
+  try {
+    prepare(pid_file, overwrite, resume);
+  } catch (...) {
+    ::close(lock_fd_);
+    lock_fd_ = -1;
+    throw;
+  }
+}
+
+void RunDirectory::prepare(const std::string& pid_file, bool overwrite, bool resume) {
+  std::error_code ec;
   struct stat locked {};
   if (::fstat(lock_fd_, &locked) != 0) throw Error(dir_ + ": cannot lock: " + std::strerror(errno));
   device_ = static_cast<unsigned long long>(locked.st_dev);

@@ -34,6 +34,8 @@ class RunDirectory {
   void check_in_place() const;
 
  private:
+  /// The rest of the constructor, the lock held: the pid file, and the earlier run's files.
+  void prepare(const std::string& pid_file, bool overwrite, bool resume);
   std::string dir_;
   int lock_fd_ = -1;  // the directory, flocked
   unsigned long long device_ = 0, inode_ = 0;  // what lock_fd_ is, to compare the path against

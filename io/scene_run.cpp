@@ -469,7 +469,8 @@ SceneRun::Ending SceneRun::run(const std::function<bool()>& stop, const std::fun
     r.dir->check_in_place();
     throw;
   }
-  r.sim->set_watch({});  // it refers to this call's stop and progress
+  r.sim->set_watch({});   // it refers to this call's stop and progress
+  r.dir->check_in_place();  // the rows flushed next go by path
   r.steps_log->flush();
   if (r.extra_frame && r.done % every != 0) ++r.frames;
   r.write_summary(true);

@@ -67,12 +67,7 @@ struct Reader {
       std::memcpy(&w, text.data() + at + 8 * i, 8);
       return w;
     };
-    if (!compressed) {
-      const std::uint64_t bytes = word(0);
-      if (bytes != expect) fail(tag, "the array holds " + std::to_string(bytes) + " bytes, " + std::to_string(expect) + " expected");
-      if (bytes > text.size() - at - 8) fail(tag, "the array runs past the end of the file");
-      return text.substr(at + 8, bytes);
-    }
+    if (!compressed) fail(tag, "appended data without a compressor: malha writes its appended arrays zlib-compressed");
     const std::uint64_t blocks = word(0), block = word(1), last = word(2);
     if (blocks > (text.size() - at) / 8 || block == 0 || block > (1u << 30) || last > block)
       fail(tag, "the compressed array's header is not a vtkZLibDataCompressor header");
@@ -105,12 +100,14 @@ struct Reader {
     if (static_cast<double>(expect) * static_cast<double>(size) > kMostExpansion * static_cast<double>(text.size()) + 64)
       fail(tag, std::to_string(expect) + " values cannot be in a file of " + std::to_string(text.size()) + " bytes");
     std::vector<double> out;
-    out.reserve(expect);
     if (format == "ascii") {
       const std::size_t open_end = text.find('>', tag);
       if (open_end == std::string::npos) fail(tag, "the DataArray's tag is not closed");
       const std::size_t from = open_end + 1, to = text.find("</DataArray>", from);
       if (to == std::string::npos) fail(tag, "the DataArray is not closed");
+      // Each value takes a character and a separator: a count past that is not in the text.
+      if (expect > (to - from + 1) / 2) fail(tag, std::to_string(expect) + " values cannot be in the DataArray's text");
+      out.reserve(expect);
       const char* p = text.c_str() + from;
       const char* end = text.c_str() + to;
       while (out.size() < expect) {
@@ -128,6 +125,7 @@ struct Reader {
     }
     if (format != "appended") fail(tag, "DataArray format \"" + format.substr(0, 40) + "\" is not ascii or appended");
     const std::string bytes = appended_block(tag, count(tag, "offset"), expect * size);
+    out.reserve(expect);
     for (std::uint64_t i = 0; i < expect; ++i) {
       const char* b = bytes.data() + i * size;
       if (type == "Float64") { double v; std::memcpy(&v, b, 8); out.push_back(v); }
@@ -182,6 +180,11 @@ PolygonSoup parse_vtu_surface(const std::string& text, const std::string& file) 
   const std::size_t piece = text.find("<Piece");
   if (piece == std::string::npos || (data != std::string::npos && piece > data)) r.fail(head, "the file has no <Piece>");
   const std::uint64_t points = r.count(piece, "NumberOfPoints"), cells = r.count(piece, "NumberOfCells");
+  // Before any product of them is formed: a point is 24 bytes, a cell at least 9 (offset and
+  // type), and no array inflates beyond kMostExpansion bytes per byte of the file.
+  const double most = kMostExpansion * static_cast<double>(text.size()) + 64;
+  if (static_cast<double>(points) * 24 > most) r.fail(piece, std::to_string(points) + " points cannot be in a file of " + std::to_string(text.size()) + " bytes");
+  if (static_cast<double>(cells) * 9 > most) r.fail(piece, std::to_string(cells) + " cells cannot be in a file of " + std::to_string(text.size()) + " bytes");
   const std::size_t xml_end = data == std::string::npos ? text.size() : data;
   const std::size_t points_at = text.find("<Points", piece), cells_at = text.find("<Cells", piece);
   if (points_at == std::string::npos || points_at > xml_end) r.fail(piece, "the piece has no <Points>");

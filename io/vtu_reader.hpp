@@ -1,6 +1,6 @@
 #pragma once
 // A surface read back from a .vtu frame that malha wrote (vtk_io.hpp), binary (appended raw,
-// zlib-compressed or not) or ASCII: so a run written only as VTU can be viewed and exported.
+// zlib-compressed) or ASCII: so a run written only as VTU can be viewed and exported.
 // Only what the writer writes is read, and every count and offset is checked against the file
 // before anything is allocated for it (a frame is a file anyone can edit).
 #include <string>

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cctype>
 #include <cerrno>
 #include <csignal>
@@ -17,6 +18,7 @@
 #include <iostream>
 #include <mutex>
 #include <sstream>
+#include <system_error>
 #include <thread>
 
 #include "malha/topology/error.hpp"
@@ -68,7 +70,11 @@ struct Server {
   void answer(int fd) {
     std::string request;
     char buffer[4096];
+    // The whole request within 10 s (each recv also times out): a client that trickles bytes
+    // does not keep a thread.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
     while (request.find("\r\n\r\n") == std::string::npos && request.size() < 16384) {
+      if (std::chrono::steady_clock::now() > deadline) return;
       const ssize_t got = ::recv(fd, buffer, sizeof buffer, 0);
       if (got <= 0) return;  // closed, or silent past the timeout
       request.append(buffer, static_cast<std::size_t>(got));
@@ -145,11 +151,16 @@ int serve_directory(const std::string& dir, const std::string& page, int port,
     ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
     ::setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &timeout, sizeof timeout);
     ++server->open_connections;
-    std::thread([server, fd] {
-      server->answer(fd);
+    try {
+      std::thread([server, fd] {
+        server->answer(fd);
+        ::close(fd);
+        --server->open_connections;
+      }).detach();
+    } catch (const std::system_error&) {  // no thread to be had: this connection is dropped
       ::close(fd);
       --server->open_connections;
-    }).detach();
+    }
   }
   ::close(listener);
   ::sigaction(SIGINT, &old_int, nullptr);

@@ -10,7 +10,9 @@ namespace malha::app {
 /// leading '.'), GET and HEAD, on 127.0.0.1:`port` (0: a free port the system picks), until
 /// SIGINT or SIGTERM; then returns 0. Prints `http://127.0.0.1:PORT/` + `page` on stdout once
 /// listening, and one line per request on stderr ("GET /name 200"). Each connection gets its
-/// own thread (a browser holds idle connections open); a request must arrive within 10 s.
+/// own thread (a browser holds idle connections open); a request must arrive whole within 10 s.
+/// Files are read by name in `dir` (a symlink there is followed, as a browser opening the page
+/// from disk would).
 /// Throws Error when the port cannot be bound.
 int serve_directory(const std::string& dir, const std::string& page, int port,
                     const std::function<bool(const std::string&)>& allowed);

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 
 #include <cctype>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -105,10 +106,19 @@ std::string frame_chunk_name(long k) {
 // A chunk is a classic script that hands its data to the page: <script src> loads it from disk
 // (a file:// page may not fetch) and from `malha view --serve` alike.
 void write_chunk(io::RunDirectory& directory, const std::string& name, const std::string& kind, long index,
-                 const std::string& data) {
-  io::write_file_atomically(directory.file(name),
-                            "MALHA_CHUNK(\"" + kind + "\", " + std::to_string(index) + ", " + data + ");\n");
+                 const std::string& data, const std::string& generation) {
+  io::write_file_atomically(directory.file(name), "MALHA_CHUNK(\"" + kind + "\", " + std::to_string(index) + ", " + data +
+                                                      ", \"" + generation + "\");\n");
 }
+
+// Chunks are made again by another `malha view`: not worth an fsync each (two per file).
+struct NotDurable {
+  bool was = io::durable_writes();
+  NotDurable() { io::set_durable_writes(false); }
+  ~NotDurable() { io::set_durable_writes(was); }
+  NotDurable(const NotDurable&) = delete;
+  NotDurable& operator=(const NotDurable&) = delete;
+};
 
 // The surface's triangles, fixed points, seams, each obstacle's drawing and its pose at every
 // frame, and the frames' times: what every frame shares.
@@ -147,7 +157,7 @@ json mesh_chunk(const RunFrames& run, const PolygonSoup& first, const std::optio
       poses.push_back(row);
     }
     obstacle_list.push_back(
-        {{"vertices", base64(vertices)}, {"triangles", base64(d.triangles)}, {"closed", o.closed()}, {"poses", poses}});
+        {{"vertices", base64(vertices)}, {"triangles", base64(d.triangles)}, {"smooth", d.smooth}, {"poses", poses}});
   }
   mesh["obstacles"] = obstacle_list;
   return mesh;
@@ -189,13 +199,20 @@ std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
   if (run.problem) fields.emplace(*run.problem);
 
   io::RunDirectory directory(dir, false, true);  // refused while a run writes there; listed in its manifest
+  // The page goes first and comes back last: a view that fails midway leaves no page in front
+  // of a mix of old and new chunks. Each chunk carries this view's generation, which the page
+  // checks, so no chunk of another view is taken for one of its own.
+  std::filesystem::remove(directory.file("index.html"));
+  const std::string generation = std::to_string(std::chrono::system_clock::now().time_since_epoch().count()) + "-" +
+                                 std::to_string(::getpid());
+  const NotDurable chunks_not_synced;
   io::write_file_atomically(directory.file("viewer_three.js"), three);
   io::write_file_atomically(directory.file("viewer_orbit.js"), orbit);
-  write_chunk(directory, "viewer_mesh.js", "mesh", 0, script_safe(mesh_chunk(run, first, fields)));
+  write_chunk(directory, "viewer_mesh.js", "mesh", 0, script_safe(mesh_chunk(run, first, fields)), generation);
   for (long k = 0; k < frames; ++k) {
     const PolygonSoup f = k == 0 ? first : run.read_frame(k);
     if (static_cast<std::size_t>(f.positions.rows()) != n) throw Error(run.frame_path(k) + ": a different vertex count than frame 0");
-    write_chunk(directory, frame_chunk_name(k), "frame", k, frame_data(run, f, k, fields));
+    write_chunk(directory, frame_chunk_name(k), "frame", k, frame_data(run, f, k, fields), generation);
   }
 
   json data;
@@ -206,13 +223,15 @@ std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
   data["has_self_contact"] = fields && fields->problem().self_contact;
   data["up"] = up_axis(run.problem.get());
   data["notes"] = run.notes;
+  data["generation"] = generation;
   std::string page = kViewerHtml;
   const std::string mark = "/*MALHA_DATA*/";
   const std::size_t p = page.find(mark);
   if (p == std::string::npos) throw Error("viewer template lacks " + mark);
   page.replace(p, mark.size(), script_safe(data));
   const std::string out = directory.file("index.html");
-  io::write_file_atomically(out, page);  // last: a page never names chunks not yet written
+  io::set_durable_writes(chunks_not_synced.was);  // the page is durable when writes are
+  io::write_file_atomically(out, page);            // last: a page never names chunks not yet written
   return out;
 }
 
@@ -256,6 +275,14 @@ std::string url_encoded(const std::string& text) {
 
 int render(const RenderOptions& o) {
   const std::string range = o.range.empty() ? std::string() : checked_range(o.range);
+  {
+    const RunFrames run = read_run(o.dir);
+    const bool obstacles = run.problem && !run.problem->obstacles.empty();
+    const bool self_contact = run.problem && run.problem->self_contact;
+    if ((o.field == "contact_distance" && !obstacles) || (o.field == "self_contact_distance" && !self_contact))
+      throw Error("--field " + o.field + ": the run has no " + (o.field == "contact_distance" ? "obstacles" : "self-contact") +
+                  (run.problem ? "" : " that can be shown (its scene could not be read)"));
+  }
   long frames = 0;
   const std::string page = fs::absolute(write_viewer(o.dir, &frames)).string();
   auto check_frame = [&](long k, const char* option) {
@@ -330,8 +357,8 @@ Command add_view_command(CLI::App& app) {
                                              "the run's summary), with its data beside it in DIR/viewer_*.js, loaded as frames\n"
                                              "are shown. Open it from disk (no network needed), or with --serve.");
   sub->add_option("DIR", o->dir, "a run directory (malha simulate --out DIR)")->required();
-  sub->add_flag("--serve", o->serve, "then serve the page on 127.0.0.1 (its URL printed) until Ctrl-C or SIGTERM");
-  sub->add_option("--port", o->port, "with --serve: the port (default: a free one)")->check(CLI::Range(0, 65535));
+  CLI::Option* serve = sub->add_flag("--serve", o->serve, "then serve the page on 127.0.0.1 (its URL printed) until Ctrl-C or SIGTERM");
+  sub->add_option("--port", o->port, "with --serve: the port (default: a free one)")->check(CLI::Range(0, 65535))->needs(serve);
   return {sub, [o]() {
             const std::string page = write_viewer(o->dir);
             if (!o->serve) {

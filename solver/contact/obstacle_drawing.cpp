@@ -38,6 +38,7 @@ ObstacleDrawing sphere_drawing(const Eigen::Vector3d& center, double radius, int
 
 ObstacleDrawing box_drawing(const Eigen::Vector3d& center, const Eigen::Vector3d& size) {
   ObstacleDrawing d;
+  d.smooth = false;
   d.vertices.resize(8, 3);
   for (int k = 0; k < 8; ++k)
     d.vertices.row(k) = (center + 0.5 * size.cwiseProduct(Eigen::Vector3d(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1))).transpose();
@@ -53,6 +54,7 @@ ObstacleDrawing box_drawing(const Eigen::Vector3d& center, const Eigen::Vector3d
 
 ObstacleDrawing rectangle_drawing(const Eigen::Vector3d& origin, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   ObstacleDrawing d;
+  d.smooth = false;
   d.vertices.resize(4, 3);
   d.vertices.row(0) = origin.transpose();
   d.vertices.row(1) = (origin + a).transpose();

@@ -12,6 +12,7 @@ namespace malha {
 struct ObstacleDrawing {
   Points vertices;                      ///< in the modelled pose
   std::vector<std::uint32_t> triangles;  ///< three vertex indices each, counter-clockwise outward
+  bool smooth = true;                    ///< shade with vertex normals (a sphere, a mesh), or flat (a box, a plate)
 };
 
 /// A latitude-longitude sphere of `rings` x 2 `rings` quads (poles as triangle fans).

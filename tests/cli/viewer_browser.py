@@ -192,7 +192,11 @@ check(len(frame_requests) == 2, f"the served page asked for {len(frame_requests)
 fig5 = simulate("fig5", "figure5_plane_onto_sphere.json", 12, 6)
 subprocess.run([malha, "view", fig5], check=True, capture_output=True)
 chunk = open(os.path.join(fig5, "viewer_mesh.js")).read()
-mesh = json.loads(chunk[chunk.index(",", chunk.index(",") + 1) + 1:chunk.rindex(")")])
+m = re.fullmatch(r'MALHA_CHUNK\("mesh", 0, (.*), "([0-9-]+)"\);\n', chunk, re.S)
+check(m is not None, "viewer_mesh.js is not one MALHA_CHUNK call with its generation")
+mesh = json.loads(m.group(1)) if m else {"obstacles": [{"vertices": "", "triangles": "", "poses": []}]}
+page = open(os.path.join(fig5, "index.html")).read()
+check(m is not None and f'"generation":"{m.group(2)}"' in page, "the page and its mesh chunk are of different views")
 obstacle = mesh["obstacles"][0]
 xyz = array.array("f", base64.b64decode(obstacle["vertices"]))
 tri = array.array("I", base64.b64decode(obstacle["triangles"]))
@@ -216,7 +220,9 @@ check(r.returncode == 0, f"view of a VTU-only run exited {r.returncode}: {r.stde
 viewed = page_status(vtu_only, "")[0]
 check(viewed.get("webgl") == "drawn" and viewed.get("frame") == "2", f"the VTU-only run's page: {viewed}")
 
-# A run of 10^5 vertices: the page stays small (its frames are chunks beside it) and plays.
+# A run of 10^5 vertices: the page stays small (its frames are chunks beside it) and plays
+# (opening shows one frame, playing at least one more: software WebGL draws 2·10^5 triangles
+# slowly, so how many more depends on the machine).
 big = simulate("big", {"surface": {"kind": "plane", "rows": 317, "cols": 317}, "dt": 1e-5, "integrator": "explicit",
                        "initial": {"velocity": [0, 0, 1]}}, 2, 1)
 subprocess.run([malha, "view", big], check=True, capture_output=True)
@@ -225,7 +231,15 @@ check(size < 1_000_000, f"the 10^5-vertex page is {size} bytes")
 played = status_of(subprocess.run(CHROMIUM[:-1] + ["--virtual-time-budget=20000", "--dump-dom",
                                                    "file://" + os.path.abspath(os.path.join(big, "index.html")) + "#play"],
                                   capture_output=True, text=True).stdout)
-check(played.get("webgl") == "drawn" and played.get("loaded") == "3", f"the 10^5-vertex page did not play its 3 frames: {played}")
+check(played.get("webgl") == "drawn" and played.get("loaded") == "3" and int(played.get("shown", "0")) >= 2,
+      f"the 10^5-vertex page did not play its 3 frames: {played}")
+# A field the run does not have is refused before anything is drawn; --port needs --serve.
+r = subprocess.run([malha, "render", fig4, "--field", "contact_distance", "--out", os.path.join(work, "y.png")],
+                   capture_output=True, text=True)
+check(r.returncode == 2 and "the run has no obstacles" in r.stderr, f"render --field contact_distance without obstacles: {r.returncode} {r.stderr}")
+check(not os.path.exists(os.path.join(work, "y.png")), "a refused render left a picture")
+r = subprocess.run([malha, "view", fig4, "--port", "8000"], capture_output=True, text=True)
+check(r.returncode == 2 and "--serve" in r.stderr, f"view --port without --serve: {r.returncode} {r.stderr}")
 
 for f in failures:
     print("FAIL", f)

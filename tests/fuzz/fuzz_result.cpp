@@ -27,6 +27,7 @@ namespace {
 // writes for the same plan (quickstart.sh).
 std::string sweep_directory() {
   static const std::string dir = [] {
+    malha::io::set_durable_writes(false);  // results.csv is written at every input
     const fs::path d = fs::temp_directory_path() / ("malha-fuzz-result-" + std::to_string(::getpid()));
     fs::create_directories(d);
     const std::string scene = MALHA_FUZZ_RESULT_SCENE_FILE;

@@ -67,6 +67,12 @@ TEST(VtuReader, EditedFramesAreRefusedByLineAndReason) {
   // A point count the file cannot hold: refused before allocating 10^15 points.
   std::string huge = edit(binary, "NumberOfPoints=\"", "NumberOfPoints=\"1000000000000000");
   EXPECT_NE(refusal(huge).find("cannot be in a file of"), std::string::npos) << refusal(huge);
+  // A count whose triple wraps around 2^64 (to 2 values) is refused as a count, not read.
+  const std::string npoints_ = "NumberOfPoints=\"" + std::to_string(surface().positions.rows()) + "\"";
+  const std::string wrap = edit(ascii, npoints_, "NumberOfPoints=\"6148914691236517206\"");
+  EXPECT_NE(refusal(wrap).find("points cannot be in a file of"), std::string::npos) << refusal(wrap);
+  // Appended data without the compressor malha writes with.
+  EXPECT_NE(refusal(edit(binary, " compressor=\"vtkZLibDataCompressor\"", "")).find("without a compressor"), std::string::npos);
   // Another point count than the data holds.
   const std::string npoints = "NumberOfPoints=\"" + std::to_string(surface().positions.rows()) + "\"";
   EXPECT_NE(refusal(edit(binary, npoints, "NumberOfPoints=\"7\"")).find("inflates to"), std::string::npos);
