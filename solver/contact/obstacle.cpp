@@ -115,20 +115,6 @@ Obstacle Obstacle::from_samples(Points samples, Points normals, const ContactPar
 
 std::size_t Obstacle::num_samples() const { return impl_->points.size(); }
 
-Points Obstacle::drawing_samples(std::size_t at_most) const {
-  const std::size_t n = impl_->points.size(), stride = std::max<std::size_t>(1, (n + at_most - 1) / std::max<std::size_t>(1, at_most));
-  Points out((n + stride - 1) / stride, 3);
-  Eigen::Index row = 0;
-  std::size_t i = 0;
-  for (auto it = impl_->points.begin(); it != impl_->points.end(); ++it, ++i) {
-    if (i % stride) continue;
-    const Point3& p = impl_->points.point(*it);
-    out.row(row++) = Eigen::RowVector3d(p.x(), p.y(), p.z());
-  }
-  out.conservativeResize(row, 3);
-  return out;
-}
-
 Eigen::Matrix<double, 3, 4> Obstacle::pose(double t) const {
   Eigen::Matrix<double, 3, 4> m;
   const Eigen::Vector3d o = motion_.to_world(Eigen::Vector3d::Zero(), t);

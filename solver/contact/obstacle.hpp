@@ -88,8 +88,6 @@ class Obstacle {
   Eigen::Vector3d reference_point() const { return reference_; }
   /// Whether a path moves it (set_motion with two or more keyframes).
   bool moves() const { return motion_.moves(); }
-  /// Every k-th sample (k chosen for at most `at_most`), in the modelled pose, for drawing.
-  Points drawing_samples(std::size_t at_most) const;
   /// The shape itself as triangles in the modelled pose, for drawing: a sphere, box or plate
   /// as what it models, a mesh as its faces (oriented outward when closed).
   const ObstacleDrawing& drawing() const { return *drawing_; }
