@@ -74,9 +74,9 @@ std::vector<float> as_float(const Points& P) {
   return out;
 }
 
-// A triangle primitive over `vertices` (float32 in the asset), its indices checked.
-json triangles(Builder& b, const Points& vertices, const std::vector<std::uint32_t>& indices) {
-  const std::size_t n = static_cast<std::size_t>(vertices.rows());
+// A triangle primitive over float32 positions `xyz`, its indices checked.
+json triangles(Builder& b, const std::vector<float>& xyz, const std::vector<std::uint32_t>& indices) {
+  const std::size_t n = xyz.size() / 3;
   for (const std::uint32_t v : indices)
     if (v >= n) throw Error("glTF: a triangle names vertex " + std::to_string(v) + " of " + std::to_string(n));
   std::uint32_t least = 0, most = 0;
@@ -86,7 +86,7 @@ json triangles(Builder& b, const Points& vertices, const std::vector<std::uint32
   }
   const int at = b.accessor(indices.data(), indices.size() * 4, indices.size(), "SCALAR", kUnsignedInt, kElementArrayBuffer,
                             json::array({least}), json::array({most}));
-  return {{"attributes", {{"POSITION", b.positions(as_float(vertices))}}}, {"indices", at}, {"mode", kTriangles}};
+  return {{"attributes", {{"POSITION", b.positions(xyz)}}}, {"indices", at}, {"mode", kTriangles}};
 }
 
 // The surface: frame 0 as the base, every later frame a morph target (its difference from frame
@@ -94,7 +94,7 @@ json triangles(Builder& b, const Points& vertices, const std::vector<std::uint32
 void add_surface(const GltfRun& run, Builder& b, const std::vector<float>& times) {
   const std::size_t n = static_cast<std::size_t>(run.frames[0].rows()), f = run.frames.size();
   const std::vector<float> base = as_float(run.frames[0]);
-  json primitive = triangles(b, run.frames[0], run.triangles);
+  json primitive = triangles(b, base, run.triangles);
   json targets = json::array();
   for (std::size_t k = 1; k < f; ++k) {
     if (static_cast<std::size_t>(run.frames[k].rows()) != n) throw Error("glTF: frame " + std::to_string(k) + " has another vertex count");
@@ -130,7 +130,7 @@ std::vector<float> quaternion(const Eigen::Matrix3d& Q) {
 void add_obstacles(const GltfRun& run, Builder& b, const std::vector<float>& times) {
   for (const GltfRun::Obstacle& o : run.obstacles) {
     if (o.poses.size() != run.frames.size()) throw Error("glTF: obstacle " + o.name + " has a pose per frame missing");
-    b.gltf["meshes"].push_back({{"name", o.name}, {"primitives", json::array({triangles(b, o.vertices, o.triangles)})}});
+    b.gltf["meshes"].push_back({{"name", o.name}, {"primitives", json::array({triangles(b, as_float(o.vertices), o.triangles)})}});
     json node = {{"name", o.name}, {"mesh", b.gltf["meshes"].size() - 1}};
     const Eigen::Vector3d t0 = o.poses[0].col(3);
     node["translation"] = {t0.x(), t0.y(), t0.z()};

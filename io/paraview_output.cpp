@@ -150,11 +150,10 @@ std::vector<std::pair<double, std::string>> read_series(const std::string& pvd, 
 
 ParaViewOutput::ParaViewOutput(const Problem& problem, RunDirectory& dir, long resumed_frames, VtkEncoding encoding)
     : fields_(problem), dir_(dir), encoding_(encoding) {
-  has_obstacles_ = !problem.obstacles.empty();
   for (const Obstacle& o : problem.obstacles) obstacles_move_ = obstacles_move_ || o.moves();
   if (resumed_frames < 0) return;
   entries_ = read_series(dir_.file("frames.pvd"), resumed_frames);
-  if (has_obstacles_) obstacle_entries_ = read_series(dir_.file("obstacles.pvd"), resumed_frames);
+  if (!fields_.problem().obstacles.empty()) obstacle_entries_ = read_series(dir_.file("obstacles.pvd"), resumed_frames);
 }
 
 void ParaViewOutput::write(long index, const State& s, const PolygonSoup& frame, const Collisions& collisions) {
@@ -165,7 +164,7 @@ void ParaViewOutput::write(long index, const State& s, const PolygonSoup& frame,
   while (!entries_.empty() && entries_.size() > static_cast<std::size_t>(index)) entries_.pop_back();
   entries_.emplace_back(s.t, name);
   io::write_file_atomically(dir_.file("frames.pvd"), io::format_pvd(entries_));
-  if (has_obstacles_) write_obstacles(index, s.t);
+  if (!fields_.problem().obstacles.empty()) write_obstacles(index, s.t);
 }
 
 // The obstacles at frame `index` (time t): static ones once, in one file every entry names.

@@ -60,7 +60,6 @@ class ParaViewOutput {
   RunDirectory& dir_;
   VtkEncoding encoding_;
   std::vector<std::pair<double, std::string>> entries_, obstacle_entries_;
-  bool has_obstacles_ = false;
   bool obstacles_move_ = false;
 };
 

@@ -143,7 +143,8 @@ json mesh_chunk(const RunFrames& run, const PolygonSoup& first, const std::optio
   mesh["seams"] = seams;
   mesh["times"] = run.times;
   json obstacle_list = json::array();
-  for (const Obstacle& o : run.problem ? run.problem->obstacles : std::vector<Obstacle>{}) {
+  static const std::vector<Obstacle> none;
+  for (const Obstacle& o : run.problem ? run.problem->obstacles : none) {
     const ObstacleDrawing& d = o.drawing();
     std::vector<float> vertices;
     for (Eigen::Index i = 0; i < d.vertices.rows(); ++i)
@@ -183,14 +184,12 @@ std::string frame_data(const RunFrames& run, const PolygonSoup& f, long k, const
 
 }  // namespace
 
-/// Writes DIR/index.html and the chunks it loads beside it; returns the page's path. `frames`,
-/// when given, receives the run's frame count. The page holds the summary and a few counts
-/// only; a frame is read (as a chunk file) when it is shown, so the page's size does not grow
-/// with the run.
-std::string write_viewer(const std::string& dir, long* frame_count = nullptr) {
-  const RunFrames run = read_run(dir);
+/// Writes the run's DIR/index.html and the chunks it loads beside it; returns the page's path.
+/// The page holds the summary and a few counts only; a frame is read (as a chunk file) when it
+/// is shown, so the page's size does not grow with the run.
+std::string write_viewer(const RunFrames& run) {
+  const std::string& dir = run.dir;
   const long frames = run.frames;
-  if (frame_count) *frame_count = frames;
   const std::string three = read_script(three_dir() + "/three.min.js");
   const std::string orbit = read_script(three_dir() + "/examples/js/controls/OrbitControls.js");
   const PolygonSoup first = run.read_frame(0);
@@ -275,16 +274,16 @@ std::string url_encoded(const std::string& text) {
 
 int render(const RenderOptions& o) {
   const std::string range = o.range.empty() ? std::string() : checked_range(o.range);
+  const RunFrames run = read_run(o.dir);
   {
-    const RunFrames run = read_run(o.dir);
     const bool obstacles = run.problem && !run.problem->obstacles.empty();
     const bool self_contact = run.problem && run.problem->self_contact;
     if ((o.field == "contact_distance" && !obstacles) || (o.field == "self_contact_distance" && !self_contact))
       throw Error("--field " + o.field + ": the run has no " + (o.field == "contact_distance" ? "obstacles" : "self-contact") +
                   (run.problem ? "" : " that can be shown (its scene could not be read)"));
   }
-  long frames = 0;
-  const std::string page = fs::absolute(write_viewer(o.dir, &frames)).string();
+  const long frames = run.frames;
+  const std::string page = fs::absolute(write_viewer(run)).string();
   auto check_frame = [&](long k, const char* option) {
     if (k >= frames) throw Error(std::string(option) + ": frame " + std::to_string(k) + " does not exist; the run has frames 0 to " + std::to_string(frames - 1));
   };
@@ -360,7 +359,7 @@ Command add_view_command(CLI::App& app) {
   CLI::Option* serve = sub->add_flag("--serve", o->serve, "then serve the page on 127.0.0.1 (its URL printed) until Ctrl-C or SIGTERM");
   sub->add_option("--port", o->port, "with --serve: the port (default: a free one)")->check(CLI::Range(0, 65535))->needs(serve);
   return {sub, [o]() {
-            const std::string page = write_viewer(o->dir);
+            const std::string page = write_viewer(read_run(o->dir));
             if (!o->serve) {
               std::cout << page << "\n";
               return 0;
