@@ -119,6 +119,7 @@ add_library(malha_solver
   solver/integrators/paper_scheme.cpp
   solver/integrators/incremental_potential.cpp
   solver/integrators/implicit_newton.cpp
+  solver/integrators/lbfgs_pairs.cpp
   solver/integrators/quasi_newton.cpp
   solver/integrators/symplectic_euler.cpp
   solver/contact/rigid_motion.cpp

@@ -13,6 +13,8 @@
 #include <random>
 
 #include "malha/solver/discretization/geometry.hpp"
+#include "malha/solver/integrators/dof_map.hpp"
+#include "malha/solver/linear/linear_solver.hpp"
 #include "malha/solver/parallel.hpp"
 #include "malha/solver/simulation.hpp"
 #include "malha/topology/mesh_generators.hpp"
@@ -148,6 +150,43 @@ void step_sizes(benchmark::internal::Benchmark* b) {
   b->ArgNames({"n", "integrator", "one_thread"})->Unit(benchmark::kMicrosecond);
 }
 
+// One back-substitution with three right-hand sides on the quasi-Newton initial Hessian
+// M/h^2 + C/h + S (h of BDF2 at the stiff sheet's dt), the solve every L-BFGS iteration makes.
+// factor_entries is the factor's size after CHOLMOD's ordering; bytes_per_solve what reading
+// it twice (forward and back) and the right-hand sides moves at least.
+void BM_BackSubstitution(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const auto kind = static_cast<LinearSolverKind>(state.range(1));
+  const auto p = sheet(n, 0.001, IntegratorKind::quasi_newton);
+  const DofMap dofs(p->fixed);
+  SparseMatrix A = p->elastic->rest_stiffness();
+  const double h = 2.0 * 0.0025 / 3.0;
+  const std::vector<int>& diag = p->elastic->diagonal_index();
+  for (std::size_t i = 0; i < diag.size(); ++i)
+    A.valuePtr()[diag[i]] += p->mass[static_cast<Eigen::Index>(i)] / (h * h) + p->damping[static_cast<Eigen::Index>(i)] / h;
+  EliminatedSystem reduced(A, dofs);
+  reduced.reduce(A.valuePtr());
+  const std::unique_ptr<LinearSolver> solver = make_linear_solver(kind);
+  solver->analyze(reduced.matrix());
+  if (solver->factorize(reduced.matrix()) != FactorStatus::ok) state.SkipWithError("not positive definite");
+  const Eigen::MatrixXd B = Eigen::MatrixXd::Random(reduced.matrix().rows(), 3);
+  Eigen::MatrixXd X;
+  for (auto _ : state) {
+    solver->solve(B, X);
+    benchmark::DoNotOptimize(X.data());
+  }
+  const double entries = solver->factor_entries();
+  state.counters["factor_entries"] = entries;
+  state.counters["bytes_per_solve"] = 2 * 12 * entries + 2 * 24 * static_cast<double>(B.rows());
+  state.counters["flops"] =
+      benchmark::Counter(2 * 2 * 3 * entries * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+void solve_sizes(benchmark::internal::Benchmark* b) {
+  for (int n : {16, 64, 256})
+    for (auto k : {LinearSolverKind::cholmod_simplicial, LinearSolverKind::cholmod_supernodal}) b->Args({n, static_cast<int>(k)});
+  b->ArgNames({"n", "solver"})->Unit(benchmark::kMicrosecond);
+}
+
 // Hinge bending on the irregular sphere (about 4 (rings + 1)^2 / pi vertices).
 void BM_Hinges(benchmark::State& state) {
   ProblemOptions o;
@@ -174,5 +213,6 @@ BENCHMARK(BM_Stretch)->Apply(grid_sizes);
 BENCHMARK(BM_Bending)->Apply(grid_sizes);
 BENCHMARK(BM_VertexNormals)->Arg(16)->Arg(64)->Arg(256)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SceneStep)->Apply(step_sizes);
+BENCHMARK(BM_BackSubstitution)->Apply(solve_sizes);
 BENCHMARK(BM_Hinges)->Arg(1000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

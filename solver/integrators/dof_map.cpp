@@ -20,9 +20,19 @@ DofMap::DofMap(const FixedPoints& fixed) {
 }
 
 Eigen::MatrixXd DofMap::free_rows(const Points& full) const {
-  Eigen::MatrixXd out(static_cast<Eigen::Index>(free_dofs_.size()), full.cols());
-  for (std::size_t i = 0; i < free_dofs_.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = full.row(free_dofs_[i]);
+  Eigen::MatrixXd out;
+  free_rows(full, out);
   return out;
+}
+
+void DofMap::free_rows(const Points& full, Eigen::MatrixXd& out) const {
+  const auto n = static_cast<Eigen::Index>(free_dofs_.size());
+  out.resize(n, full.cols());
+  for (Eigen::Index c = 0; c < full.cols(); ++c) {  // column by column: both are column-major
+    const double* from = full.col(c).data();
+    double* to = out.col(c).data();
+    for (Eigen::Index i = 0; i < n; ++i) to[i] = from[free_dofs_[static_cast<std::size_t>(i)]];
+  }
 }
 
 void DofMap::scatter(const Eigen::MatrixXd& free, const Points& fixed, Points& full) const {

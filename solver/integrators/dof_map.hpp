@@ -28,6 +28,8 @@ class DofMap {
 
   /// The free rows of a per-DOF matrix (num_free x cols).
   Eigen::MatrixXd free_rows(const Points& full) const;
+  /// The same into `out`, whose storage is reused when it has the size already.
+  void free_rows(const Points& full, Eigen::MatrixXd& out) const;
   /// Free unknowns (one row per free DOF) and fixed positions (one row per fixed point) back
   /// into one per-DOF matrix.
   void scatter(const Eigen::MatrixXd& free, const Points& fixed, Points& full) const;

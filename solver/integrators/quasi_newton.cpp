@@ -6,10 +6,6 @@
 
 namespace malha {
 
-namespace {
-double dot(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a.array() * b.array()).sum(); }
-}  // namespace
-
 QuasiNewton::QuasiNewton(std::shared_ptr<const Problem> problem, const IntegratorOptions& options)
     : Integrator(*problem->elastic), problem_(std::move(problem)), model_(*problem_->elastic), options_(options) {
   check_integrator_inputs(*problem_, options_);
@@ -144,22 +140,13 @@ LinearSolver& QuasiNewton::initial_hessian(double h) {
   return *factors_.back().second;
 }
 
-Eigen::MatrixXd QuasiNewton::apply_inverse(const Eigen::MatrixXd& g, LinearSolver* H0) const {
-  Eigen::MatrixXd q = g;
-  const std::size_t k = s_.size();
-  std::vector<double> a(k);
-  for (std::size_t i = k; i-- > 0;) {
-    a[i] = rho_[i] * dot(s_[i], q);
-    q -= a[i] * y_[i];
-  }
-  Eigen::MatrixXd r;
-  if (!(H0 ? H0->solve(q, r) : solve_newton(q, r)) || !r.allFinite())
-    throw SolverError("step: the quasi-Newton back-substitution is not finite");
-  for (std::size_t i = 0; i < k; ++i) {
-    const double b = rho_[i] * dot(y_[i], r);
-    r += (a[i] - b) * s_[i];
-  }
-  return r;
+void QuasiNewton::direction(LinearSolver* H0) {
+  q_ = g_;
+  const bool solved = pairs_.apply_inverse(q_, d_, [&](const Eigen::MatrixXd& in, Eigen::MatrixXd& out) {
+    return H0 ? H0->solve(in, out) : solve_newton(in, out);
+  });
+  if (!solved || !d_.allFinite()) throw SolverError("step: the quasi-Newton back-substitution is not finite");
+  d_ = -d_;
 }
 
 void QuasiNewton::step(State& s, const Points& F) {
@@ -180,58 +167,42 @@ void QuasiNewton::step(State& s, const Points& F) {
   const long iterations_before = stats_.iterations;
   t0 = Clock::now();
   const double tol = options_.step_tolerance * size_;
-  s_.clear();
-  y_.clear();
-  rho_.clear();
-  Points full_gradient;
-  double value = phi.value_and_gradient(x, full_gradient);
-  Eigen::MatrixXd g = dofs_.free_rows(full_gradient);
+  pairs_.clear();
+  double value = phi.value_and_gradient(x, full_gradient_);
+  dofs_.free_rows(full_gradient_, g_);
   bool converged = false;
   double solve_seconds = 0;
   const std::vector<int>& free = dofs_.free_dofs();
   for (int iter = 0; iter < most_iterations && !converged; ++iter) {
     count_iteration();
     const auto ts = Clock::now();
-    Eigen::MatrixXd d = -apply_inverse(g, H0);
+    direction(H0);
     solve_seconds += seconds_since(ts);
     ++stats_.linear_solves;
-    double slope = dot(g, d);
+    double slope = g_.cwiseProduct(d_).sum();
     if (!(slope < 0)) {  // the pairs lost positive definiteness: start them afresh
-      s_.clear();
-      y_.clear();
-      rho_.clear();
-      d = -apply_inverse(g, H0);
-      slope = dot(g, d);
+      pairs_.clear();
+      direction(H0);
+      slope = g_.cwiseProduct(d_).sum();
     }
     // Backtracking line search on the potential (Armijo), full step first; the gradient comes
     // with each trial's value (the full step is nearly always taken).
     double step = 1.0, trial_value = 0;
-    Points trial = x;
     for (int halvings = 0;; ++halvings) {
-      trial = x;
-      for (std::size_t f = 0; f < free.size(); ++f) trial.row(free[f]) += step * d.row(static_cast<Eigen::Index>(f));
-      trial_value = phi.value_and_gradient(trial, full_gradient);
+      trial_ = x;
+      for (Eigen::Index c = 0; c < 3; ++c)
+        for (std::size_t f = 0; f < free.size(); ++f) trial_(free[f], c) += step * d_(static_cast<Eigen::Index>(f), c);
+      trial_value = phi.value_and_gradient(trial_, full_gradient_);
       if (acceptable_step(value, trial_value, slope, step) || halvings == 30) break;
       step *= 0.5;
     }
     if (!std::isfinite(trial_value)) throw SolverError(where + ": the quasi-Newton iterate is not finite");
-    Eigen::MatrixXd g_new = dofs_.free_rows(full_gradient);
-    const double full_step = d.cwiseAbs().maxCoeff();
-    Eigen::MatrixXd sk = step * d, yk = g_new - g;
-    const double sy = dot(sk, yk);
-    if (sy > 1e-12 * std::sqrt(dot(sk, sk) * dot(yk, yk))) {  // keep only pairs of positive curvature
-      if (static_cast<int>(s_.size()) == memory) {
-        s_.pop_front();
-        y_.pop_front();
-        rho_.pop_front();
-      }
-      s_.push_back(std::move(sk));
-      y_.push_back(std::move(yk));
-      rho_.push_back(1.0 / sy);
-    }
-    x = std::move(trial);
+    dofs_.free_rows(full_gradient_, g_new_);
+    const double full_step = d_.cwiseAbs().maxCoeff();
+    pairs_.add(step, d_, g_new_, g_);
+    std::swap(x, trial_);
     value = trial_value;
-    g = std::move(g_new);
+    std::swap(g_, g_new_);
     // The full quasi-Newton step estimates how far the iterate still is from the minimum; the
     // move the line search allowed may be small for another reason (no decrease found).
     converged = full_step < tol;

@@ -23,6 +23,7 @@
 #include "malha/solver/integrators/dof_map.hpp"
 #include "malha/solver/integrators/incremental_potential.hpp"
 #include "malha/solver/integrators/integrator.hpp"
+#include "malha/solver/integrators/lbfgs_pairs.hpp"
 
 namespace malha {
 
@@ -46,8 +47,9 @@ class QuasiNewton final : public Integrator {
   /// The factorization of H0 for step length h (made on first use; the last few are kept,
   /// as contact substeps and BDF2's first step alternate h).
   LinearSolver& initial_hessian(double h);
-  /// H^-1 g by the two-loop recursion over the stored pairs, H0 in the middle.
-  Eigen::MatrixXd apply_inverse(const Eigen::MatrixXd& g, LinearSolver* H0) const;
+  /// d_ = -H^-1 g_ by the two-loop recursion over the stored pairs, H0 (or the Newton factor
+  /// in use, when null) in the middle.
+  void direction(LinearSolver* H0);
   // A Newton initial Hessian for one step length h: where it was factored, and whether the
   // next step of that length refreshes it. The last few lengths keep theirs (contact
   // substeps and BDF2's first step alternate h), as the rest matrices are kept.
@@ -72,9 +74,11 @@ class QuasiNewton final : public Integrator {
   SparseMatrix S_;  // rest stiffness on the full pattern
   EliminatedSystem reduced_;
   std::deque<std::pair<double, std::unique_ptr<LinearSolver>>> factors_;
-  // L-BFGS pairs (s_k, y_k) over the free rows, newest last, and 1 / (s_k . y_k).
-  std::deque<Eigen::MatrixXd> s_, y_;
-  std::deque<double> rho_;
+  LbfgsPairs pairs_{memory};  // cleared at each step's start
+  // The iteration's vectors, kept so that their storage is allocated once: gradients and the
+  // direction over the free rows (free x 3), the recursion's input, the full gradient, a trial.
+  Eigen::MatrixXd g_, g_new_, d_, q_;
+  Points full_gradient_, trial_;
   StepHistory history_;
   // The Newton initial Hessian: where it was factored, and whether the next step refreshes it.
   bool newton_ = false;
