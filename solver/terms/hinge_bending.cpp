@@ -1,5 +1,6 @@
 #include "malha/solver/terms/hinge_bending.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -131,16 +132,66 @@ void HingeBendingTerm::add_lagged_load(const Points& R, Points& b) const {
   add_force(R, b);
 }
 
+void HingeBendingTerm::hinge_gradient(std::size_t k, const Points& R, std::vector<Eigen::Vector3d>& out) const {
+  const HingeSet::Hinge& h = set_.hinges()[k];
+  std::vector<Eigen::Vector3d>& g = out;
+  const double d = HingeSet::turn(h, set_.angle(h, R, &g));
+  std::vector<Eigen::Vector3d> gf;
+  const double phi = fade(k, R, &gf);
+  for (std::size_t j = 0; j < g.size(); ++j) g[j] = stiffness_[k] * (2 * phi * d * g[j] + d * d * gf[j]);
+}
+
+// The hinge energy's Hessian over its dofs by central differences of its exact gradient, each
+// coordinate moved by 1e-6 of the rest edge (truncation and rounding both near 1e-10 of the
+// Hessian), then symmetrized. X is perturbed one coordinate at a time and restored exactly.
+void HingeBendingTerm::exact_hessian(std::size_t k, Points& X, Eigen::MatrixXd& H) const {
+  const HingeSet::Hinge& h = set_.hinges()[k];
+  const auto m = static_cast<Eigen::Index>(h.dofs.size());
+  const double delta = 1e-6 * (rest_.row(h.tip) - rest_.row(h.tail)).norm();
+  std::vector<Eigen::Vector3d> plus, minus;
+  H.resize(3 * m, 3 * m);
+  for (Eigen::Index j = 0; j < m; ++j)
+    for (int c = 0; c < 3; ++c) {
+      double& x = X(h.dofs[static_cast<std::size_t>(j)], c);
+      const double x0 = x;
+      x = x0 + delta;
+      hinge_gradient(k, X, plus);
+      x = x0 - delta;
+      hinge_gradient(k, X, minus);
+      x = x0;
+      for (Eigen::Index i = 0; i < m; ++i)
+        H.block<3, 1>(3 * i, 3 * j + c) = (plus[static_cast<std::size_t>(i)] - minus[static_cast<std::size_t>(i)]) / (2 * delta);
+    }
+  H = 0.5 * (H + H.transpose()).eval();
+}
+
+namespace {
+// Negative eigenvalues clamped to zero: the nearest positive semi-definite matrix (Frobenius).
+void project_to_semidefinite(Eigen::MatrixXd& H) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(H);
+  H = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
+}
+}  // namespace
+
+Eigen::MatrixXd HingeBendingTerm::hinge_hessian(std::size_t k, const Points& R, bool projected) const {
+  Points X = R;
+  Eigen::MatrixXd H;
+  exact_hessian(k, X, H);
+  if (projected) project_to_semidefinite(H);
+  return H;
+}
+
 void HingeBendingTerm::add_hessian(const Points& R, const Points&, BlockHessian& H) const {
-  std::vector<Eigen::Vector3d> g;
+  Points X = R;
+  Eigen::MatrixXd Hk;
   const auto& hinges = set_.hinges();
   for (std::size_t k = 0; k < hinges.size(); ++k) {
-    const HingeSet::Hinge& h = hinges[k];
-    set_.angle(h, R, &g);
-    const double w = 2 * stiffness_[k] * fade(k, R, nullptr);
-    const std::size_t m = h.dofs.size();
+    exact_hessian(k, X, Hk);
+    project_to_semidefinite(Hk);
+    const std::size_t m = hinges[k].dofs.size();
     for (std::size_t a = 0; a < m; ++a)
-      for (std::size_t b = 0; b < m; ++b) H.add(slots_[k][a * m + b], w * g[a] * g[b].transpose());
+      for (std::size_t b = 0; b < m; ++b)
+        H.add(slots_[k][a * m + b], Hk.block<3, 3>(3 * static_cast<Eigen::Index>(a), 3 * static_cast<Eigen::Index>(b)));
   }
 }
 

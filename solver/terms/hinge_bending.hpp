@@ -8,9 +8,12 @@
 // hinge out (hinge_bending.cpp says why). A polygon mesh takes the mean of the energies of its triangulations (a
 // quad's two diagonals at half weight each, an n-gon's n fans at 1/n): no diagonal is
 // preferred, and a quad folded along a diagonal bends like any other fold. It is a true
-// potential: the force is its exact gradient. The Hessian given to
-// implicit integrators is its Gauss-Newton part 2 k Phi grad(theta) grad(theta)^T (positive
-// semi-definite, exact at every state where theta = theta0); the paper's scheme takes the
+// potential: the force is its exact gradient. The Hessian given to implicit integrators is
+// each hinge's exact one projected to positive semi-definite (its negative eigenvalues set to
+// zero). The Gauss-Newton part 2 k Phi grad(theta) grad(theta)^T alone, used before, leaves
+// out (theta - theta0) grad^2(theta): on a curved or folded mesh Newton then converged
+// linearly and refactored at every iteration (a 561-vertex torus hung from a vertex: 30
+// iterations a step, unconverged, 0.3-1 s a step). The paper's scheme takes the
 // scalar stiffness of the rest hinges, 2 k w w^T with w the normal component of grad(theta)
 // at rest, implicitly and the rest of the force as a lagged load.
 #include <array>
@@ -44,11 +47,19 @@ class HingeBendingTerm final : public ElasticTerm {
   std::size_t num_hinges() const { return set_.hinges().size(); }
   /// Every hinge's angle at R.
   Eigen::VectorXd angles(const Points& R) const;
+  /// Hinge k's energy Hessian over its dofs (3 per dof, h.dofs order) at R: exact up to its
+  /// finite differences, or (`projected`) with its negative eigenvalues clamped to zero, as
+  /// add_hessian assembles it.
+  Eigen::MatrixXd hinge_hessian(std::size_t k, const Points& R, bool projected) const;
 
  private:
   // The factor that fades hinge k out as one of its triangles loses its area (see the .cpp);
   // d Phi / dx per dof into `gradient` when given.
   double fade(std::size_t k, const Points& R, std::vector<Eigen::Vector3d>* gradient) const;
+  // Hinge k's energy gradient over its dofs.
+  void hinge_gradient(std::size_t k, const Points& R, std::vector<Eigen::Vector3d>& out) const;
+  // Its exact Hessian (central differences of hinge_gradient) into H; X is restored.
+  void exact_hessian(std::size_t k, Points& X, Eigen::MatrixXd& H) const;
   // The energy, and its gradient added to G when given, in one pass over the hinges.
   double evaluate(const Points& R, Points* G) const;
 

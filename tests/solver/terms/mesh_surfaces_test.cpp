@@ -409,6 +409,33 @@ TEST(MeshSurfaces, AnisotropicMeshBendingRunsWithEveryIntegrator) {
 }
 
 
+TEST(MeshSurfaces, NewtonConvergesOnAFoldingHingeTorus) {
+  // A 17 x 33 UV torus with hinge bending hung from one vertex, soft enough (eta 10, density
+  // 1) to sag and fold in 0.32 s. With the hinges' Gauss-Newton Hessian Newton had slowed to
+  // 24-30 iterations a step by then, refactoring at nearly each (measured 279 iterations, 127
+  // factorizations, 3 steps unconverged); with each hinge's exact Hessian projected to
+  // semi-definite: 197 iterations, 26 factorizations, none unconverged.
+  GridSpec spec;
+  spec.kind = GridKind::torus;
+  spec.rows = 17, spec.cols = 33, spec.radius = 0.5, spec.tube = 0.2;
+  const std::string file = write_temp("hinge_torus.obj", exported_grid(spec).soup);
+  const ProblemPtr p = testing::problem_from_json(R"({"surface": )" + surface_json(file, true) + R"(,
+    "material": {"eta": [10.0, 0.0, 10.0], "xi": 0.001, "bending": "hinges", "density": 1, "damping": 0.5},
+    "fixed": [{"vertex": 0}], "integrator": "implicit", "time_scheme": "bdf2", "dt": 0.01})");
+  ASSERT_NE(p->elastic->hinges(), nullptr);
+  Simulation sim(p);
+  State x = p->initial_state();
+  for (int k = 0; k < 32; ++k) sim.advance(x);
+  const RunStatistics& s = sim.statistics();
+  ASSERT_TRUE(x.R.allFinite());
+  EXPECT_EQ(s.unconverged_steps, 0);
+  EXPECT_NEAR(static_cast<double>(s.iterations), 197, 20);
+  EXPECT_LE(s.factorizations, 32);
+  const double sag = p->rest.col(1).mean() - x.R.col(1).mean();
+  EXPECT_GT(sag, 0.05) << "the torus has sagged, not stayed near rest";
+}
+
+
 TEST(MeshSurfaces, ShellsMayHaveOppositeVtOrientations) {
   // Two UV spheres in one file, the second translated and its vt mirrored (u -> 1 - u): each
   // shell is consistent, so "uv" takes the file, and under the same anisotropic material both

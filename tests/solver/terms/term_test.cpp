@@ -4,6 +4,7 @@
 // the Jacobian of its gradient (in tension, where no projection acts).
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <random>
 
@@ -406,6 +407,62 @@ TEST(Terms, HingeForceStaysBoundedAsATriangleLosesItsArea) {
   Points half = hinge_pair(0.3);
   half.row(3) = Eigen::RowVector3d(0.5, 0, 0) + 0.5 * (half.row(3) - Eigen::RowVector3d(0.5, 0, 0));
   EXPECT_NEAR(h.energy(half), k * 0.3 * 0.3, 3e-3 * k * 0.09);
+}
+
+// Hinge k's energy Hessian by second differences of the energy alone (no gradient involved).
+Eigen::MatrixXd energy_second_differences(const HingeBendingTerm& h, const std::vector<std::uint32_t>& dofs, const Points& R,
+                                          double delta) {
+  const auto m = static_cast<Eigen::Index>(3 * dofs.size());
+  Eigen::MatrixXd H(m, m);
+  auto at = [&](Eigen::Index i, double di, Eigen::Index j, double dj) {
+    Points X = R;
+    X(dofs[static_cast<std::size_t>(i / 3)], i % 3) += di;
+    X(dofs[static_cast<std::size_t>(j / 3)], j % 3) += dj;
+    return h.energy(X);
+  };
+  for (Eigen::Index i = 0; i < m; ++i)
+    for (Eigen::Index j = 0; j < m; ++j)
+      H(i, j) = (at(i, delta, j, delta) - at(i, delta, j, -delta) - at(i, -delta, j, delta) + at(i, -delta, j, -delta)) /
+                (4 * delta * delta);
+  return H;
+}
+
+TEST(Terms, HingeHessianIsTheEnergysSecondDerivativeProjectedToSemidefinite) {
+  // One hinge (so the term's energy is that hinge's), resting at a 0.4 rad crease, then folded
+  // to 1.3 rad with its apexes moved off the symmetric plane: there (theta - theta0) grad^2 theta
+  // makes the exact Hessian indefinite, which the Gauss-Newton part alone hid. The Hessian
+  // implicit integrators assemble is that one with its negative eigenvalues set to zero.
+  FaceList faces;
+  faces.add_face({0, 1, 2});
+  faces.add_face({1, 0, 3});
+  const HingeBendingTerm h(faces, hinge_pair(0.4), Eigen::VectorXd::Constant(4, 1.0));
+  ASSERT_EQ(h.num_hinges(), 1u);
+  Points R = hinge_pair(1.3);
+  R.row(2) += Eigen::RowVector3d(0.13, -0.05, 0.02);
+  R.row(3) += Eigen::RowVector3d(-0.08, 0.03, 0.06);
+  const std::vector<std::uint32_t> dofs = {0, 1, 2, 3};
+  const Eigen::MatrixXd exact = h.hinge_hessian(0, R, false), projected = h.hinge_hessian(0, R, true);
+  const Eigen::MatrixXd reference = energy_second_differences(h, dofs, R, 1e-4);
+  const double size = reference.norm();
+  EXPECT_LT((exact - reference).norm(), 1e-6 * size);
+  const Eigen::VectorXd eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(exact).eigenvalues();
+  EXPECT_LT(eig.minCoeff(), -1e-3 * size) << "the folded hinge's Hessian is indefinite";
+  const Eigen::VectorXd peig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(projected).eigenvalues();
+  EXPECT_GT(peig.minCoeff(), -1e-12 * size);
+  // Only the negative part is removed: in the exact Hessian's positive eigenvectors the two agree.
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(exact);
+  for (Eigen::Index k = 0; k < eig.size(); ++k)
+    if (eig[k] > 1e-6 * size) {
+      const Eigen::VectorXd v = es.eigenvectors().col(k);
+      EXPECT_NEAR(v.dot(projected * v), eig[k], 1e-9 * size);
+    }
+  // Translations stay free: in the exact Hessian's null space, and so in the projection's.
+  // (Rotations are not: away from equilibrium the Hessian couples them to the gradient.)
+  for (int axis = 0; axis < 3; ++axis) {
+    Eigen::VectorXd t = Eigen::VectorXd::Zero(12);
+    for (int j = 0; j < 4; ++j) t[3 * j + axis] = 1;
+    EXPECT_LT((projected * t).norm(), 1e-7 * size);
+  }
 }
 
 }  // namespace
