@@ -106,6 +106,7 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
           {"factorizations", r.factorizations},
           {"iterations", r.iterations},
           {"unconverged_steps", r.unconverged_steps},
+          {"solver_error_sum", r.solver_error_sum},
           {"symbolic_analyses", r.symbolic_analyses},
           {"fallback_step", r.fallback_step},
           {"active_solver", to_string(r.active_solver)}}},
@@ -179,6 +180,8 @@ Checkpoint parse_checkpoint(const std::string& text, const std::string& path) {
   n.statistics.factorizations = r.integer("factorizations", 0, std::numeric_limits<long>::max());
   n.statistics.iterations = r.integer("iterations", 0, std::numeric_limits<long>::max());
   n.statistics.unconverged_steps = r.integer("unconverged_steps", 0, c.step);
+  if (r.has("solver_error_sum"))  // absent from checkpoints written before it existed
+    n.statistics.solver_error_sum = r.finite("solver_error_sum", 0);
   n.statistics.symbolic_analyses = static_cast<int>(r.integer("symbolic_analyses", 0, std::numeric_limits<int>::max()));
   n.statistics.fallback_step = r.integer("fallback_step", -1, c.step);
   const auto solver = from_name<LinearSolverKind>(r.string("active_solver"));

@@ -306,6 +306,7 @@ void refuse_unused_keys(const ObjectReader& top, IntegratorKind kind) {
   const Use uses[] = {
       {"time_scheme", implicit, "the implicit and quasi_newton integrators"},
       {"step_tolerance", implicit, "the implicit and quasi_newton integrators"},
+      {"solver_error_per_second", implicit, "the implicit and quasi_newton integrators"},
       {"initial_hessian", kind == IntegratorKind::quasi_newton, "the quasi_newton integrator"},
       {"linear_tolerance", kind == IntegratorKind::paper, "the paper integrator (conjugate gradients on a reused factor)"},
       {"solver", kind != IntegratorKind::explicit_euler, "the integrators that solve linear systems"},
@@ -399,6 +400,12 @@ Scene parse(const std::string& text, const std::string& name, const PolygonSoup*
   p.time_scheme = top.choice("time_scheme", p.time_scheme);
   p.linear_tolerance = top.number("linear_tolerance", p.linear_tolerance, 0, 1);
   p.step_tolerance = top.number("step_tolerance", p.step_tolerance, 0, 1, true);
+  if (top.has("solver_error_per_second")) {
+    if (top.has("step_tolerance"))
+      top.fail("give step_tolerance or solver_error_per_second, not both (each sets when a step has converged)",
+               "solver_error_per_second");
+    p.solver_error_per_second = top.number("solver_error_per_second", 0, 0, HUGE_VAL, true);
+  }
   p.initial_hessian = top.choice("initial_hessian", p.initial_hessian);
   p.constraints = top.choice("constraints", p.constraints);
   if (top.has("solver")) {  // "auto" (nullopt: chosen by build_problem) or a solver's name

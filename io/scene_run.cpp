@@ -375,6 +375,9 @@ void SceneRun::Impl::write_summary(bool complete) {
   j["factorizations"] = tm.factorizations;
   j["iterations"] = tm.iterations;
   j["unconverged_steps"] = tm.unconverged_steps;
+  // What the stopping tests left, summed over the steps (metres), and per simulated second.
+  j["solver_error_estimate"] = tm.solver_error_sum;
+  j["solver_error_per_second"] = st.t > 0 ? tm.solver_error_sum / st.t : 0.0;
   j["integrator"] = to_string(s.integrator.kind);
   j["auto_integrator"] = auto_report;
   // What the scene does not need and so does not pay for.
@@ -392,6 +395,8 @@ void SceneRun::Impl::write_summary(bool complete) {
   j["time_scheme"] = !implicit ? json(nullptr) : json(to_string(s.integrator.time_scheme));
   j["linear_tolerance"] = s.integrator.linear_tolerance;
   j["step_tolerance"] = s.integrator.step_tolerance;
+  j["solver_error_per_second_requested"] =
+      s.integrator.solver_error_per_second > 0 ? json(s.integrator.solver_error_per_second) : json(nullptr);
   j["constraints"] = to_string(s.integrator.constraints);
   j["solver_requested"] = to_string(s.integrator.solver);
   j["solver"] = to_string(tm.active_solver);

@@ -483,6 +483,9 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   if (!(o.step_tolerance > 0 && o.step_tolerance < 1)) throw OptionError("step_tolerance", "must be in (0, 1)");
   io.linear_tolerance = o.linear_tolerance;
   io.step_tolerance = o.step_tolerance;
+  if (!(o.solver_error_per_second >= 0 && std::isfinite(o.solver_error_per_second)))
+    throw OptionError("solver_error_per_second", "must be a finite number >= 0");
+  io.solver_error_per_second = o.solver_error_per_second;
   io.initial_hessian = o.initial_hessian;
   io.constraints = o.constraints;
   // Automatic choice, from apps/bench/bench_step.cpp: CHOLMOD's simplicial LDL^T is fastest

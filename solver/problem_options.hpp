@@ -147,6 +147,8 @@ struct ProblemOptions {
   double dt = 0.03;
   /// IntegratorOptions::linear_tolerance and step_tolerance.
   double linear_tolerance = 1e-11, step_tolerance = 1e-7;
+  /// IntegratorOptions::solver_error_per_second (0: step_tolerance applies).
+  double solver_error_per_second = 0;
   InitialHessian initial_hessian = InitialHessian::rest;  ///< quasi-Newton's
   ConstraintMethod constraints = ConstraintMethod::elimination;
   /// nullopt: chosen from measurements (build_problem says which in Problem::integrator).

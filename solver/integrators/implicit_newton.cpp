@@ -69,7 +69,7 @@ void ImplicitNewton::step(State& s, const Points& F) {
   Points x = phi.first_guess(dofs_, t_next);
   const std::vector<int>& free = dofs_.free_dofs();
   const int nf = dofs_.num_free();
-  const double tol = options_.step_tolerance * size_;
+  const double tol = step_tolerance(options_, dt, size_);
   // A factorization made for another h (dt changed, or the scheme's first step) would slow
   // the iteration to a crawl: refactor at once.
   bool refactor = factored_at_.rows() == 0 || factored_h_ != phi.h();
@@ -121,6 +121,7 @@ void ImplicitNewton::step(State& s, const Points& F) {
     last_move = move;
   }
   if (!converged) ++stats_.unconverged_steps;
+  stats_.solver_error_sum += stats_.last_residual * size_;
   phi.finish(s, std::move(x), dt, history_, "step " + std::to_string(stats_.steps + 1));
   ++stats_.steps;
 }

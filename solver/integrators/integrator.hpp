@@ -30,6 +30,12 @@ struct RunStatistics {
   /// estimate of the paper's scheme with a reused factor; 0 for a direct solve (rounding) and
   /// the explicit scheme (nothing is solved).
   double last_residual = 0;
+  /// Every step's residual in metres (last_residual times the size), summed: a first-order
+  /// estimate of how far this run is from the one whose every step were solved exactly (each
+  /// step's shortfall carried on unchanged). The largest node distance from a run converged
+  /// to 1e-12 was 0.02 to 1.4 times it on Figures 1 and 5: Newton's last step overstates what
+  /// it leaves (it converges quadratically), L-BFGS's can understate it.
+  double solver_error_sum = 0;
   /// Steps whose nonlinear iteration stopped at its cap before converging.
   long unconverged_steps = 0;
   int symbolic_analyses = 0;

@@ -59,7 +59,18 @@ struct IntegratorOptions {
   /// The implicit integrators: a step has converged when its last iteration moved no node by
   /// more than this times the rest surface's size.
   double step_tolerance = 1e-7;
+  /// The implicit integrators, when > 0 (metres per simulated second), instead of
+  /// step_tolerance: a step of length dt has converged when its last full step moves no node
+  /// more than this times dt, so the steps' summed residuals (RunStatistics::solver_error_sum)
+  /// stay below this times the simulated time.
+  double solver_error_per_second = 0;
   InitialHessian initial_hessian = InitialHessian::rest;
 };
+
+/// The implicit integrators' stopping distance (metres) for a step of length dt on a surface of
+/// rest size `size`: solver_error_per_second * dt when set, step_tolerance * size otherwise.
+inline double step_tolerance(const IntegratorOptions& o, double dt, double size) {
+  return o.solver_error_per_second > 0 ? o.solver_error_per_second * dt : o.step_tolerance * size;
+}
 
 }  // namespace malha

@@ -251,6 +251,7 @@ void PaperScheme::step(State& s, const Points& F) {
   s.V = (R_next - s.R) / dt;  // eq. 25
   s.R = std::move(R_next);
   s.t = t_next;
+  stats_.solver_error_sum += stats_.last_residual * size_;
   ++stats_.steps;
   ++stats_.linear_solves;
 }

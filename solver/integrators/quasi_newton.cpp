@@ -166,7 +166,7 @@ void QuasiNewton::step(State& s, const Points& F) {
   }
   const long iterations_before = stats_.iterations;
   t0 = Clock::now();
-  const double tol = options_.step_tolerance * size_;
+  const double tol = step_tolerance(options_, dt, size_);
   pairs_.clear();
   double value = phi.value_and_gradient(x, full_gradient_);
   dofs_.free_rows(full_gradient_, g_);
@@ -211,6 +211,7 @@ void QuasiNewton::step(State& s, const Points& F) {
   stats_.solve += solve_seconds;
   stats_.assembly += seconds_since(t0) - solve_seconds;
   if (!converged) ++stats_.unconverged_steps;
+  stats_.solver_error_sum += stats_.last_residual * size_;
   if (newton_ && stats_.iterations - iterations_before > refresh_after) newton_in_use_->refresh_due = true;
   phi.finish(s, std::move(x), dt, history_, where);
   ++stats_.steps;

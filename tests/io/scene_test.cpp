@@ -57,6 +57,12 @@ INSTANTIATE_TEST_SUITE_P(
         // Keys the scene's integrator does not read (the paper's scheme is the default).
         BadScene{R"({"surface": {}, "time_scheme": "bdf2"})", "s.json: time_scheme: the paper integrator does not use it"},
         BadScene{R"({"surface": {}, "step_tolerance": 1e-9})", "step_tolerance: the paper integrator does not use it"},
+        BadScene{R"({"surface": {}, "solver_error_per_second": 1e-4})",
+                 "solver_error_per_second: the paper integrator does not use it"},
+        BadScene{R"({"surface": {}, "integrator": "implicit", "step_tolerance": 1e-6, "solver_error_per_second": 1e-4})",
+                 "solver_error_per_second: give step_tolerance or solver_error_per_second, not both"},
+        BadScene{R"({"surface": {}, "integrator": "quasi_newton", "solver_error_per_second": 0})",
+                 "solver_error_per_second: value 0 out of range"},
         BadScene{R"({"surface": {}, "integrator": "implicit", "initial_hessian": "newton"})",
                  "initial_hessian: the implicit integrator does not use it"},
         BadScene{R"({"surface": {}, "integrator": "quasi_newton", "linear_tolerance": 1e-9})",

@@ -175,6 +175,50 @@ TEST(ImplicitIntegratorsInContact, ATightToleranceConvergesAndBothMinimizersAgre
   }
 }
 
+// "solver_error_per_second": e stops a step of length dt once its full step is below e dt, so
+// the steps' summed residuals (the summary's solver_error_estimate) stay below e T; that
+// estimate is then compared with the distance the stopping actually left, measured against a
+// run converged to 1e-12, on the contact scene above for 0.5 s. An estimate: the error was
+// 0.02 to 1.4 times it on Figures 1 and 5 (apps/bench/solver_error.sh's scenes), 0.017 to 0.2
+// times it here.
+TEST(ImplicitIntegratorsInContact, SolverErrorPerSecondBoundsTheEstimateWhichTracksTheError) {
+  auto run = [](const char* integrator, const std::string& tolerance, RunStatistics& stats) {
+    const std::string json = std::string(R"({"surface": {"kind": "plane", "rows": 17, "cols": 17},
+      "material": {"eta": 0.3, "density": 0.02, "damping": 0.04}, "dt": 0.005, )") + tolerance + R"(,
+      "integrator": ")" + integrator + R"(", "time_scheme": "bdf2", "fixed": [{"node": [0, 0]}],
+      "obstacles": [{"kind": "sphere", "center": [0.0, -0.35, 0.0], "radius": 0.3, "epsilon": 0.02, "friction": 0.5}]})";
+    const auto p = testing::problem_from_json(json, "t.json");
+    Simulation sim(p);
+    State s = p->initial_state();
+    for (int step = 0; step < 100; ++step) sim.advance(s);
+    stats = sim.statistics();
+    return s.R;
+  };
+  const double T = 0.5;
+  for (const char* integrator : {"implicit", "quasi_newton"}) {
+    RunStatistics exact_stats, stats;
+    const Points exact = run(integrator, R"("step_tolerance": 1e-12)", exact_stats);
+    double previous = 0;
+    for (const double e : {1e-4, 1e-5}) {
+      const Points R = run(integrator, R"("solver_error_per_second": )" + std::to_string(e), stats);
+      const double error = (R - exact).rowwise().norm().maxCoeff(), estimate = stats.solver_error_sum;
+      std::printf("%-12s e %.0e: estimate %.3g m, error %.3g m, error / estimate %.2f\n", integrator, e, estimate, error,
+                  error / estimate);
+      EXPECT_EQ(stats.unconverged_steps, 0);
+      EXPECT_LE(estimate, e * T);
+      EXPECT_GT(estimate, 0.1 * e * T) << "the tolerance is used, not far exceeded";
+      // Measured error / estimate: Newton 0.017 and 0.027 (quadratic convergence leaves far
+      // less than its last step), L-BFGS 0.11 and 0.20 (on Figure 5 over 1 s, 1.4).
+      EXPECT_LT(error, 2 * estimate);
+      EXPECT_GT(error / estimate, std::string(integrator) == "implicit" ? 0.005 : 0.05);
+      if (previous > 0) {
+        EXPECT_LT(error, 0.5 * previous) << "a tighter rate leaves less";
+      }
+      previous = error;
+    }
+  }
+}
+
 TEST_P(ImplicitIntegrators, RefusesWhatItCannotIntegrate) {
   auto msg = [](const std::string& json) {
     try {
