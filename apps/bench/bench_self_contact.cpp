@@ -1,6 +1,7 @@
 // Self-contact's cost: two n x n sheets stacked in resting contact (every node of the upper one
 // within h of the lower one, the worst case for the pass), a step with self-collision on
-// against the same scene with it off, at 32^2 .. 128^2 nodes a sheet (4k .. 64k triangles).
+// against the same scene with it off, at 32^2 .. 160^2 nodes a sheet (4k .. 101k triangles;
+// 51^2 is the 10^4-triangle point).
 // Counters: the pass's share of the step, its broad phases per step, and one broad phase's
 // cost (timed on the state the run reached).
 #include <benchmark/benchmark.h>
@@ -79,7 +80,7 @@ void BM_SelfContactStep(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_SelfContactStep)
-    ->ArgsProduct({{32, 64, 128}, {0, 1}})
+    ->ArgsProduct({{32, 51, 64, 128, 160}, {0, 1}})
     ->ArgNames({"n", "self_contact"})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
