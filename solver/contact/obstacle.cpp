@@ -129,36 +129,59 @@ void Obstacle::set_motion(const std::vector<double>& times, const std::vector<Ei
   motion_ = RigidMotion(times, offsets, rotations, reference_);
 }
 
+double Obstacle::blend_radius() const { return std::max(2 * params_.epsilon, 1.1 * (params_.epsilon + params_.cutoff())); }
+
 bool Obstacle::blend(const Eigen::Vector3d& p, double& distance, Eigen::Vector3d& normal) const {
-  const double radius = std::max(2 * params_.epsilon, 1.1 * (params_.epsilon + params_.cutoff()));
+  const double radius = blend_radius();
   std::vector<Index> near;
   impl_->tree->search(std::back_inserter(near), Ball(Point3(p.x(), p.y(), p.z()), radius, 0.0, Traits(impl_->points.point_map())));
   if (near.empty()) return false;
   // Sorted: the sums do not depend on the order the tree reports them in.
   std::sort(near.begin(), near.end());
-  double weight = 0, sum = 0;
-  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+  // Weighted moments of the samples' positions q (relative to p) and normals n.
+  double weight = 0, qq = 0, qn = 0;
+  Eigen::Vector3d q_mean = Eigen::Vector3d::Zero(), n_mean = Eigen::Vector3d::Zero();
   for (const Index& i : near) {
     const Point3& s = impl_->points.point(i);
     const Vector3& ns = impl_->points.normal(i);
-    const Eigen::Vector3d d(p.x() - s.x(), p.y() - s.y(), p.z() - s.z()), m(ns.x(), ns.y(), ns.z());
-    const double u = 1 - d.squaredNorm() / (radius * radius);
+    const Eigen::Vector3d q(s.x() - p.x(), s.y() - p.y(), s.z() - p.z()), m(ns.x(), ns.y(), ns.z());
+    const double u = 1 - q.squaredNorm() / (radius * radius);
     if (u <= 0) continue;
     const double w = u * u * u * u;
     weight += w;
-    sum += w * d.dot(m);
-    n += w * m;
+    q_mean += w * q;
+    n_mean += w * m;
+    qq += w * q.squaredNorm();
+    qn += w * q.dot(m);
   }
-  if (!(weight > 0) || !(n.norm() > 1e-12 * weight)) return false;
-  distance = sum / weight;
-  normal = n.normalized();
+  if (!(weight > 0)) return false;
+  q_mean /= weight, n_mean /= weight, qq /= weight, qn /= weight;
+  // The algebraic sphere s(x) = u0 + ul . x + uq |x|^2 whose gradient best fits the samples'
+  // normals and whose zero set best passes through them, in the weighted least-squares sense
+  // (Guennebaud and Gross, "Algebraic point set surfaces", 2007): exact on a sampled sphere
+  // and on a sampled plane (uq = 0), where blending tangent planes left a curvature bias of
+  // order rho^2 / (2 R) that moved with the samples' lattice.
+  const double spread = qq - q_mean.squaredNorm();
+  const double uq = spread > 1e-12 * radius * radius ? 0.5 * (qn - n_mean.dot(q_mean)) / spread : 0.0;
+  const Eigen::Vector3d ul = n_mean - 2 * uq * q_mean;
+  const double u0 = -ul.dot(q_mean) - uq * qq;
+  const double g = ul.norm();
+  if (!(g > 1e-12)) return false;  // normals that cancel
+  // The signed distance from p (x = 0) to the sphere, in a form that stays exact as uq -> 0
+  // (a plane: u0 / |ul|); an imaginary sphere (g^2 < 4 u0 uq) falls back to that plane.
+  const double disc = g * g - 4 * u0 * uq;
+  distance = disc > 0 ? 2 * u0 / (g + std::sqrt(disc)) : u0 / g;
+  normal = ul / g;
   return true;
 }
 
 SampleContact Obstacle::nearest(const Eigen::Vector3d& world, double t) const {
   SampleContact c;
   const Eigen::Vector3d p = motion_.to_local(world, t);
-  const double reach = params_.epsilon + params_.cutoff();
+  // The smooth force is decided by the blend's distance alone, so its early outs look as far
+  // as the blend does: a nearest sample just beyond the reach (where the lattice puts it) must
+  // not switch off a force the blended surface still exerts.
+  const double reach = params_.force == ContactForce::smooth ? blend_radius() : params_.epsilon + params_.cutoff();
   // Broad phase: nothing to find farther than the reach from the samples' bounding box.
   const Eigen::Vector3d outside = (impl_->lo - p).cwiseMax(p - impl_->hi).cwiseMax(0.0);
   if (outside.squaredNorm() > reach * reach) return c;

@@ -117,6 +117,8 @@ class Obstacle {
   /// The blended signed distance and unit normal at local point p; false with no sample within
   /// the blend's radius (or normals that cancel).
   bool blend(const Eigen::Vector3d& p, double& distance, Eigen::Vector3d& normal) const;
+  /// The radius of the samples the blend takes: max(2 epsilon, 1.1 (epsilon + cutoff)).
+  double blend_radius() const;
   std::shared_ptr<const Impl> impl_;
   std::shared_ptr<const ObstacleDrawing> drawing_;
   ContactParameters params_;

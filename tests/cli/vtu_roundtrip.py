@@ -54,10 +54,15 @@ def run(name, scene_file, steps, encoding=None):
     return scene, out
 
 
-for name, scene_file, steps in [("fig4", "figure4_sphere_stays_closed.json", 8),
-                                ("fig5", "figure5_plane_onto_sphere.json", 8),
-                                ("crush", "self_sphere_crushed.json", 100)]:
-    scene, out = run(name, scene_file, steps)
+# The crush's 100 frames are written as ASCII: Debian's meshio converts a raw appended file by
+# rewriting each DataArray's offset in place and then looking the next one up by its old
+# offset, so a rewritten offset that equals a later array's old one makes it read the wrong
+# array (the crush's frame 25: its points' base64 length, 10828, is its area_ratio's raw offset).
+# The files are valid (each array decodes at its own offset); fig4 and fig5 test the raw encoding.
+for name, scene_file, steps, encoding in [("fig4", "figure4_sphere_stays_closed.json", 8, None),
+                                          ("fig5", "figure5_plane_onto_sphere.json", 8, None),
+                                          ("crush", "self_sphere_crushed.json", 100, "ascii")]:
+    scene, out = run(name, scene_file, steps, encoding)
     summary = json.load(open(os.path.join(out, "summary.json")))
     dt = scene["dt"]
     pvd = open(os.path.join(out, "frames.pvd")).read()

@@ -78,10 +78,14 @@ TEST(EnergyBalance, ClosesOnAWellResolvedDampedRun) {
 }
 
 TEST(EnergyBalance, HighSpeedBounceIsStoppedWhenItGainsEnergyAfterLeaving) {
-  // Figure 5 thrown at the sphere at 20 m/s: after the bounce the lagged scheme pumps energy
-  // into the free sheet (0.03 J -> 2.2 J over 5 s before the balance existed). Now the run
-  // stops with exit 3 and says why.
+  // Figure 5 thrown at the sphere at 20 m/s with the paper's nearest-sample force: after the
+  // bounce the lagged scheme pumps energy into the free sheet (0.03 J -> 2.2 J over 5 s before
+  // the balance existed). Now the run stops with exit 3 and says why. (With the default smooth
+  // force, exact on the sphere, the sheet does not bounce off: it drapes and comes to rest.)
   std::string json = io::read_file(std::string(MALHA_DATA_DIR) + "/scenes/figure5_plane_onto_sphere.json");
+  const std::string friction = R"("friction": 0.5})";
+  ASSERT_NE(json.find(friction), std::string::npos);
+  json.replace(json.find(friction), friction.size(), R"("friction": 0.5, "force": "samples"})");
   json.insert(json.rfind('}'), R"(, "initial_velocity": [0, -20, 0])");
   const auto p = testing::problem_from_json(json);
   Simulation sim(p);

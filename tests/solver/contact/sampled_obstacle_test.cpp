@@ -1,17 +1,19 @@
 // A sampled plane is as smooth as a plane: with the default ("smooth") contact force a sheet
 // on a slope obeys Coulomb's law, holding below the friction angle and sliding at
 // g (sin theta - mu cos theta) above it. The paper's nearest-sample force, kept by name, sees
-// the lattice of sample spheres as bumps that act as friction. On a sampled sphere the blend
-// keeps a little roughness: how far turning the sample lattice moves a drape says how much.
+// the lattice of sample spheres as bumps that act as friction. On a sampled sphere the blend is
+// the sphere: turning the sample lattice leaves a drape where it was.
 #include <gtest/gtest.h>
 
 #include <array>
 #include <string>
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 #include <Eigen/Core>
 
+#include "malha/solver/contact/obstacle.hpp"
 #include "malha/solver/simulation.hpp"
 #include "tests/solver/problems.hpp"
 
@@ -75,6 +77,32 @@ TEST(SampledPlane, ThePapersNearestSampleForceIsRough) {
   EXPECT_LT(acceleration(slide(35, 0.5, "samples")) / (kG * (std::sin(th) - 0.5 * std::cos(th))), 0.6);
 }
 
+TEST(SampledObstacle, ASampledSpheresBlendIsTheSphere) {
+  // Figure 5's sphere (R = 0.3, epsilon = 0.02, samples at the default spacing) queried at 2000
+  // points from 0 to 0.8 of the contact's reach off its surface: the blend's signed distance and
+  // normal against the sphere's own.
+  ContactParameters c;
+  c.epsilon = 0.02;
+  const Eigen::Vector3d center(0, -0.35, 0);
+  const double R = 0.3;
+  const Obstacle sphere = Obstacle::sphere(center, R, c);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n;
+  std::uniform_real_distribution<double> u(0, 0.8 * (c.epsilon + c.cutoff()));
+  double worst_distance = 0, worst_normal = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::Vector3d dir = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+    const double off = u(rng);
+    const SampleContact hit = sphere.nearest(center + (R + off) * dir, 0);
+    ASSERT_TRUE(hit.found);
+    worst_distance = std::max(worst_distance, std::abs(hit.signed_distance - off));
+    worst_normal = std::max(worst_normal, (hit.normal - dir).norm());
+  }
+  std::printf("largest distance error %.3g m, normal error %.3g\n", worst_distance, worst_normal);
+  EXPECT_LT(worst_distance, 1e-12);
+  EXPECT_LT(worst_normal, 1e-12);
+}
+
 // Figure 5's sheet, free, dropped for 3 s onto its sampled sphere, whose samples are turned
 // about its centre by `turn` (radians about a fixed axis; the sphere stays the same sphere).
 Points drape(const char* force, double turn, double nudge = 0) {
@@ -94,14 +122,16 @@ Points drape(const char* force, double turn, double nudge = 0) {
 double rms(const Points& a, const Points& b) { return std::sqrt((a - b).rowwise().squaredNorm().mean()); }
 
 TEST(SampledObstacle, TurningASpheresSamplesMovesADrapeLittle) {
-  // Measured: the turned lattice moves the drape by 5.7 mm RMS with the blend, 17.7 mm with the
-  // paper's force; a 1e-6 m/s nudge moves it by 5.6 um, so the gap is the samples', not chaos:
-  // the blend of tangent planes on a sphere of radius R keeps a bias of order
-  // |p| (rho / R)^2 / 2 that varies with where the samples lie (rho its radius, 2 epsilon).
+  // Measured: the turned lattice moves the drape by 14 um RMS with the blend (an algebraic
+  // sphere fitted to the samples, exact on a sphere; 1.4 um for a 1e-6 m/s nudge of the
+  // initial velocity), and by 17.7 mm with the paper's force. The blend of tangent planes
+  // it replaced left a bias of order |p| (rho / R)^2 / 2 that moved with the samples: 5.7 mm.
   const Points smooth = drape("smooth", 0), samples = drape("samples", 0);
-  EXPECT_NEAR(rms(smooth, drape("smooth", 1)), 5.70e-3, 0.5e-3);
+  const double turned = rms(smooth, drape("smooth", 1)), nudged = rms(smooth, drape("smooth", 0, 1e-6));
+  std::printf("turned lattice %.3g m, nudge %.3g m\n", turned, nudged);
+  EXPECT_LT(turned, 5e-5);
+  EXPECT_LT(nudged, 5e-5);
   EXPECT_NEAR(rms(samples, drape("samples", 1)), 1.77e-2, 0.2e-2);
-  EXPECT_LT(rms(smooth, drape("smooth", 0, 1e-6)), 2e-5);
 }
 
 }  // namespace
