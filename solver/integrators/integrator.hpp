@@ -33,7 +33,7 @@ struct RunStatistics {
   /// Every step's residual in metres (last_residual times the size), summed: a first-order
   /// estimate of how far this run is from the one whose every step were solved exactly (each
   /// step's shortfall carried on unchanged). The largest node distance from a run converged
-  /// to 1e-12 was 0.02 to 1.4 times it on Figures 1 and 5: Newton's last step overstates what
+  /// to 1e-12 was 0.04 to 2.1 times it on Figures 1 and 5: Newton's last step overstates what
   /// it leaves (it converges quadratically), L-BFGS's can understate it.
   double solver_error_sum = 0;
   /// Steps whose nonlinear iteration stopped at its cap before converging.

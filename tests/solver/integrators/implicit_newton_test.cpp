@@ -179,7 +179,7 @@ TEST(ImplicitIntegratorsInContact, ATightToleranceConvergesAndBothMinimizersAgre
 // the steps' summed residuals (the summary's solver_error_estimate) stay below e T; that
 // estimate is then compared with the distance the stopping actually left, measured against a
 // run converged to 1e-12, on the contact scene above for 0.5 s. An estimate: the error was
-// 0.02 to 1.4 times it on Figures 1 and 5 (apps/bench/solver_error.sh's scenes), 0.017 to 0.2
+// 0.04 to 2.1 times it on Figures 1 and 5 (apps/bench/solver_error.sh's scenes), 0.017 to 0.2
 // times it here.
 TEST(ImplicitIntegratorsInContact, SolverErrorPerSecondBoundsTheEstimateWhichTracksTheError) {
   auto run = [](const char* integrator, const std::string& tolerance, RunStatistics& stats) {
@@ -208,7 +208,7 @@ TEST(ImplicitIntegratorsInContact, SolverErrorPerSecondBoundsTheEstimateWhichTra
       EXPECT_LE(estimate, e * T);
       EXPECT_GT(estimate, 0.1 * e * T) << "the tolerance is used, not far exceeded";
       // Measured error / estimate: Newton 0.017 and 0.027 (quadratic convergence leaves far
-      // less than its last step), L-BFGS 0.11 and 0.20 (on Figure 5 over 1 s, 1.4).
+      // less than its last step), L-BFGS 0.11 and 0.20 (on Figure 5 over 1 s, 1.3 and 2.1).
       EXPECT_LT(error, 2 * estimate);
       EXPECT_GT(error / estimate, std::string(integrator) == "implicit" ? 0.005 : 0.05);
       if (previous > 0) {
