@@ -377,7 +377,7 @@ void SceneRun::Impl::write_summary(bool complete) {
   j["unconverged_steps"] = tm.unconverged_steps;
   // What the stopping tests left, summed over the steps (metres), and per simulated second.
   j["solver_error_estimate"] = tm.solver_error_sum;
-  j["solver_error_per_second"] = st.t > 0 ? tm.solver_error_sum / st.t : 0.0;
+  j["solver_error_rate"] = st.t > 0 ? tm.solver_error_sum / st.t : 0.0;
   j["integrator"] = to_string(s.integrator.kind);
   j["auto_integrator"] = auto_report;
   // What the scene does not need and so does not pay for.
@@ -394,9 +394,10 @@ void SceneRun::Impl::write_summary(bool complete) {
   const bool implicit = s.integrator.kind == IntegratorKind::implicit || s.integrator.kind == IntegratorKind::quasi_newton;
   j["time_scheme"] = !implicit ? json(nullptr) : json(to_string(s.integrator.time_scheme));
   j["linear_tolerance"] = s.integrator.linear_tolerance;
-  j["step_tolerance"] = s.integrator.step_tolerance;
-  j["solver_error_per_second_requested"] =
-      s.integrator.solver_error_per_second > 0 ? json(s.integrator.solver_error_per_second) : json(nullptr);
+  // The stopping test the run used: the relative tolerance or the rate the scene stated.
+  const bool rate = s.integrator.solver_error_per_second > 0;
+  j["step_tolerance"] = rate ? json(nullptr) : json(s.integrator.step_tolerance);
+  j["solver_error_per_second"] = rate ? json(s.integrator.solver_error_per_second) : json(nullptr);
   j["constraints"] = to_string(s.integrator.constraints);
   j["solver_requested"] = to_string(s.integrator.solver);
   j["solver"] = to_string(tm.active_solver);

@@ -72,7 +72,10 @@ Built build_entry(const SweepPlan& plan, const SweepEntry& e) {
   p.integrator = e.method.kind;
   p.time_scheme = e.method.scheme;
   p.dt = e.dt;
-  if (e.step_tolerance > 0) p.step_tolerance = e.step_tolerance;
+  if (e.step_tolerance > 0) {  // an entry's own tolerance replaces the scene's, a rate included
+    p.step_tolerance = e.step_tolerance;
+    p.solver_error_per_second = 0;
+  }
   if (e.solver) p.solver = *e.solver;
   if (e.eta > 0) {
     if (!(p.material.eta[0] > 0)) throw Error("--eta: the scene's eta_11 is not > 0, so it cannot be scaled");

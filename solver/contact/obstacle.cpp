@@ -129,7 +129,12 @@ void Obstacle::set_motion(const std::vector<double>& times, const std::vector<Ei
   motion_ = RigidMotion(times, offsets, rotations, reference_);
 }
 
-double Obstacle::blend_radius() const { return std::max(2 * params_.epsilon, 1.1 * (params_.epsilon + params_.cutoff())); }
+// Half an epsilon beyond the reach: a node at the force's cutoff still sees a dozen samples, so
+// the fit's ramp (blend()) never acts where the force does. Without it, the drape on Figure 5's
+// sphere moved 80 um when its lattice turned; with it, by rounding.
+double Obstacle::blend_radius() const {
+  return std::max(2 * params_.epsilon, 1.1 * (params_.epsilon + params_.cutoff()) + 0.5 * params_.epsilon);
+}
 
 bool Obstacle::blend(const Eigen::Vector3d& p, double& distance, Eigen::Vector3d& normal) const {
   const double radius = blend_radius();
@@ -139,7 +144,7 @@ bool Obstacle::blend(const Eigen::Vector3d& p, double& distance, Eigen::Vector3d
   // Sorted: the sums do not depend on the order the tree reports them in.
   std::sort(near.begin(), near.end());
   // Weighted moments of the samples' positions q (relative to p) and normals n.
-  double weight = 0, qq = 0, qn = 0;
+  double weight = 0, qq = 0, qn = 0, heaviest = 0;
   Eigen::Vector3d q_mean = Eigen::Vector3d::Zero(), n_mean = Eigen::Vector3d::Zero();
   for (const Index& i : near) {
     const Point3& s = impl_->points.point(i);
@@ -149,6 +154,7 @@ bool Obstacle::blend(const Eigen::Vector3d& p, double& distance, Eigen::Vector3d
     if (u <= 0) continue;
     const double w = u * u * u * u;
     weight += w;
+    heaviest = std::max(heaviest, w);
     q_mean += w * q;
     n_mean += w * m;
     qq += w * q.squaredNorm();
@@ -161,16 +167,21 @@ bool Obstacle::blend(const Eigen::Vector3d& p, double& distance, Eigen::Vector3d
   // (Guennebaud and Gross, "Algebraic point set surfaces", 2007): exact on a sampled sphere
   // and on a sampled plane (uq = 0), where blending tangent planes left a curvature bias of
   // order rho^2 / (2 R) that moved with the samples' lattice.
+  // Where one sample carries nearly all the weight (a second one entering the radius) the
+  // sphere is ramped down to that sample's tangent plane, so the fit does not jump as samples
+  // enter: full curvature once the heaviest sample holds less than 31/32 of the weight.
   const double spread = qq - q_mean.squaredNorm();
-  const double uq = spread > 1e-12 * radius * radius ? 0.5 * (qn - n_mean.dot(q_mean)) / spread : 0.0;
+  const double others = std::min(1.0, 32 * (1 - heaviest / weight)), ramp = others * others * (3 - 2 * others);
+  const double uq = spread > 1e-12 * radius * radius ? ramp * 0.5 * (qn - n_mean.dot(q_mean)) / spread : 0.0;
   const Eigen::Vector3d ul = n_mean - 2 * uq * q_mean;
   const double u0 = -ul.dot(q_mean) - uq * qq;
   const double g = ul.norm();
   if (!(g > 1e-12)) return false;  // normals that cancel
   // The signed distance from p (x = 0) to the sphere, in a form that stays exact as uq -> 0
-  // (a plane: u0 / |ul|); an imaginary sphere (g^2 < 4 u0 uq) falls back to that plane.
+  // (a plane: u0 / |ul|); where p sees no real point of the sphere (g^2 < 4 u0 uq), the limit
+  // of the same expression, so the distance stays continuous.
   const double disc = g * g - 4 * u0 * uq;
-  distance = disc > 0 ? 2 * u0 / (g + std::sqrt(disc)) : u0 / g;
+  distance = 2 * u0 / (g + std::sqrt(std::max(disc, 0.0)));
   normal = ul / g;
   return true;
 }
@@ -185,6 +196,16 @@ SampleContact Obstacle::nearest(const Eigen::Vector3d& world, double t) const {
   // Broad phase: nothing to find farther than the reach from the samples' bounding box.
   const Eigen::Vector3d outside = (impl_->lo - p).cwiseMax(p - impl_->hi).cwiseMax(0.0);
   if (outside.squaredNorm() > reach * reach) return c;
+  if (params_.force == ContactForce::smooth) {  // one ball query: the fit's own
+    double d = 0;
+    Eigen::Vector3d n;
+    if (!blend(p, d, n) || d - params_.epsilon > params_.cutoff()) return c;
+    c.found = true;
+    c.gap = d - params_.epsilon;
+    c.signed_distance = d;
+    c.direction = c.normal = motion_.direction_to_world(n, t);
+    return c;
+  }
   // Any sample within reach at all? The ball query prunes the tree to the cells it meets, so a
   // node off the surface costs a short descent however many samples there are.
   const Point3 q(p.x(), p.y(), p.z());
@@ -195,16 +216,6 @@ SampleContact Obstacle::nearest(const Eigen::Vector3d& world, double t) const {
   if (it == search.end()) return c;
   const double r = std::sqrt(it->second);
   if (r > reach) return c;
-  if (params_.force == ContactForce::smooth) {
-    double d = 0;
-    Eigen::Vector3d n;
-    if (!blend(p, d, n) || d - params_.epsilon > params_.cutoff()) return c;
-    c.found = true;
-    c.gap = d - params_.epsilon;
-    c.signed_distance = d;
-    c.direction = c.normal = motion_.direction_to_world(n, t);
-    return c;
-  }
   const Point3& s = impl_->points.point(it->first);
   const Vector3& n = impl_->points.normal(it->first);
   c.found = true;

@@ -99,10 +99,11 @@ class Obstacle {
   }
 
   /// Where world point p is at time t, if within epsilon + cutoff of the obstacle (direction
-  /// and normal in world coordinates). `smooth`: every sample within the blend's radius
-  /// (max(2 epsilon, 1.1 reach)) contributes its tangent plane with a compact, smooth weight
-  /// (1 - r^2/radius^2)^4: a plane's blend is the plane itself however it is sampled.
-  /// Visits only tree nodes near p; a point outside the bounding box grown by the reach
+  /// and normal in world coordinates). `smooth`: the samples within the fit's radius
+  /// (max(2 epsilon, 1.1 reach + epsilon / 2)), weighted (1 - r^2/radius^2)^4, fitted by an algebraic sphere
+  /// (blend()), which decides alone whether p is in reach: a plane's or a sphere's fit is the
+  /// plane or the sphere however it is sampled. `samples`: the nearest sample within reach.
+  /// Visits only tree nodes near p; a point outside the bounding box grown by the radius
   /// returns at once.
   SampleContact nearest(const Eigen::Vector3d& p, double t) const;
   /// Signed distance (the blend's where samples are near enough, else the nearest sample's
@@ -117,7 +118,7 @@ class Obstacle {
   /// The blended signed distance and unit normal at local point p; false with no sample within
   /// the blend's radius (or normals that cancel).
   bool blend(const Eigen::Vector3d& p, double& distance, Eigen::Vector3d& normal) const;
-  /// The radius of the samples the blend takes: max(2 epsilon, 1.1 (epsilon + cutoff)).
+  /// The radius of the samples the blend takes: max(2 epsilon, 1.1 (epsilon + cutoff) + epsilon / 2).
   double blend_radius() const;
   std::shared_ptr<const Impl> impl_;
   std::shared_ptr<const ObstacleDrawing> drawing_;

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <utility>
 
+#include "malha/topology/error.hpp"
+
 namespace malha {
 
 namespace {
@@ -39,6 +41,12 @@ void axpy(double a, const double* x, double* v, Eigen::Index n) {
 }
 
 }  // namespace
+
+LbfgsPairs::LbfgsPairs(int memory) {
+  if (memory < 1) throw Error("L-BFGS needs a memory of at least one pair");
+  const auto m = static_cast<std::size_t>(memory);
+  s_.resize(m), y_.resize(m), rho_.resize(m), alpha_.resize(m);
+}
 
 bool LbfgsPairs::add(double step, const Eigen::MatrixXd& d, const Eigen::MatrixXd& g_new, const Eigen::MatrixXd& g) {
   // Written into the spare pair first, so that a refused pair leaves the oldest one intact.

@@ -4,9 +4,9 @@
 // Numerical Optimization, Algorithm 7.4), with an initial inverse H0^-1 in the middle.
 //
 // Vectors are the free DOFs' rows, free x 3, contiguous. The pairs' storage is allocated once
-// and recycled, and each pass of the recursion is fused with the next pair's dot product, so
-// one iteration reads every pair's two vectors once per loop instead of twice: on a 64^2 sheet
-// the recursion over 8 pairs had cost as much as the back-substitution it wraps.
+// and recycled (the iteration used to allocate a pair, a direction and its copies every time),
+// and each axpy of the recursion is fused with the next pair's dot product, which saves one
+// pass over the vector per pair.
 #include <vector>
 
 #include "malha/solver/types.hpp"
@@ -15,7 +15,8 @@ namespace malha {
 
 class LbfgsPairs {
  public:
-  explicit LbfgsPairs(int memory) : s_(static_cast<std::size_t>(memory)), y_(s_.size()), rho_(s_.size()), alpha_(s_.size()) {}
+  /// Throws Error unless memory >= 1.
+  explicit LbfgsPairs(int memory);
 
   int size() const { return count_; }
   void clear() { count_ = 0; }

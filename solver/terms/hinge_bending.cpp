@@ -132,35 +132,46 @@ void HingeBendingTerm::add_lagged_load(const Points& R, Points& b) const {
   add_force(R, b);
 }
 
-void HingeBendingTerm::hinge_gradient(std::size_t k, const Points& R, std::vector<Eigen::Vector3d>& out) const {
+double HingeBendingTerm::hinge_gradient(std::size_t k, const Points& R, std::vector<Eigen::Vector3d>& out,
+                                        std::vector<Eigen::Vector3d>& fade_gradient) const {
   const HingeSet::Hinge& h = set_.hinges()[k];
   std::vector<Eigen::Vector3d>& g = out;
   const double d = HingeSet::turn(h, set_.angle(h, R, &g));
-  std::vector<Eigen::Vector3d> gf;
-  const double phi = fade(k, R, &gf);
-  for (std::size_t j = 0; j < g.size(); ++j) g[j] = stiffness_[k] * (2 * phi * d * g[j] + d * d * gf[j]);
+  const double phi = fade(k, R, &fade_gradient);
+  for (std::size_t j = 0; j < g.size(); ++j) g[j] = stiffness_[k] * (2 * phi * d * g[j] + d * d * fade_gradient[j]);
+  return d;
 }
 
 // The hinge energy's Hessian over its dofs by central differences of its exact gradient, each
 // coordinate moved by 1e-6 of the rest edge (truncation and rounding both near 1e-10 of the
-// Hessian), then symmetrized. X is perturbed one coordinate at a time and restored exactly.
+// Hessian; divided by the step the coordinates actually took), then symmetrized. X is
+// perturbed one coordinate at a time and restored exactly. A hinge turned to within 1e-3 of
+// pi from rest, where turn() wraps and a difference could straddle the wrap, takes the
+// Gauss-Newton part instead.
 void HingeBendingTerm::exact_hessian(std::size_t k, Points& X, Eigen::MatrixXd& H) const {
   const HingeSet::Hinge& h = set_.hinges()[k];
   const auto m = static_cast<Eigen::Index>(h.dofs.size());
-  const double delta = 1e-6 * (rest_.row(h.tip) - rest_.row(h.tail)).norm();
-  std::vector<Eigen::Vector3d> plus, minus;
+  std::vector<Eigen::Vector3d> plus, minus, fade_gradient;
   H.resize(3 * m, 3 * m);
+  if (std::abs(HingeSet::turn(h, set_.angle(h, X, &plus))) > M_PI - 1e-3) {
+    const double w = 2 * stiffness_[k] * fade(k, X, nullptr);
+    for (Eigen::Index a = 0; a < m; ++a)
+      for (Eigen::Index b = 0; b < m; ++b)
+        H.block<3, 3>(3 * a, 3 * b) = w * plus[static_cast<std::size_t>(a)] * plus[static_cast<std::size_t>(b)].transpose();
+    return;
+  }
+  const double delta = 1e-6 * (rest_.row(h.tip) - rest_.row(h.tail)).norm();
   for (Eigen::Index j = 0; j < m; ++j)
     for (int c = 0; c < 3; ++c) {
       double& x = X(h.dofs[static_cast<std::size_t>(j)], c);
-      const double x0 = x;
-      x = x0 + delta;
-      hinge_gradient(k, X, plus);
-      x = x0 - delta;
-      hinge_gradient(k, X, minus);
+      const double x0 = x, up = x0 + delta, down = x0 - delta;
+      x = up;
+      hinge_gradient(k, X, plus, fade_gradient);
+      x = down;
+      hinge_gradient(k, X, minus, fade_gradient);
       x = x0;
       for (Eigen::Index i = 0; i < m; ++i)
-        H.block<3, 1>(3 * i, 3 * j + c) = (plus[static_cast<std::size_t>(i)] - minus[static_cast<std::size_t>(i)]) / (2 * delta);
+        H.block<3, 1>(3 * i, 3 * j + c) = (plus[static_cast<std::size_t>(i)] - minus[static_cast<std::size_t>(i)]) / (up - down);
     }
   H = 0.5 * (H + H.transpose()).eval();
 }

@@ -12,8 +12,8 @@
 // each hinge's exact one projected to positive semi-definite (its negative eigenvalues set to
 // zero). The Gauss-Newton part 2 k Phi grad(theta) grad(theta)^T alone, used before, leaves
 // out (theta - theta0) grad^2(theta): on a curved or folded mesh Newton then converged
-// linearly and refactored at every iteration (a 561-vertex torus hung from a vertex: 30
-// iterations a step, unconverged, 0.3-1 s a step). The paper's scheme takes the
+// linearly and refactored at nearly every iteration (a 561-vertex torus hung from a vertex:
+// from its 30th step on, 30 iterations a step, unconverged, 0.3-1 s a step). The paper's scheme takes the
 // scalar stiffness of the rest hinges, 2 k w w^T with w the normal component of grad(theta)
 // at rest, implicitly and the rest of the force as a lagged load.
 #include <array>
@@ -56,8 +56,9 @@ class HingeBendingTerm final : public ElasticTerm {
   // The factor that fades hinge k out as one of its triangles loses its area (see the .cpp);
   // d Phi / dx per dof into `gradient` when given.
   double fade(std::size_t k, const Points& R, std::vector<Eigen::Vector3d>* gradient) const;
-  // Hinge k's energy gradient over its dofs.
-  void hinge_gradient(std::size_t k, const Points& R, std::vector<Eigen::Vector3d>& out) const;
+  // Hinge k's energy gradient over its dofs (fade_gradient: scratch); returns its turn.
+  double hinge_gradient(std::size_t k, const Points& R, std::vector<Eigen::Vector3d>& out,
+                        std::vector<Eigen::Vector3d>& fade_gradient) const;
   // Its exact Hessian (central differences of hinge_gradient) into H; X is restored.
   void exact_hessian(std::size_t k, Points& X, Eigen::MatrixXd& H) const;
   // The energy, and its gradient added to G when given, in one pass over the hinges.

@@ -79,8 +79,8 @@ TEST(SampledPlane, ThePapersNearestSampleForceIsRough) {
 
 TEST(SampledObstacle, ASampledSpheresBlendIsTheSphere) {
   // Figure 5's sphere (R = 0.3, epsilon = 0.02, samples at the default spacing) queried at 2000
-  // points from 0 to 0.8 of the contact's reach off its surface: the blend's signed distance and
-  // normal against the sphere's own.
+  // points from epsilon / 2 inside it to 0.8 of the contact's reach outside: the blend's signed
+  // distance and normal against the sphere's own.
   ContactParameters c;
   c.epsilon = 0.02;
   const Eigen::Vector3d center(0, -0.35, 0);
@@ -88,7 +88,7 @@ TEST(SampledObstacle, ASampledSpheresBlendIsTheSphere) {
   const Obstacle sphere = Obstacle::sphere(center, R, c);
   std::mt19937 rng(5);
   std::normal_distribution<double> n;
-  std::uniform_real_distribution<double> u(0, 0.8 * (c.epsilon + c.cutoff()));
+  std::uniform_real_distribution<double> u(-0.5 * c.epsilon, 0.8 * (c.epsilon + c.cutoff()));
   double worst_distance = 0, worst_normal = 0;
   for (int k = 0; k < 2000; ++k) {
     const Eigen::Vector3d dir = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
@@ -122,15 +122,17 @@ Points drape(const char* force, double turn, double nudge = 0) {
 double rms(const Points& a, const Points& b) { return std::sqrt((a - b).rowwise().squaredNorm().mean()); }
 
 TEST(SampledObstacle, TurningASpheresSamplesMovesADrapeLittle) {
-  // Measured: the turned lattice moves the drape by 14 um RMS with the blend (an algebraic
-  // sphere fitted to the samples, exact on a sphere; 1.4 um for a 1e-6 m/s nudge of the
-  // initial velocity), and by 17.7 mm with the paper's force. The blend of tangent planes
-  // it replaced left a bias of order |p| (rho / R)^2 / 2 that moved with the samples: 5.7 mm.
+  // Measured: the turned lattice moves the drape by 4e-11 m RMS with the blend (an algebraic
+  // sphere fitted to the samples, exact on a sphere, over a radius wide enough that no node
+  // within the force's reach sees a sparse neighbourhood): rounding, where a 1e-6 m/s nudge of
+  // the initial velocity moves it 1.4 um; 17.7 mm with the paper's force. The blend of tangent
+  // planes it replaced left a bias of order |p| (rho / R)^2 / 2 that moved with the samples:
+  // 5.7 mm.
   const Points smooth = drape("smooth", 0), samples = drape("samples", 0);
   const double turned = rms(smooth, drape("smooth", 1)), nudged = rms(smooth, drape("smooth", 0, 1e-6));
   std::printf("turned lattice %.3g m, nudge %.3g m\n", turned, nudged);
-  EXPECT_LT(turned, 5e-5);
-  EXPECT_LT(nudged, 5e-5);
+  EXPECT_LT(turned, 1e-9);
+  EXPECT_NEAR(nudged, 1.41e-6, 0.3e-6);
   EXPECT_NEAR(rms(samples, drape("samples", 1)), 1.77e-2, 0.2e-2);
 }
 
