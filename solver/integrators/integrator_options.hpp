@@ -62,7 +62,7 @@ struct IntegratorOptions {
   /// The implicit integrators, when > 0 (metres per simulated second), instead of
   /// step_tolerance: a step of length dt has converged when its last full step moves no node
   /// more than this times dt, so the steps' summed residuals (RunStatistics::solver_error_sum)
-  /// stay below this times the simulated time.
+  /// stay below this times the simulated time when every step converges.
   double solver_error_per_second = 0;
   InitialHessian initial_hessian = InitialHessian::rest;
 };

@@ -180,7 +180,7 @@ TEST(ImplicitIntegratorsInContact, ATightToleranceConvergesAndBothMinimizersAgre
 // step converges; that
 // estimate is then compared with the distance the stopping actually left, measured against a
 // run converged to 1e-12, on the contact scene above for 0.5 s. An estimate: the error was
-// 0.04 to 2.1 times it on Figures 1 and 5 (apps/bench/solver_error.sh's scenes), 0.017 to 0.2
+// 0.04 to 2.1 times it on Figures 1 and 5 (apps/bench/solver_error.sh's scenes), 0.024 to 0.19
 // times it here.
 TEST(ImplicitIntegratorsInContact, SolverErrorPerSecondBoundsTheEstimateWhichTracksTheError) {
   auto run = [](const char* integrator, const std::string& tolerance, RunStatistics& stats) {
@@ -209,10 +209,11 @@ TEST(ImplicitIntegratorsInContact, SolverErrorPerSecondBoundsTheEstimateWhichTra
       // not far below says the rate, not the iteration's own exactness, stopped the steps.
       EXPECT_EQ(stats.unconverged_steps, 0);
       EXPECT_GT(estimate, 0.1 * e * T);
-      // Measured error / estimate: Newton 0.017 and 0.027 (quadratic convergence leaves far
-      // less than its last step), L-BFGS 0.11 and 0.20 (on Figure 5 over 1 s, 1.3 and 2.1).
-      EXPECT_LT(error, 2 * estimate);
-      EXPECT_GT(error / estimate, std::string(integrator) == "implicit" ? 0.005 : 0.05);
+      // Measured error / estimate: Newton 0.024 and 0.034 (quadratic convergence leaves far
+      // less than its last step), L-BFGS 0.13 and 0.19 (on Figure 5 over 1 s, 1.3 and 2.1).
+      const bool newton = std::string(integrator) == "implicit";
+      EXPECT_GT(error / estimate, newton ? 0.008 : 0.06);
+      EXPECT_LT(error / estimate, newton ? 0.05 : 0.4);
       if (previous > 0) {
         EXPECT_LT(error, 0.5 * previous) << "a tighter rate leaves less";
       }
