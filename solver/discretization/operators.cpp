@@ -1,7 +1,5 @@
 #include "malha/solver/discretization/operators.hpp"
 
-#include <map>
-
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <algorithm>
@@ -167,104 +165,224 @@ struct RowTriangle {
   Eigen::Vector3d axis1, axis2, normal;
 };
 
-// Second differences of a UV-mapped mesh, one set per row (Terzopoulos's B_ij = n . r_ij in the
-// row's frame, as a grid's). The first differences of the piecewise-linear surface jump across
-// each edge of a row's triangle; for a constant r_ij the jump across an edge with outward
+// Second differences of a mesh, one set per row (Terzopoulos's B_ij = n . r_ij in the row's
+// frame, as a grid's), in two passes.
+//
+// First, each row's triangle fits a quadratic. The first differences of the piecewise-linear
+// surface jump across each edge; for a constant r_ij the jump across an edge with outward
 // in-plane normal m is m . (g' - g), g and g' the slopes of the two triangles (the neighbour
 // unfolded into this triangle's plane about the edge). Three edges give three equations for
-// r_11, r_12, r_22, exact for a quadratic surface; their solution is the rows of H11, H12, H22.
-// A polygon's triangles across an edge (its neighbours' or, across a diagonal, its own) are
-// taken at their shares. A boundary edge has a mirror image of the triangle beyond it that
-// does not bend (that edge's jump is zero).
+// r_11, r_12, r_22, exact for a quadratic surface. A polygon's triangles across an edge (its
+// neighbours' or, across a diagonal, its own) are taken at their shares. A boundary edge has a
+// mirror image of the triangle beyond it that does not bend (that edge's jump is zero).
+//
+// That fit alone is not consistent on an irregular triangulation: each triangle's quadratic
+// has its own slope across a shared edge, so the energy's variation does not pass the patch
+// test and a cantilever hung 8-11% low at every resolution. So, second, each edge gets one slope
+// across it, the mean of what the quadratics on its two sides say at its midpoint, and each
+// row's r_ij is recovered from those by Green's theorem, as Morley's element does:
+// A r_ij = sum_e |e| (s_e - m_e . g) m_ei m_ej, s_e the edge's slope along m_e. Exact for a
+// quadratic (both fits are), and two triangles now agree on what crosses their edge.
 constexpr double kMostIllConditioned = 50;  // a right isosceles triangle's is 5.8, an equilateral one's 3.0
-void add_second_differences(DifferenceOperators& ops, const std::vector<RowTriangle>& rows, const Points& rest) {
-  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> by_edge;
+
+using EdgeRows = std::vector<std::pair<std::uint64_t, std::uint32_t>>;  // (edge key, row), sorted
+std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) { return (std::uint64_t{std::min(a, b)} << 32) | std::max(a, b); }
+
+EdgeRows rows_by_edge(const std::vector<RowTriangle>& rows) {
+  EdgeRows by_edge;
+  by_edge.reserve(3 * rows.size());
   for (std::uint32_t r = 0; r < rows.size(); ++r)
-    for (int i = 0; i < 3; ++i) {
-      const std::uint32_t a = rows[r].vertices[static_cast<std::size_t>(i)], b = rows[r].vertices[static_cast<std::size_t>((i + 1) % 3)];
-      by_edge[{std::min(a, b), std::max(a, b)}].push_back(r);
-    }
-  Triplets h[3];
-  for (std::uint32_t r = 0; r < rows.size(); ++r) {
-    const RowTriangle& t = rows[r];
-    const Eigen::Vector3d origin = rest.row(t.vertices[0]).transpose();
-    auto chart = [&](const Eigen::Vector3d& x) { return Eigen::Vector2d((x - origin).dot(t.axis1), (x - origin).dot(t.axis2)); };
-    // Slopes of the linear interpolant over three chart points: the hat functions' gradients.
-    auto hats = [](const Eigen::Vector2d q[3]) {
-      Eigen::Matrix2d A;
-      A << (q[1] - q[0]).transpose(), (q[2] - q[0]).transpose();
-      const Eigen::Matrix2d Ai = A.inverse();  // g = Ai (f1 - f0, f2 - f0)
-      std::array<Eigen::Vector2d, 3> g{-Ai.col(0) - Ai.col(1), Ai.col(0), Ai.col(1)};
-      return g;
+    for (int i = 0; i < 3; ++i)
+      by_edge.emplace_back(edge_key(rows[r].vertices[static_cast<std::size_t>(i)], rows[r].vertices[static_cast<std::size_t>((i + 1) % 3)]), r);
+  std::sort(by_edge.begin(), by_edge.end());
+  return by_edge;
+}
+
+// One row's quadratic fit: r_ij = sum_k h[c][k] R(dofs[k]) (c = 11, 12, 22), and per edge i
+// its outward normal m[i], length and what the fit says the slope across it is at its
+// midpoint, m . g + sum_c slope(i, c) r_c (g the triangle's own slope, lin(i, v) its hats').
+struct TriangleFit {
+  bool bends = false;  // not a sliver
+  std::vector<std::uint32_t> dofs;
+  std::array<std::vector<double>, 3> h;
+  Eigen::Matrix3d lin = Eigen::Matrix3d::Zero(), slope = Eigen::Matrix3d::Zero();
+  std::array<Eigen::Vector2d, 3> m;
+  std::array<double, 3> length{};
+  double area = 0;
+  std::array<std::vector<std::pair<std::uint32_t, double>>, 3> beyond;  // (row, share) across each edge
+};
+
+// Slopes of the linear interpolant over three chart points: the hat functions' gradients.
+std::array<Eigen::Vector2d, 3> hats(const Eigen::Vector2d q[3]) {
+  Eigen::Matrix2d A;
+  A << (q[1] - q[0]).transpose(), (q[2] - q[0]).transpose();
+  const Eigen::Matrix2d Ai = A.inverse();  // g = Ai (f1 - f0, f2 - f0)
+  return {-Ai.col(0) - Ai.col(1), Ai.col(0), Ai.col(1)};
+}
+// r_11, r_12, r_22's basis of the symmetric 2 x 2 Hessians.
+Eigen::Matrix2d hessian_basis(int c) {
+  Eigen::Matrix2d B = Eigen::Matrix2d::Zero();
+  if (c == 0) B(0, 0) = 1;
+  if (c == 1) B(0, 1) = B(1, 0) = 1;
+  if (c == 2) B(1, 1) = 1;
+  return B;
+}
+// The interpolant's slope over the chart points q of the quadratic 1/2 x^T B_c x.
+Eigen::Vector2d quadratic_slope(const Eigen::Vector2d q[3], const std::array<Eigen::Vector2d, 3>& g, int c) {
+  const Eigen::Matrix2d B = hessian_basis(c);
+  Eigen::Vector2d s = Eigen::Vector2d::Zero();
+  for (int v = 0; v < 3; ++v) s += 0.5 * q[v].dot(B * q[v]) * g[static_cast<std::size_t>(v)];
+  return s;
+}
+
+std::uint32_t local_dof(std::vector<std::uint32_t>& dofs, std::uint32_t dof) {
+  for (std::uint32_t k = 0; k < dofs.size(); ++k)
+    if (dofs[k] == dof) return k;
+  dofs.push_back(dof);
+  return static_cast<std::uint32_t>(dofs.size() - 1);
+}
+
+TriangleFit fit_quadratic(std::uint32_t r, const std::vector<RowTriangle>& rows, const EdgeRows& by_edge, const Points& rest) {
+  const RowTriangle& t = rows[r];
+  TriangleFit fit;
+  fit.dofs.assign(t.vertices.begin(), t.vertices.end());
+  const Eigen::Vector3d origin = rest.row(t.vertices[0]).transpose();
+  auto chart = [&](const Eigen::Vector3d& x) { return Eigen::Vector2d((x - origin).dot(t.axis1), (x - origin).dot(t.axis2)); };
+  Eigen::Vector2d own[3];
+  for (int v = 0; v < 3; ++v) own[v] = chart(rest.row(t.vertices[static_cast<std::size_t>(v)]).transpose());
+  const auto own_g = hats(own);
+  fit.area = 0.5 * std::abs((own[1] - own[0]).x() * (own[2] - own[0]).y() - (own[1] - own[0]).y() * (own[2] - own[0]).x());
+  Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+  std::array<std::vector<std::pair<std::uint32_t, double>>, 3> jump;  // per edge: (local dof, coefficient)
+  for (int i = 0; i < 3; ++i) {
+    const std::uint32_t ia = t.vertices[static_cast<std::size_t>(i)], ib = t.vertices[static_cast<std::size_t>((i + 1) % 3)],
+                        io = t.vertices[static_cast<std::size_t>((i + 2) % 3)];
+    const Eigen::Vector3d a = rest.row(ia).transpose(), b = rest.row(ib).transpose(), o = rest.row(io).transpose();
+    const Eigen::Vector3d along = (b - a).normalized();
+    Eigen::Vector3d m = along.cross(t.normal);
+    if (m.dot(o - a) > 0) m = -m;  // outward from the triangle
+    const Eigen::Vector2d m2(m.dot(t.axis1), m.dot(t.axis2));
+    fit.m[static_cast<std::size_t>(i)] = m2;
+    fit.length[static_cast<std::size_t>(i)] = (own[(i + 1) % 3] - own[i]).norm();
+    auto unfolded = [&](const Eigen::Vector3d& x) {
+      const double s = (x - a).dot(along);
+      return chart(a + s * along + ((x - a) - s * along).norm() * m);
     };
-    auto quadratic_slope = [&](const Eigen::Vector2d q[3], const std::array<Eigen::Vector2d, 3>& g, int c) {
-      Eigen::Matrix2d B = Eigen::Matrix2d::Zero();
-      if (c == 0) B(0, 0) = 1;
-      if (c == 1) B(0, 1) = B(1, 0) = 1;
-      if (c == 2) B(1, 1) = 1;
-      Eigen::Vector2d s = Eigen::Vector2d::Zero();
-      for (int v = 0; v < 3; ++v) s += 0.5 * q[v].dot(B * q[v]) * g[static_cast<std::size_t>(v)];
-      return s;
-    };
-    Eigen::Vector2d own[3];
-    for (int v = 0; v < 3; ++v) own[v] = chart(rest.row(t.vertices[static_cast<std::size_t>(v)]).transpose());
-    const auto own_g = hats(own);
-    Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
-    std::array<std::vector<std::pair<std::uint32_t, double>>, 3> jump;  // per edge: (dof, coefficient)
-    for (int i = 0; i < 3; ++i) {
-      const std::uint32_t ia = t.vertices[static_cast<std::size_t>(i)], ib = t.vertices[static_cast<std::size_t>((i + 1) % 3)],
-                          io = t.vertices[static_cast<std::size_t>((i + 2) % 3)];
-      const Eigen::Vector3d a = rest.row(ia).transpose(), b = rest.row(ib).transpose(), o = rest.row(io).transpose();
-      const Eigen::Vector3d along = (b - a).normalized();
-      Eigen::Vector3d m = along.cross(t.normal);
-      if (m.dot(o - a) > 0) m = -m;  // outward from the triangle
-      const Eigen::Vector2d m2(m.dot(t.axis1), m.dot(t.axis2));
-      auto unfolded = [&](const Eigen::Vector3d& x) {
-        const double s = (x - a).dot(along);
-        return chart(a + s * along + ((x - a) - s * along).norm() * m);
-      };
-      // The triangles beyond the edge: every other row with both ends whose third corner lies
-      // past it, at their shares.
-      std::vector<std::pair<std::uint32_t, double>> beyond;
-      double total = 0;
-      for (std::uint32_t other : by_edge[{std::min(ia, ib), std::max(ia, ib)}]) {
-        if (other == r) continue;
-        std::uint32_t corner = 0;
-        for (std::uint32_t v : rows[other].vertices)
-          if (v != ia && v != ib) corner = v;
-        const bool same_polygon = rows[other].face == t.face;
-        if (same_polygon && (rest.row(corner).transpose() - a).dot(m) <= 0) continue;  // this side of a diagonal
-        beyond.emplace_back(corner, rows[other].share);
-        total += rows[other].share;
-      }
-      const Eigen::Vector2d edge_q[2] = {chart(a), chart(b)};
-      if (beyond.empty()) {  // the boundary's unbending mirror image: calibration only
-        const Eigen::Vector2d q[3] = {edge_q[0], edge_q[1], unfolded(o)};
-        const auto g = hats(q);
-        for (int c = 0; c < 3; ++c) P(i, c) = m2.dot(quadratic_slope(q, g, c) - quadratic_slope(own, own_g, c));
-        continue;
-      }
-      for (const auto& [corner, share] : beyond) {
-        const double w = share / total;
-        const Eigen::Vector2d q[3] = {edge_q[0], edge_q[1], unfolded(rest.row(corner).transpose())};
-        const auto g = hats(q);
-        for (int c = 0; c < 3; ++c) P(i, c) += w * m2.dot(quadratic_slope(q, g, c) - quadratic_slope(own, own_g, c));
-        const std::uint32_t dofs[3] = {ia, ib, corner};
-        for (int v = 0; v < 3; ++v) jump[static_cast<std::size_t>(i)].emplace_back(dofs[v], w * m2.dot(g[static_cast<std::size_t>(v)]));
-      }
-      for (int v = 0; v < 3; ++v) jump[static_cast<std::size_t>(i)].emplace_back(t.vertices[static_cast<std::size_t>(v)], -m2.dot(own_g[static_cast<std::size_t>(v)]));
+    // The triangles beyond the edge: every other row with both ends whose third corner lies
+    // past it, at their shares.
+    std::vector<std::pair<std::uint32_t, double>>& beyond = fit.beyond[static_cast<std::size_t>(i)];
+    std::vector<std::uint32_t> corners;
+    double total = 0;
+    const std::uint64_t key = edge_key(ia, ib);
+    for (auto it = std::lower_bound(by_edge.begin(), by_edge.end(), std::make_pair(key, std::uint32_t{0}));
+         it != by_edge.end() && it->first == key; ++it) {
+      const std::uint32_t other = it->second;
+      if (other == r) continue;
+      std::uint32_t corner = 0;
+      for (std::uint32_t v : rows[other].vertices)
+        if (v != ia && v != ib) corner = v;
+      const bool same_polygon = rows[other].face == t.face;
+      if (same_polygon && (rest.row(corner).transpose() - a).dot(m) <= 0) continue;  // this side of a diagonal
+      beyond.emplace_back(other, rows[other].share);
+      corners.push_back(corner);
+      total += rows[other].share;
     }
-    // A sliver (a UV sphere's pole triangles, ever thinner as its columns multiply) measures
-    // curvature ill-conditioned, with an error that grows with refinement: its rows stay empty
-    // and it carries no bending (its area's bending energy is lost, as at a grid's pole rows).
-    const Eigen::Vector3d sigma = Eigen::JacobiSVD<Eigen::Matrix3d>(P).singularValues();
-    if (!(sigma[2] > sigma[0] / kMostIllConditioned)) continue;
-    const Eigen::Matrix3d Pi = P.inverse();
-    for (int c = 0; c < 3; ++c)
-      for (int i = 0; i < 3; ++i)
-        for (const auto& [dof, coef] : jump[static_cast<std::size_t>(i)])
-          h[c].emplace_back(static_cast<int>(r), static_cast<int>(dof), Pi(c, i) * coef);
+    for (int v = 0; v < 3; ++v) fit.lin(i, v) = m2.dot(own_g[static_cast<std::size_t>(v)]);
+    const Eigen::Vector2d mid = 0.5 * (own[i] + own[(i + 1) % 3]);
+    for (int c = 0; c < 3; ++c) fit.slope(i, c) = m2.dot(hessian_basis(c) * mid - quadratic_slope(own, own_g, c));
+    const Eigen::Vector2d edge_q[2] = {chart(a), chart(b)};
+    if (beyond.empty()) {  // the boundary's unbending mirror image: calibration only
+      const Eigen::Vector2d q[3] = {edge_q[0], edge_q[1], unfolded(o)};
+      const auto g = hats(q);
+      for (int c = 0; c < 3; ++c) P(i, c) = m2.dot(quadratic_slope(q, g, c) - quadratic_slope(own, own_g, c));
+      continue;
+    }
+    for (std::size_t k = 0; k < beyond.size(); ++k) {
+      beyond[k].second /= total;
+      const double w = beyond[k].second;
+      const Eigen::Vector2d q[3] = {edge_q[0], edge_q[1], unfolded(rest.row(corners[k]).transpose())};
+      const auto g = hats(q);
+      for (int c = 0; c < 3; ++c) P(i, c) += w * m2.dot(quadratic_slope(q, g, c) - quadratic_slope(own, own_g, c));
+      const std::uint32_t dofs[3] = {ia, ib, corners[k]};
+      for (int v = 0; v < 3; ++v) jump[static_cast<std::size_t>(i)].emplace_back(local_dof(fit.dofs, dofs[v]), w * m2.dot(g[static_cast<std::size_t>(v)]));
+    }
+    for (int v = 0; v < 3; ++v) jump[static_cast<std::size_t>(i)].emplace_back(v, -fit.lin(i, v));
   }
+  // A sliver (a UV sphere's pole triangles, ever thinner as its columns multiply) measures
+  // curvature ill-conditioned, with an error that grows with refinement: its rows stay empty
+  // and it carries no bending (its area's bending energy is lost, as at a grid's pole rows).
+  const Eigen::Vector3d sigma = Eigen::JacobiSVD<Eigen::Matrix3d>(P).singularValues();
+  if (!(sigma[2] > sigma[0] / kMostIllConditioned)) return fit;
+  fit.bends = true;
+  const Eigen::Matrix3d Pi = P.inverse();
+  for (int c = 0; c < 3; ++c) {
+    fit.h[static_cast<std::size_t>(c)].assign(fit.dofs.size(), 0.0);
+    for (int i = 0; i < 3; ++i)
+      for (const auto& [k, coef] : jump[static_cast<std::size_t>(i)]) fit.h[static_cast<std::size_t>(c)][k] += Pi(c, i) * coef;
+  }
+  return fit;
+}
+
+// coefficient * (the slope fit f says crosses its edge i, outward) added to the combination
+// (dofs, coefs) of DOF positions.
+void add_edge_slope(const TriangleFit& f, int i, double coefficient, std::vector<std::uint32_t>& dofs, std::vector<double>& coefs) {
+  auto add = [&](std::uint32_t dof, double c) {
+    const std::uint32_t k = local_dof(dofs, dof);
+    if (k == coefs.size()) coefs.push_back(0.0);
+    coefs[k] += coefficient * c;
+  };
+  for (int v = 0; v < 3; ++v) add(f.dofs[static_cast<std::size_t>(v)], f.lin(i, v));
+  for (int c = 0; c < 3; ++c)
+    for (std::size_t k = 0; k < f.dofs.size(); ++k) add(f.dofs[k], f.slope(i, c) * f.h[static_cast<std::size_t>(c)][k]);
+}
+
+int edge_index(const TriangleFit& f, std::uint32_t a, std::uint32_t b) {
+  for (int i = 0; i < 3; ++i) {
+    const std::uint32_t p = f.dofs[static_cast<std::size_t>(i)], q = f.dofs[static_cast<std::size_t>((i + 1) % 3)];
+    if ((p == a && q == b) || (p == b && q == a)) return i;
+  }
+  throw Error("internal: a row across an edge does not have it");
+}
+
+// Row r's r_11, r_12, r_22 from the slopes its edges share (Morley's recovery, above): the
+// fit's own, plus per edge (|e| / A) (s_e - s_fit) m_ei m_ej, s_e the mean of this fit's
+// outward slope and the bending fits' beyond (whose outward is the other way).
+void add_recovered_rows(std::uint32_t r, const std::vector<TriangleFit>& fits, Triplets h[3]) {
+  const TriangleFit& f = fits[r];
+  std::vector<std::uint32_t> dofs = f.dofs;
+  std::array<std::vector<double>, 3> coefs = f.h;
+  for (int i = 0; i < 3; ++i) {
+    double total = 0;
+    for (const auto& [other, share] : f.beyond[static_cast<std::size_t>(i)])
+      if (fits[other].bends) total += share;
+    if (!(total > 0)) continue;  // a boundary, or only slivers beyond: the fit's own slope
+    std::vector<std::uint32_t> edge_dofs;
+    std::vector<double> correction;  // s_e - s_fit = -(s_fit + s_beyond) / 2
+    add_edge_slope(f, i, -0.5, edge_dofs, correction);
+    const std::uint32_t a = f.dofs[static_cast<std::size_t>(i)], b = f.dofs[static_cast<std::size_t>((i + 1) % 3)];
+    for (const auto& [other, share] : f.beyond[static_cast<std::size_t>(i)])
+      if (fits[other].bends) add_edge_slope(fits[other], edge_index(fits[other], a, b), -0.5 * share / total, edge_dofs, correction);
+    const Eigen::Vector2d& m = f.m[static_cast<std::size_t>(i)];
+    const double scale = f.length[static_cast<std::size_t>(i)] / f.area, basis[3] = {m.x() * m.x(), m.x() * m.y(), m.y() * m.y()};
+    for (std::size_t k = 0; k < edge_dofs.size(); ++k) {
+      const std::uint32_t j = local_dof(dofs, edge_dofs[k]);
+      for (auto& c : coefs) c.resize(dofs.size(), 0.0);
+      for (int c = 0; c < 3; ++c) coefs[static_cast<std::size_t>(c)][j] += scale * basis[c] * correction[k];
+    }
+  }
+  for (int c = 0; c < 3; ++c)
+    for (std::size_t k = 0; k < dofs.size(); ++k)
+      h[c].emplace_back(static_cast<int>(r), static_cast<int>(dofs[k]), coefs[static_cast<std::size_t>(c)][k]);
+}
+
+void add_second_differences(DifferenceOperators& ops, const std::vector<RowTriangle>& rows, const Points& rest) {
+  const EdgeRows by_edge = rows_by_edge(rows);
+  std::vector<TriangleFit> fits;
+  fits.reserve(rows.size());
+  for (std::uint32_t r = 0; r < rows.size(); ++r) fits.push_back(fit_quadratic(r, rows, by_edge, rest));
+  Triplets h[3];
+  for (std::uint32_t r = 0; r < rows.size(); ++r)
+    if (fits[r].bends) add_recovered_rows(r, fits, h);
   ops.H11 = from_triplets(rows.size(), ops.num_dofs, h[0]);
   ops.H12 = from_triplets(rows.size(), ops.num_dofs, h[1]);
   ops.H22 = from_triplets(rows.size(), ops.num_dofs, h[2]);

@@ -35,6 +35,11 @@ ElasticModel::ElasticModel(DifferenceOperators ops, Material material, const Poi
   const int n = static_cast<int>(ops_->num_dofs);
   std::vector<std::pair<int, int>> entries;
   for (const ElasticTerm* t : terms_) t->pattern_entries(entries);
+  // Each term lists an entry once per row that fills it, and a mesh's bending rows are about
+  // 12 DOFs wide: distinct entries only, before the triplets double them.
+  std::sort(entries.begin(), entries.end());
+  entries.erase(std::unique(entries.begin(), entries.end()), entries.end());
+  entries.shrink_to_fit();
   std::vector<Eigen::Triplet<double, int>> trip;
   trip.reserve(entries.size() + static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) trip.emplace_back(i, i, 1.0);

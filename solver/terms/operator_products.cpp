@@ -29,50 +29,50 @@ void OperatorProducts::pattern_entries(std::vector<std::pair<int, int>>& entries
 }
 
 void OperatorProducts::bind(const SparseMatrix& pattern, const Eigen::VectorXd& weight, const ShareKey& share) {
-  struct Raw {
-    std::uint32_t row;
-    std::uint8_t slot;
-    int a, b;
-    double factor;
-  };
-  std::vector<Raw> raw;
-  for (const Product& p : products_)
-    for (int q = 0; q < p.left->outerSize(); ++q)
-      for (RowSparseMatrix::InnerIterator l(*p.left, q); l; ++l)
-        for (RowSparseMatrix::InnerIterator r(*p.right, q); r; ++r)
-          raw.push_back({static_cast<std::uint32_t>(q), p.slot, static_cast<int>(l.col()), static_cast<int>(r.col()),
-                         p.scale * l.value() * r.value()});
-  // Group by (row, slot) so that each step reads a coefficient once per group.
-  std::stable_sort(raw.begin(), raw.end(), [](const Raw& x, const Raw& y) {
-    return x.row != y.row ? x.row < y.row : x.slot < y.slot;
-  });
+  // Grouped by (row, slot), so that each step reads a coefficient once per group: rows in
+  // order, then slots in order, each slot's products in the order given. Walked in that order
+  // directly (a list of every entry, sorted, took twice the memory the groups keep).
+  std::vector<const Product*> by_slot;
+  for (const Product& p : products_) by_slot.push_back(&p);
+  std::stable_sort(by_slot.begin(), by_slot.end(), [](const Product* x, const Product* y) { return x->slot < y->slot; });
   groups_.clear();
   target_.clear();
   factor_.clear();
   std::unordered_map<std::string, std::size_t> shared;
   std::string key;
-  for (std::size_t k = 0; k < raw.size();) {
-    const std::uint32_t q = raw[k].row;
-    const std::uint8_t slot = raw[k].slot;
-    std::size_t end = k;
-    while (end < raw.size() && raw[end].row == q && raw[end].slot == slot) ++end;
-    const double w = weight[static_cast<Eigen::Index>(q)];
-    if (share && share(q, slot, key)) {
-      const auto [it, fresh] = shared.emplace(key, groups_.size());
-      if (!fresh) {
-        groups_[it->second].weight += w;
-        k = end;
-        continue;
+  const int rows = products_.empty() ? 0 : static_cast<int>(products_.front().left->outerSize());
+  for (int q = 0; q < rows; ++q)
+    for (std::size_t first = 0; first < by_slot.size();) {
+      const std::uint8_t slot = by_slot[first]->slot;
+      std::size_t end = first;
+      while (end < by_slot.size() && by_slot[end]->slot == slot) ++end;
+      const auto row = static_cast<std::uint32_t>(q);
+      const double w = weight[q];
+      bool empty = true;
+      for (std::size_t k = first; k < end && empty; ++k)
+        empty = !RowSparseMatrix::InnerIterator(*by_slot[k]->left, q) || !RowSparseMatrix::InnerIterator(*by_slot[k]->right, q);
+      if (!empty && share && share(row, slot, key)) {
+        const auto [it, fresh] = shared.emplace(key, groups_.size());
+        if (!fresh) {
+          groups_[it->second].weight += w;
+          empty = true;
+        }
       }
+      if (!empty) {
+        Group g{row, slot, w, static_cast<std::uint32_t>(target_.size()), 0};
+        for (std::size_t k = first; k < end; ++k) {
+          const Product& p = *by_slot[k];
+          for (RowSparseMatrix::InnerIterator l(*p.left, q); l; ++l)
+            for (RowSparseMatrix::InnerIterator r(*p.right, q); r; ++r) {
+              target_.push_back(slot_of(pattern, static_cast<int>(l.col()), static_cast<int>(r.col())));
+              factor_.push_back(p.scale * l.value() * r.value());
+            }
+        }
+        g.last = static_cast<std::uint32_t>(target_.size());
+        groups_.push_back(g);
+      }
+      first = end;
     }
-    Group g{q, slot, w, static_cast<std::uint32_t>(target_.size()), 0};
-    for (; k < end; ++k) {
-      target_.push_back(slot_of(pattern, raw[k].a, raw[k].b));
-      factor_.push_back(raw[k].factor);
-    }
-    g.last = static_cast<std::uint32_t>(target_.size());
-    groups_.push_back(g);
-  }
 }
 
 }  // namespace malha

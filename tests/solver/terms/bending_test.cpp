@@ -106,13 +106,15 @@ double hung_sphere_height(double xi, const char* integrator, double dt, const ch
 TEST(Bending, ImportedMeshBendsWithBothIntegrators) {
   // Hung from one vertex the membrane sphere stretches into a 3.26 m bag; bending holds it
   // rounder, its quads bending as the mean of their triangulations: by second differences
-  // (the default) 2.869 m at xi = 0.01 and 2.793 m at xi = 0.1, by hinges 2.866 m and 2.795 m
-  // (one xi, one rigidity: the two models agree within 3 mm). The implicit integrator comes to
-  // the same equilibrium as the paper's scheme.
+  // (the default) 2.850 m at xi = 0.01 and 2.686 m at xi = 0.1, by hinges 2.866 m and 2.795 m.
+  // The second differences settle as the sphere refines (at xi = 0.1, as 9 x 12, 17 x 24 and
+  // 33 x 48 UV spheres: 2.686, 2.668, 2.676 m); the hinges do not (2.795, 2.850 m at the first
+  // two), nor did the second differences before their edges shared one slope (2.793, 2.810,
+  // 2.763 m). The implicit integrator comes to the same equilibrium as the paper's scheme.
   const double membrane = hung_sphere_height(0.0, "paper", 0.005);
   EXPECT_NEAR(membrane, 3.26, 0.02);
   for (const auto& [form, soft_height, stiff_height] :
-       {std::tuple<const char*, double, double>{"energy", 2.869, 2.793}, {"hinges", 2.866, 2.795}}) {
+       {std::tuple<const char*, double, double>{"energy", 2.850, 2.686}, {"hinges", 2.866, 2.795}}) {
     SCOPED_TRACE(form);
     const double soft = hung_sphere_height(0.01, "paper", 0.005, form), stiff = hung_sphere_height(0.1, "paper", 0.005, form);
     EXPECT_NEAR(soft, soft_height, 0.005);

@@ -1,16 +1,19 @@
 // One bending stiffness on every surface kind: a plate clamped along one edge (two rows of
 // nodes fixed, so that the slope is held too; the clamp line is midway between them) sags
-// under its weight as an Euler-Bernoulli cantilever of rigidity D = xi, as a grid, as quads and
-// as right triangles imported as meshes (an irregular triangulation does not yet), and a cap
-// stores the same energy on each.
+// under its weight as an Euler-Bernoulli cantilever of rigidity D = xi, as a grid, and as
+// quads, right triangles and an irregular triangulation imported as meshes, and a cap stores
+// the same energy on each.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <vector>
 
 #include "malha/io/scene.hpp"
+#include "malha/solver/discretization/operators.hpp"
 #include "malha/solver/simulation.hpp"
+#include "malha/topology/surface.hpp"
 #include "tests/solver/problems.hpp"
 
 namespace malha {
@@ -44,13 +47,59 @@ PolygonSoup plate_soup(int n, Plate kind) {
   return soup;
 }
 
+// The irregular n x n plate's second differences, and its vertices lifted out of the plane by
+// y = f(x, z): per row, its r_11, r_12, r_22's y components.
+struct LiftedPlate {
+  Surface surface;
+  DifferenceOperators ops;
+  Eigen::MatrixX3d hessian;  // rows x (r_11, r_12, r_22) . y
+};
+template <class F>
+LiftedPlate lifted_plate(int n, F f) {
+  LiftedPlate p{build_surface(plate_soup(n, Plate::irregular)), {}, {}};
+  p.ops = mesh_operators(p.surface.mesh, p.surface.positions, nullptr, true);
+  Eigen::VectorXd y(p.surface.positions.rows());
+  for (Eigen::Index v = 0; v < y.size(); ++v) y[v] = f(p.surface.positions(v, 0), p.surface.positions(v, 2));
+  p.hessian.resize(static_cast<Eigen::Index>(p.ops.num_rows()), 3);
+  p.hessian << p.ops.H11 * y, p.ops.H12 * y, p.ops.H22 * y;
+  return p;
+}
+// Whether every vertex row q's second differences use lies at least `margin` inside the plate.
+bool well_inside(const LiftedPlate& p, Eigen::Index q, double margin) {
+  for (const RowSparseMatrix* H : {&p.ops.H11, &p.ops.H12, &p.ops.H22})
+    for (RowSparseMatrix::InnerIterator it(*H, q); it; ++it) {
+      const double x = p.surface.positions(it.col(), 0), z = p.surface.positions(it.col(), 2);
+      if (std::min({x, z, 1 - x, 1 - z}) < margin) return false;
+    }
+  return true;
+}
+
+TEST(Cantilever, SecondDifferencesAreExactForQuadraticsOnAnIrregularTriangulation) {
+  // y = 1/2 (3 x^2 + 2 (-0.8) x z + 1.7 z^2): in any row's frame the trace of its second
+  // derivatives is 4.7 and their squared norm 3^2 + 2 (0.8)^2 + 1.7^2, on every row whose
+  // stencil (its triangle's, its neighbours' and theirs) does not reach the boundary.
+  const LiftedPlate p = lifted_plate(17, [](double x, double z) { return 0.5 * (3 * x * x - 1.6 * x * z + 1.7 * z * z); });
+  int inside = 0;
+  for (Eigen::Index q = 0; q < p.hessian.rows(); ++q) {
+    if (p.ops.H11.row(q).nonZeros() == 0 || !well_inside(p, q, 1e-9)) continue;
+    ++inside;
+    const Eigen::RowVector3d h = p.hessian.row(q);
+    EXPECT_NEAR(h[0] + h[2], 4.7, 1e-9) << "row " << q;
+    EXPECT_NEAR(h[0] * h[0] + 2 * h[1] * h[1] + h[2] * h[2], 9 + 2 * 0.64 + 1.7 * 1.7, 1e-8) << "row " << q;
+  }
+  EXPECT_GT(inside, 200);  // of 512 rows
+}
+
 // How the plate's end is held: rows n-1 and n-2 fixed, row n-1 clamped (the same nodes, by
 // the scene's "clamp"), or row n-1 fixed alone (a hinge).
 enum class Hold { two_rows, clamp, one_row };
 
-// Tip deflection over Euler-Bernoulli's q L^4 / (8 D) after the plate settles.
-double tip_over_euler_bernoulli(int n, Plate kind, const char* bending = "energy", Hold hold = Hold::two_rows) {
-  const double xi = 0.25, q = 0.02 * 9.8, h = 1.0 / (n - 1), L = 1.0 - h / 2;
+// The plate after `steps` steps of 0.02 s: its problem and state.
+struct Sagged {
+  std::shared_ptr<const Problem> problem;
+  State state;
+};
+Sagged sag(int n, Plate kind, const char* bending, Hold hold, int steps) {
   std::string held;
   for (int m : {n - 1, n - 2}) {
     if (m == n - 2 && hold != Hold::two_rows) continue;
@@ -76,7 +125,14 @@ double tip_over_euler_bernoulli(int n, Plate kind, const char* bending = "energy
   }
   Simulation sim(p);
   State x = p->initial_state();
-  for (int k = 0; k < 400; ++k) sim.advance(x);  // 8 s
+  for (int k = 0; k < steps; ++k) sim.advance(x);
+  return {p, x};
+}
+
+// Tip deflection over Euler-Bernoulli's q L^4 / (8 D) after the plate settles.
+double tip_over_euler_bernoulli(int n, Plate kind, const char* bending = "energy", Hold hold = Hold::two_rows) {
+  const double xi = 0.25, q = 0.02 * 9.8, h = 1.0 / (n - 1), L = 1.0 - h / 2;
+  const auto [p, x] = sag(n, kind, bending, hold, 400);  // 8 s
   if (hold != Hold::one_row) {
     EXPECT_LT(testing::kinetic_energy(*p, x.V), 1e-12) << "settled";
   }
@@ -88,21 +144,66 @@ double tip_over_euler_bernoulli(int n, Plate kind, const char* bending = "energy
   return tip / (-q * std::pow(L, 4) / (8 * xi));
 }
 
-TEST(Cantilever, OneXiIsOneRigidityOnGridsAndRegularMeshes) {
-  // Tip over q L^4 / (8 D), D = xi, L from the clamp line midway between the fixed rows,
-  // at 9 x 9 and 17 x 17 nodes (and measured at 33 x 33: grid 1.0150, quads 1.0136,
-  // triangles 1.0138, irregular 1.1064). The regular meshes bend as the grid does within
-  // 0.3% at every resolution. The ratio's limit is about 1.02, not 1: the plate's 10% sag and
-  // its stretch are not Euler-Bernoulli's small deflection.
+TEST(Cantilever, OneXiIsOneRigidityOnEverySurfaceKind) {
+  // Tip over q L^4 / (8 D), D = xi, L from the clamp line midway between the fixed rows, at 9
+  // and 17 nodes a side, and for the grid and the irregular triangulation at 33 with the
+  // order at which the ratio settles (measured at 33 and 65: grid 1.0150, 1.0181; quads
+  // 1.0136, 1.0172; triangles 1.0138, 1.0173; irregular 1.0160, 1.0208). Every kind bends as
+  // the grid does within 0.3% at every resolution; the irregular triangulation, which hung
+  // 8-11% low before its second differences shared their edges' slopes, settles more slowly
+  // (order 0.8 against 1.0) and extrapolates to a limit 0.6% above the grid's. The limit is
+  // about 1.02, not 1: the plate's 10% sag and its stretch are not Euler-Bernoulli's small
+  // deflection.
   struct Case {
     Plate kind;
-    double coarse, fine;
+    std::vector<double> ratio;
+    double order;
   };
-  for (const Case& c : {Case{Plate::grid, 0.9962, 1.0090}, Case{Plate::quads, 0.9943, 1.0070}, Case{Plate::triangles, 0.9968, 1.0077}}) {
+  for (const Case& c : {Case{Plate::grid, {0.9962, 1.0090, 1.0150}, 1.09}, Case{Plate::quads, {0.9943, 1.0070}, 0},
+                        Case{Plate::triangles, {0.9968, 1.0077}, 0}, Case{Plate::irregular, {0.9933, 1.0077, 1.0160}, 0.80}}) {
     SCOPED_TRACE(static_cast<int>(c.kind));
-    const double coarse = tip_over_euler_bernoulli(9, c.kind), fine = tip_over_euler_bernoulli(17, c.kind);
-    EXPECT_NEAR(coarse, c.coarse, 0.001);
-    EXPECT_NEAR(fine, c.fine, 0.001);
+    std::vector<double> ratio;
+    for (std::size_t k = 0; k < c.ratio.size(); ++k) {
+      ratio.push_back(tip_over_euler_bernoulli(8 * (1 << k) + 1, c.kind));
+      EXPECT_NEAR(ratio[k], c.ratio[k], 0.001);
+    }
+    if (ratio.size() == 3) {
+      EXPECT_NEAR(std::log2((ratio[1] - ratio[0]) / (ratio[2] - ratio[1])), c.order, 0.15);
+    }
+  }
+  // The hinges on the irregular plate (at 9 nodes; 1.039 at 17, 1.12-1.14 with random
+  // diagonals alone, since no constant in their weight is every mesh's rigidity).
+  EXPECT_NEAR(tip_over_euler_bernoulli(9, Plate::irregular, "hinges"), 1.0193, 0.002);
+}
+
+// The RMS distance between the grid's nodes and the same nodes of the plate as right triangles
+// or as quads, 0.5 s after both are let go (still swinging, 0.06 m down at the tip).
+double grid_to_mesh_gap(int n, Plate kind) {
+  const Sagged grid = sag(n, Plate::grid, "energy", Hold::two_rows, 25), mesh = sag(n, kind, "energy", Hold::two_rows, 25);
+  // The grid is centred on the origin, the mesh starts there.
+  const Eigen::RowVector3d shift = mesh.problem->rest.row(0) - grid.problem->rest.row(grid.problem->grid->vertex(0, 0).idx());
+  double sum = 0;
+  for (int m = 0; m < n; ++m)
+    for (int c = 0; c < n; ++c) {
+      const Eigen::Index g = grid.problem->grid->vertex(m, c).idx(), v = m * n + c;
+      EXPECT_LT((grid.problem->rest.row(g) + shift - mesh.problem->rest.row(v)).norm(), 1e-12) << "the same node at rest";
+      sum += (grid.state.R.row(g) + shift - mesh.state.R.row(v)).squaredNorm();
+    }
+  return std::sqrt(sum / (n * n));
+}
+
+TEST(Cantilever, ASheetAsAGridAndAsAMeshComeTogetherAsTheyRefine) {
+  // The same sheet and xi, moving: the gap, under 1% of the tip's travel, closes slowly
+  // (measured 0.515, 0.403, 0.268 mm as triangles, 0.442, 0.398, 0.269 mm as quads, at 9, 17
+  // and 33 nodes: orders 0.35 to 0.6); both meshes' stencils differ from the grid's, not only
+  // in their error's constant.
+  struct Case {
+    Plate kind;
+    double gap[3];
+  };
+  for (const Case& c : {Case{Plate::triangles, {0.515e-3, 0.403e-3, 0.268e-3}}, Case{Plate::quads, {0.442e-3, 0.398e-3, 0.269e-3}}}) {
+    SCOPED_TRACE(static_cast<int>(c.kind));
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(grid_to_mesh_gap(8 * (1 << k) + 1, c.kind), c.gap[k], 0.01e-3);
   }
 }
 
@@ -116,19 +217,6 @@ TEST(Cantilever, AClampHoldsTheTangentAndAFixedRowIsAHinge) {
     EXPECT_EQ(tip_over_euler_bernoulli(9, kind, "energy", Hold::clamp), tip_over_euler_bernoulli(9, kind));
     EXPECT_GT(tip_over_euler_bernoulli(9, kind, "energy", Hold::one_row), 10.0);
   }
-}
-
-TEST(Cantilever, IrregularTriangulationsBendSofterByEightPercent) {
-  // What does not work yet: on a triangulation with random diagonals and jittered nodes, the
-  // per-triangle second differences are exact for quadratic shapes (their energy of a bent
-  // shape is the grid's within 0.2%) but their gradient is not consistent: the force on a
-  // cubic sag, zero in the continuum's interior, is there ~200 times the nodal weight. The
-  // plate hangs 8-11% lower than the grid and the gap does not close with refinement
-  // (measured 1.0843, 1.0900, 1.1064 at 9, 17, 33 nodes); the hinges do no better
-  // (1.019, 1.039 here, 1.12-1.14 with random diagonals alone).
-  EXPECT_NEAR(tip_over_euler_bernoulli(9, Plate::irregular), 1.0843, 0.002);
-  EXPECT_NEAR(tip_over_euler_bernoulli(17, Plate::irregular), 1.0900, 0.002);
-  EXPECT_NEAR(tip_over_euler_bernoulli(9, Plate::irregular, "hinges"), 1.0193, 0.002);
 }
 
 // A flat n x n sheet (grid or mesh) pressed onto a sphere of radius 2 (each node lifted onto
@@ -170,3 +258,4 @@ TEST(Cantilever, ACurvedCapStoresTheSameEnergyOnGridsAndMeshes) {
 
 }  // namespace
 }  // namespace malha
+

@@ -478,7 +478,7 @@ namespace {
 TEST(MeshSurfaces, FrozenNormalsResistRotationLessOnFinerMeshes) {
   // The bending energy's Hessian at frozen normals is not zero along a rotation of a curved
   // rest shape. Against the softest real deformation (lambda_7) that stiffness, measured on an
-  // irregular sphere of 4, 6 and 8 rings: 1.21e-2, 4.36e-3, 3.82e-3 (and 1.7e-3 at 16 rings).
+  // irregular sphere of 4, 6 and 8 rings: 1.61e-2, 4.19e-3, 3.88e-3 (and 1.67e-3 at 16 rings).
   std::vector<double> ratio;
   for (int rings : {4, 8}) {
     const std::string file = write_temp("frozen_normals_sphere.off", irregular_sphere(rings, 0.5, 7));
@@ -488,8 +488,8 @@ TEST(MeshSurfaces, FrozenNormalsResistRotationLessOnFinerMeshes) {
         &rotation);
     ratio.push_back(rotation / s[6]);
   }
-  EXPECT_NEAR(ratio[0], 1.21e-2, 0.1e-2);
-  EXPECT_NEAR(ratio[1], 3.82e-3, 0.2e-3);
+  EXPECT_NEAR(ratio[0], 1.61e-2, 0.1e-2);
+  EXPECT_NEAR(ratio[1], 3.88e-3, 0.2e-3);
 }
 
 }  // namespace
