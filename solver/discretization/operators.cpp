@@ -210,6 +210,7 @@ struct TriangleFit {
   std::array<double, 3> length{};
   double area = 0;
   std::array<std::vector<std::pair<std::uint32_t, double>>, 3> beyond;  // (row, share) across each edge
+  std::array<std::vector<std::pair<std::uint32_t, double>>, 3> beside;  // (row, share) on this side, this row first
 };
 
 // Slopes of the linear interpolant over three chart points: the hat functions' gradients.
@@ -273,6 +274,7 @@ TriangleFit fit_quadratic(std::uint32_t r, const std::vector<RowTriangle>& rows,
     std::vector<std::pair<std::uint32_t, double>>& beyond = fit.beyond[static_cast<std::size_t>(i)];
     std::vector<std::uint32_t> corners;
     double total = 0;
+    fit.beside[static_cast<std::size_t>(i)].emplace_back(r, t.share);
     const std::uint64_t key = edge_key(ia, ib);
     for (auto it = std::lower_bound(by_edge.begin(), by_edge.end(), std::make_pair(key, std::uint32_t{0}));
          it != by_edge.end() && it->first == key; ++it) {
@@ -282,7 +284,10 @@ TriangleFit fit_quadratic(std::uint32_t r, const std::vector<RowTriangle>& rows,
       for (std::uint32_t v : rows[other].vertices)
         if (v != ia && v != ib) corner = v;
       const bool same_polygon = rows[other].face == t.face;
-      if (same_polygon && (rest.row(corner).transpose() - a).dot(m) <= 0) continue;  // this side of a diagonal
+      if (same_polygon && (rest.row(corner).transpose() - a).dot(m) <= 0) {  // this side of a diagonal
+        fit.beside[static_cast<std::size_t>(i)].emplace_back(other, rows[other].share);
+        continue;
+      }
       beyond.emplace_back(other, rows[other].share);
       corners.push_back(corner);
       total += rows[other].share;
@@ -345,23 +350,33 @@ int edge_index(const TriangleFit& f, std::uint32_t a, std::uint32_t b) {
 }
 
 // Row r's r_11, r_12, r_22 from the slopes its edges share (Morley's recovery, above): the
-// fit's own, plus per edge (|e| / A) (s_e - s_fit) m_ei m_ej, s_e the mean of this fit's
-// outward slope and the bending fits' beyond (whose outward is the other way).
+// fit's own, plus per edge (|e| / A) (s_e - s_fit) m_ei m_ej. s_e is the mean of the outward
+// slopes the bending fits on this side say (a polygon's triangles with the edge; a triangle's
+// own) and the opposite of those beyond (whose outward is the other way), each side at its
+// shares: every row with the edge sees the same s_e.
 void add_recovered_rows(std::uint32_t r, const std::vector<TriangleFit>& fits, Triplets h[3]) {
   const TriangleFit& f = fits[r];
   std::vector<std::uint32_t> dofs = f.dofs;
   std::array<std::vector<double>, 3> coefs = f.h;
-  for (int i = 0; i < 3; ++i) {
+  auto bending_share = [&](const std::vector<std::pair<std::uint32_t, double>>& side) {
     double total = 0;
-    for (const auto& [other, share] : f.beyond[static_cast<std::size_t>(i)])
+    for (const auto& [other, share] : side)
       if (fits[other].bends) total += share;
-    if (!(total > 0)) continue;  // a boundary, or only slivers beyond: the fit's own slope
+    return total;
+  };
+  for (int i = 0; i < 3; ++i) {
+    const auto& beside = f.beside[static_cast<std::size_t>(i)];
+    const auto& beyond = f.beyond[static_cast<std::size_t>(i)];
+    const double here = bending_share(beside), there = bending_share(beyond);
+    if (!(there > 0)) continue;  // a boundary, or only slivers beyond: the fit's own slope
     std::vector<std::uint32_t> edge_dofs;
-    std::vector<double> correction;  // s_e - s_fit = -(s_fit + s_beyond) / 2
-    add_edge_slope(f, i, -0.5, edge_dofs, correction);
+    std::vector<double> correction;  // s_e - s_fit
+    add_edge_slope(f, i, -1.0, edge_dofs, correction);
     const std::uint32_t a = f.dofs[static_cast<std::size_t>(i)], b = f.dofs[static_cast<std::size_t>((i + 1) % 3)];
-    for (const auto& [other, share] : f.beyond[static_cast<std::size_t>(i)])
-      if (fits[other].bends) add_edge_slope(fits[other], edge_index(fits[other], a, b), -0.5 * share / total, edge_dofs, correction);
+    for (const auto& [other, share] : beside)
+      if (fits[other].bends) add_edge_slope(fits[other], edge_index(fits[other], a, b), 0.5 * share / here, edge_dofs, correction);
+    for (const auto& [other, share] : beyond)
+      if (fits[other].bends) add_edge_slope(fits[other], edge_index(fits[other], a, b), -0.5 * share / there, edge_dofs, correction);
     const Eigen::Vector2d& m = f.m[static_cast<std::size_t>(i)];
     const double scale = f.length[static_cast<std::size_t>(i)] / f.area, basis[3] = {m.x() * m.x(), m.x() * m.y(), m.y() * m.y()};
     for (std::size_t k = 0; k < edge_dofs.size(); ++k) {

@@ -31,43 +31,52 @@ ElasticModel::ElasticModel(DifferenceOperators ops, Material material, const Poi
     terms_.push_back(bending_.get());
   }
   if (mesh_bending_) terms_.push_back(mesh_bending_.get());
-  // The pattern: the mass and damping diagonal plus every entry a term can fill.
-  const int n = static_cast<int>(ops_->num_dofs);
-  std::vector<std::pair<int, int>> entries;
-  for (const ElasticTerm* t : terms_) t->pattern_entries(entries);
-  // Each term lists an entry once per row that fills it, and a mesh's bending rows are about
-  // 12 DOFs wide: distinct entries only, before the triplets double them.
-  std::sort(entries.begin(), entries.end());
-  entries.erase(std::unique(entries.begin(), entries.end()), entries.end());
-  entries.shrink_to_fit();
-  std::vector<Eigen::Triplet<double, int>> trip;
-  trip.reserve(entries.size() + static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) trip.emplace_back(i, i, 1.0);
-  for (const auto& [a, b] : entries) trip.emplace_back(a, b, 1.0);
-  pattern_.resize(n, n);
-  pattern_.setFromTriplets(trip.begin(), trip.end());
-  pattern_.makeCompressed();
-  pattern_.coeffs().setZero();
-  diag_.resize(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) diag_[static_cast<std::size_t>(i)] = slot_of(pattern_, i, i);
-  stretch_->bind(pattern_);
-  if (bending_) bending_->bind(pattern_);
-  if (mesh_bending_) mesh_bending_->bind(pattern_);
+  // The paper's bending and constant beta take their force as K(R) R: they need the pattern.
+  if (bending_ && (bending_->constant_beta() || bending_->form() == BendingForm::paper)) bind_matrices();
+}
+
+void ElasticModel::bind_matrices() const {
+  std::call_once(*bound_, [this] {
+    // The pattern: the mass and damping diagonal plus every entry a term can fill.
+    const int n = static_cast<int>(ops_->num_dofs);
+    std::vector<std::pair<int, int>> entries;
+    for (const ElasticTerm* t : terms_) t->pattern_entries(entries);
+    // Each term lists an entry once per row that fills it, and a mesh's bending rows are about
+    // 12 DOFs wide: distinct entries only, before the triplets double them.
+    std::sort(entries.begin(), entries.end());
+    entries.erase(std::unique(entries.begin(), entries.end()), entries.end());
+    entries.shrink_to_fit();
+    std::vector<Eigen::Triplet<double, int>> trip;
+    trip.reserve(entries.size() + static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) trip.emplace_back(i, i, 1.0);
+    for (const auto& [a, b] : entries) trip.emplace_back(a, b, 1.0);
+    pattern_.resize(n, n);
+    pattern_.setFromTriplets(trip.begin(), trip.end());
+    pattern_.makeCompressed();
+    pattern_.coeffs().setZero();
+    diag_.resize(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) diag_[static_cast<std::size_t>(i)] = slot_of(pattern_, i, i);
+    stretch_->bind(pattern_);
+    if (bending_) bending_->bind(pattern_);
+    if (mesh_bending_) mesh_bending_->bind(pattern_);
+  });
 }
 
 void ElasticModel::assemble(const Points& R, SparseMatrix& K) const {
+  bind_matrices();
   double* value = K.valuePtr();
   std::fill(value, value + K.nonZeros(), 0.0);
   for (const ElasticTerm* t : terms_) t->add_lagged_stiffness(R, value);
 }
 
 SparseMatrix ElasticModel::stiffness(const Points& R) const {
-  SparseMatrix K = pattern_;
+  SparseMatrix K = pattern();
   assemble(R, K);
   return K;
 }
 
 void ElasticModel::add_lagged_load(const Points& R, Points& b) const {
+  bind_matrices();
   for (const ElasticTerm* t : terms_) t->add_lagged_load(R, b);
 }
 
@@ -134,11 +143,12 @@ bool ElasticModel::has_hessian() const {
 }
 
 void ElasticModel::add_hessian(const Points& R, const std::vector<Points>& frozen, BlockHessian& H) const {
+  bind_matrices();
   for (std::size_t k = 0; k < terms_.size(); ++k) terms_[k]->add_hessian(R, frozen[k], H);
 }
 
 SparseMatrix ElasticModel::rest_stiffness() const {
-  SparseMatrix S = pattern_;
+  SparseMatrix S = pattern();
   S.coeffs().setZero();
   for (const ElasticTerm* t : terms_) t->add_rest_stiffness(rest_, S.valuePtr());
   return S;

@@ -5,6 +5,7 @@
 // with w the quadrature weights, so e = K(r) r is the elastic force on each DOF (force, not
 // force per area). Each step only refills values on the pattern.
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <vector>
 
@@ -71,9 +72,15 @@ class ElasticModel {
   const Points& rest_positions() const { return rest_; }
 
   /// The fixed sparsity pattern of K: every entry any step can fill, diagonal included.
-  const SparseMatrix& pattern() const { return pattern_; }
+  const SparseMatrix& pattern() const {
+    bind_matrices();
+    return pattern_;
+  }
   /// Position of each diagonal entry in pattern().valuePtr().
-  const std::vector<int>& diagonal_index() const { return diag_; }
+  const std::vector<int>& diagonal_index() const {
+    bind_matrices();
+    return diag_;
+  }
 
   /// Refills `K` (a copy of pattern()) with the lagged K(R) of every term. No allocation.
   void assemble(const Points& R, SparseMatrix& K) const;
@@ -121,8 +128,14 @@ class ElasticModel {
   std::unique_ptr<ElasticTerm> mesh_bending_;
   std::vector<const ElasticTerm*> terms_;
   Points rest_;
-  SparseMatrix pattern_;
-  std::vector<int> diag_;
+  // The pattern, and the terms bound to it, are made the first time a matrix is asked for
+  // (once, whichever thread asks): an explicit run never asks. Two explicit steps of a
+  // 6.3e4-vertex irregular sphere with bending took 18 s and 1.4 GB with them made up front,
+  // 2.7 s and 0.36 GB without.
+  void bind_matrices() const;
+  mutable SparseMatrix pattern_;
+  mutable std::vector<int> diag_;
+  std::unique_ptr<std::once_flag> bound_ = std::make_unique<std::once_flag>();
 };
 
 }  // namespace malha

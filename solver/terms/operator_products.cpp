@@ -1,9 +1,11 @@
 #include "malha/solver/terms/operator_products.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <unordered_map>
 
 #include "malha/solver/linear/sparse_slots.hpp"
+#include "malha/topology/error.hpp"
 
 namespace malha {
 
@@ -68,6 +70,8 @@ void OperatorProducts::bind(const SparseMatrix& pattern, const Eigen::VectorXd& 
               factor_.push_back(p.scale * l.value() * r.value());
             }
         }
+        if (target_.size() > std::numeric_limits<std::uint32_t>::max())
+          throw Error("the stiffness matrix has more than 2^32 products to assemble: the surface is too large for one model");
         g.last = static_cast<std::uint32_t>(target_.size());
         groups_.push_back(g);
       }

@@ -77,7 +77,9 @@ bool well_inside(const LiftedPlate& p, Eigen::Index q, double margin) {
 TEST(Cantilever, SecondDifferencesAreExactForQuadraticsOnAnIrregularTriangulation) {
   // y = 1/2 (3 x^2 + 2 (-0.8) x z + 1.7 z^2): in any row's frame the trace of its second
   // derivatives is 4.7 and their squared norm 3^2 + 2 (0.8)^2 + 1.7^2, on every row whose
-  // stencil (its triangle's, its neighbours' and theirs) does not reach the boundary.
+  // stencil (its triangle's, its neighbours' and theirs) does not reach the boundary. (A
+  // quadratic is where the edges' shared slopes change nothing: the cantilever below is what
+  // tests that they are consistent.)
   const LiftedPlate p = lifted_plate(17, [](double x, double z) { return 0.5 * (3 * x * x - 1.6 * x * z + 1.7 * z * z); });
   int inside = 0;
   for (Eigen::Index q = 0; q < p.hessian.rows(); ++q) {
@@ -149,10 +151,11 @@ TEST(Cantilever, OneXiIsOneRigidityOnEverySurfaceKind) {
   // and 17 nodes a side, and for the grid and the irregular triangulation at 33 with the
   // order at which the ratio settles (measured at 33 and 65: grid 1.0150, 1.0181; quads
   // 1.0136, 1.0172; triangles 1.0138, 1.0173; irregular 1.0160, 1.0208). Every kind bends as
-  // the grid does within 0.3% at every resolution; the irregular triangulation, which hung
-  // 8-11% low before its second differences shared their edges' slopes, settles more slowly
-  // (order 0.8 against 1.0) and extrapolates to a limit 0.6% above the grid's. The limit is
-  // about 1.02, not 1: the plate's 10% sag and its stretch are not Euler-Bernoulli's small
+  // the grid does within 0.3% at every resolution (the irregular one -0.29, -0.13, +0.10 and
+  // +0.27% off it). The irregular triangulation, which hung 8-11% low before its second
+  // differences shared their edges' slopes, settles more slowly (order 0.8, the grid 1.1 here
+  // and 0.98 from 17 to 65 nodes) and extrapolates to a limit 0.6% above the grid's. The limit
+  // is about 1.02, not 1: the plate's 10% sag and its stretch are not Euler-Bernoulli's small
   // deflection.
   struct Case {
     Plate kind;
@@ -195,7 +198,7 @@ double grid_to_mesh_gap(int n, Plate kind) {
 TEST(Cantilever, ASheetAsAGridAndAsAMeshComeTogetherAsTheyRefine) {
   // The same sheet and xi, moving: the gap, under 1% of the tip's travel, closes slowly
   // (measured 0.515, 0.403, 0.268 mm as triangles, 0.442, 0.398, 0.269 mm as quads, at 9, 17
-  // and 33 nodes: orders 0.35 to 0.6); both meshes' stencils differ from the grid's, not only
+  // and 33 nodes: orders 0.15 to 0.6); both meshes' stencils differ from the grid's, not only
   // in their error's constant.
   struct Case {
     Plate kind;
