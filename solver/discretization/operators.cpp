@@ -243,6 +243,35 @@ std::uint32_t local_dof(std::vector<std::uint32_t>& dofs, std::uint32_t dof) {
   return static_cast<std::uint32_t>(dofs.size() - 1);
 }
 
+// The rows with row r's edge i (a to b, outward normal m) sorted into fit's beside and beyond
+// at their shares: those of r's polygon whose third corner lies on r's side (r first), and
+// every other, whose third corners this returns.
+std::vector<std::uint32_t> sort_sides(std::uint32_t r, int i, const std::vector<RowTriangle>& rows, const EdgeRows& by_edge,
+                                      const Points& rest, const Eigen::Vector3d& m, TriangleFit& fit) {
+  const RowTriangle& t = rows[r];
+  const std::uint32_t ia = t.vertices[static_cast<std::size_t>(i)], ib = t.vertices[static_cast<std::size_t>((i + 1) % 3)];
+  const Eigen::Vector3d a = rest.row(ia).transpose();
+  std::vector<std::uint32_t> corners;
+  fit.beside[static_cast<std::size_t>(i)].emplace_back(r, t.share);
+  const std::uint64_t key = edge_key(ia, ib);
+  for (auto it = std::lower_bound(by_edge.begin(), by_edge.end(), std::make_pair(key, std::uint32_t{0}));
+       it != by_edge.end() && it->first == key; ++it) {
+    const std::uint32_t other = it->second;
+    if (other == r) continue;
+    std::uint32_t corner = 0;
+    for (std::uint32_t v : rows[other].vertices)
+      if (v != ia && v != ib) corner = v;
+    const bool same_polygon = rows[other].face == t.face;
+    if (same_polygon && (rest.row(corner).transpose() - a).dot(m) <= 0) {  // this side of a diagonal
+      fit.beside[static_cast<std::size_t>(i)].emplace_back(other, rows[other].share);
+      continue;
+    }
+    fit.beyond[static_cast<std::size_t>(i)].emplace_back(other, rows[other].share);
+    corners.push_back(corner);
+  }
+  return corners;
+}
+
 TriangleFit fit_quadratic(std::uint32_t r, const std::vector<RowTriangle>& rows, const EdgeRows& by_edge, const Points& rest) {
   const RowTriangle& t = rows[r];
   TriangleFit fit;
@@ -269,29 +298,10 @@ TriangleFit fit_quadratic(std::uint32_t r, const std::vector<RowTriangle>& rows,
       const double s = (x - a).dot(along);
       return chart(a + s * along + ((x - a) - s * along).norm() * m);
     };
-    // The triangles beyond the edge: every other row with both ends whose third corner lies
-    // past it, at their shares.
-    std::vector<std::pair<std::uint32_t, double>>& beyond = fit.beyond[static_cast<std::size_t>(i)];
-    std::vector<std::uint32_t> corners;
+    const std::vector<std::uint32_t> corners = sort_sides(r, i, rows, by_edge, rest, m, fit);
+    auto& beyond = fit.beyond[static_cast<std::size_t>(i)];
     double total = 0;
-    fit.beside[static_cast<std::size_t>(i)].emplace_back(r, t.share);
-    const std::uint64_t key = edge_key(ia, ib);
-    for (auto it = std::lower_bound(by_edge.begin(), by_edge.end(), std::make_pair(key, std::uint32_t{0}));
-         it != by_edge.end() && it->first == key; ++it) {
-      const std::uint32_t other = it->second;
-      if (other == r) continue;
-      std::uint32_t corner = 0;
-      for (std::uint32_t v : rows[other].vertices)
-        if (v != ia && v != ib) corner = v;
-      const bool same_polygon = rows[other].face == t.face;
-      if (same_polygon && (rest.row(corner).transpose() - a).dot(m) <= 0) {  // this side of a diagonal
-        fit.beside[static_cast<std::size_t>(i)].emplace_back(other, rows[other].share);
-        continue;
-      }
-      beyond.emplace_back(other, rows[other].share);
-      corners.push_back(corner);
-      total += rows[other].share;
-    }
+    for (const auto& [other, share] : beyond) total += share;
     for (int v = 0; v < 3; ++v) fit.lin(i, v) = m2.dot(own_g[static_cast<std::size_t>(v)]);
     const Eigen::Vector2d mid = 0.5 * (own[i] + own[(i + 1) % 3]);
     for (int c = 0; c < 3; ++c) fit.slope(i, c) = m2.dot(hessian_basis(c) * mid - quadratic_slope(own, own_g, c));
