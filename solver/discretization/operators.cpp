@@ -389,11 +389,11 @@ void add_recovered_rows(std::uint32_t r, const std::vector<TriangleFit>& fits, T
       if (fits[other].bends) add_edge_slope(fits[other], edge_index(fits[other], a, b), -0.5 * share / there, edge_dofs, correction);
     const Eigen::Vector2d& m = f.m[static_cast<std::size_t>(i)];
     const double scale = f.length[static_cast<std::size_t>(i)] / f.area, basis[3] = {m.x() * m.x(), m.x() * m.y(), m.y() * m.y()};
-    for (std::size_t k = 0; k < edge_dofs.size(); ++k) {
-      const std::uint32_t j = local_dof(dofs, edge_dofs[k]);
-      for (auto& c : coefs) c.resize(dofs.size(), 0.0);
-      for (int c = 0; c < 3; ++c) coefs[static_cast<std::size_t>(c)][j] += scale * basis[c] * correction[k];
-    }
+    std::vector<std::uint32_t> local(edge_dofs.size());
+    for (std::size_t k = 0; k < edge_dofs.size(); ++k) local[k] = local_dof(dofs, edge_dofs[k]);
+    for (auto& c : coefs) c.resize(dofs.size(), 0.0);
+    for (std::size_t k = 0; k < edge_dofs.size(); ++k)
+      for (int c = 0; c < 3; ++c) coefs[static_cast<std::size_t>(c)][local[k]] += scale * basis[c] * correction[k];
   }
   for (int c = 0; c < 3; ++c)
     for (std::size_t k = 0; k < dofs.size(); ++k)

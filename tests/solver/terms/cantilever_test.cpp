@@ -261,4 +261,3 @@ TEST(Cantilever, ACurvedCapStoresTheSameEnergyOnGridsAndMeshes) {
 
 }  // namespace
 }  // namespace malha
-
