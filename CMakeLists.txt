@@ -129,6 +129,7 @@ add_library(malha_solver
   solver/contact/proximity.cpp
   solver/contact/surface_pairs.cpp
   solver/contact/self_contact.cpp
+  solver/contact/obstacle_faces.cpp
   solver/linear/linear_solver.cpp
   solver/linear/conjugate_gradients.cpp
   solver/problem.cpp

@@ -9,6 +9,7 @@
 #include <set>
 
 #include "malha/io/mesh_io.hpp"
+#include "malha/solver/contact/obstacle_faces.hpp"
 
 namespace malha::io {
 
@@ -33,8 +34,11 @@ FrameFields::FrameFields(const Problem& p) : problem_(p) {
   const PolygonSoup rest = p.output_frame(p.rest);
   rest_area_ = face_areas(rest);
   const std::size_t n = p.output_dof.size();
-  if (p.self_contact)
-    self_contact_.emplace(SurfaceElements(p.faces, p.num_dofs(), p.seam_pairs), *p.self_contact, Eigen::VectorXd::Ones(p.num_dofs()));
+  if (p.self_contact) {
+    SurfaceElements elements = contact_elements(p.faces, p.num_dofs(), p.seam_pairs, p.obstacles);
+    const auto nodes = static_cast<Eigen::Index>(elements.num_nodes());
+    self_contact_.emplace(std::move(elements), *p.self_contact, Eigen::VectorXd::Ones(nodes));
+  }
   fixed_.assign(n, 0);
   std::vector<char> held(p.num_dofs(), 0);
   for (const FixedPoint& f : p.fixed.points()) held[f.dof] = 1;
@@ -89,16 +93,16 @@ std::vector<double> FrameFields::contact_distance(const PolygonSoup& frame, cons
   return out;
 }
 
-std::vector<double> FrameFields::self_contact_distance(const PolygonSoup& frame) const {
+std::vector<double> FrameFields::self_contact_distance(const PolygonSoup& frame, double t) const {
   if (!self_contact_) return {};
   // DOFs no output vertex stands for (split off a non-manifold vertex) keep their rest place.
   Points R = problem_.rest;
   for (std::size_t i = 0; i < problem_.output_dof.size(); ++i) R.row(problem_.output_dof[i]) = frame.positions.row(static_cast<Eigen::Index>(i));
-  return self_contact_distance_at(R);
+  return self_contact_distance_at(R, t);
 }
 
-std::vector<double> FrameFields::self_contact_distance_at(const Points& R) const {
-  const Eigen::VectorXd d = self_contact_->separation_field(R);
+std::vector<double> FrameFields::self_contact_distance_at(const Points& R, double t) const {
+  const Eigen::VectorXd d = self_contact_->separation_field(with_contact_faces(R, problem_.obstacles, t));
   std::vector<double> out;
   for (std::uint32_t dof : problem_.output_dof) out.push_back(d[dof]);
   return out;
@@ -123,7 +127,7 @@ io::VtkFrame FrameFields::at(const State& s, const PolygonSoup& frame, const Col
   stretch.values = stretch_ratio(frame, area);
   out.point_fields = {std::move(velocity), std::move(stretch), std::move(fixed)};
   if (!collisions.empty()) out.point_fields.push_back({"contact_distance", 1, contact_distance(frame, collisions.obstacles(), s.t)});
-  if (self_contact_) out.point_fields.push_back({"self_contact_distance", 1, self_contact_distance_at(s.R)});
+  if (self_contact_) out.point_fields.push_back({"self_contact_distance", 1, self_contact_distance_at(s.R, s.t)});
   out.cell_fields = {std::move(area_ratio)};
   return out;
 }

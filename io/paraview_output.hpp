@@ -33,9 +33,10 @@ class FrameFields {
   /// (infinity without obstacles).
   static std::vector<double> contact_distance(const PolygonSoup& frame, const std::vector<Obstacle>& obstacles, double t);
   /// Per output vertex of `frame`: SelfContact::separation_field (empty without self-contact).
-  std::vector<double> self_contact_distance(const PolygonSoup& frame) const;
+  /// Mesh obstacles' faces count, at time t.
+  std::vector<double> self_contact_distance(const PolygonSoup& frame, double t) const;
   /// The same from the DOFs' positions R.
-  std::vector<double> self_contact_distance_at(const Points& R) const;
+  std::vector<double> self_contact_distance_at(const Points& R, double t) const;
 
  private:
   const Problem& problem_;

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "malha/solver/contact/obstacle_faces.hpp"
 #include "malha/solver/discretization/geometry.hpp"
 #include "malha/solver/discretization/operators.hpp"
 #include "malha/solver/integrators/integrator.hpp"
@@ -139,22 +140,21 @@ namespace {
 SelfContactParameters checked_self_contact(const SelfContactParameters& c, const Problem& s) {
   if (!(c.thickness > 0 && std::isfinite(c.thickness))) throw OptionError("self_collision.thickness", "must be a length > 0");
   if (!(c.friction >= 0 && std::isfinite(c.friction))) throw OptionError("self_collision.friction", "must be >= 0");
-  const SelfContact probe(SurfaceElements(s.faces, s.num_dofs(), s.seam_pairs), c, Eigen::VectorXd::Ones(s.num_dofs()));
-  // Where the run starts: fixed points where their paths do.
-  const SelfContact::Closest near = probe.closest(s.initial_state().R, c.thickness);
+  SurfaceElements elements = contact_elements(s.faces, s.num_dofs(), s.seam_pairs, s.obstacles);
+  const auto nodes = static_cast<Eigen::Index>(elements.num_nodes());
+  const SelfContact probe(std::move(elements), c, Eigen::VectorXd::Ones(nodes));
+  // Where the run starts: fixed points where their paths do, mesh obstacles where theirs do.
+  const State start = s.initial_state();
+  const SelfContact::Closest near = probe.closest(with_contact_faces(start.R, s.obstacles, start.t), c.thickness);
   if (near.distance < c.thickness) {
-    const auto& v = near.pair.nodes;
-    char pair[96];
-    if (near.pair.kind == PairKind::point_triangle)
-      std::snprintf(pair, sizeof pair, "DOF %u and the triangle of DOFs %u, %u, %u", v[0], v[1], v[2], v[3]);
-    else
-      std::snprintf(pair, sizeof pair, "the edges of DOFs %u, %u and %u, %u", v[0], v[1], v[2], v[3]);
-    char what[320];
-    std::snprintf(what, sizeof what,
-                  "%g is more than the %g between two elements that share no node at the start (%s): take a thickness "
-                  "below that",
-                  c.thickness, near.distance, pair);
-    throw OptionError("self_collision.thickness", what);
+    const auto name = [&](int i) { return probe.elements().node_name(near.pair.nodes[static_cast<std::size_t>(i)]); };
+    const std::string pair = near.pair.kind == PairKind::point_triangle
+                                 ? name(0) + " and the triangle of " + name(1) + ", " + name(2) + ", " + name(3)
+                                 : "the edges of " + name(0) + ", " + name(1) + " and " + name(2) + ", " + name(3);
+    char what[160];
+    std::snprintf(what, sizeof what, "%g is more than the %g between two elements that share no node at the start (",
+                  c.thickness, near.distance);
+    throw OptionError("self_collision.thickness", what + pair + "): take a thickness below that");
   }
   return c;
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 
+#include "malha/solver/contact/obstacle_faces.hpp"
 #include "malha/solver/discretization/geometry.hpp"
 #include "malha/solver/timing.hpp"
 
@@ -19,11 +20,14 @@ Simulation::Simulation(std::shared_ptr<const Problem> problem, const IntegratorO
       min_distance_(std::numeric_limits<double>::infinity()) {
   for (const FixedPoint& p : problem_->fixed.points()) held_[p.dof] = 1;
   if (problem_->self_contact) {
-    Eigen::VectorXd inverse_mass = problem_->mass.cwiseInverse();
+    const Problem& p = *problem_;
+    SurfaceElements elements = contact_elements(p.faces, p.num_dofs(), p.seam_pairs, p.obstacles);
+    // Mesh obstacles' vertices follow the DOFs with no mass (SelfContact gives them 0).
+    Eigen::VectorXd inverse_mass = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(elements.num_nodes()));
+    inverse_mass.head(p.mass.size()) = p.mass.cwiseInverse();
     for (std::size_t i = 0; i < held_.size(); ++i)
       if (held_[i]) inverse_mass[static_cast<Eigen::Index>(i)] = 0;
-    self_contact_.emplace(SurfaceElements(problem_->faces, problem_->num_dofs(), problem_->seam_pairs), *problem_->self_contact,
-                          std::move(inverse_mass));
+    self_contact_.emplace(std::move(elements), *p.self_contact, std::move(inverse_mass));
   }
   integrator_ = make_integrator(problem_, options);
   monitor_->max_work = problem_->max_step_iterations;
@@ -124,7 +128,18 @@ void Simulation::resolve_self_contact(const State& before, State& s, double h) {
   if (!self_contact_) return;
   const auto t0 = Clock::now();
   const Points R = s.R, V = s.V;
-  const SelfContactReport r = self_contact_->filter(before.R, s.R, s.V, h);
+  SelfContactReport r;
+  if (has_contact_faces(problem_->obstacles)) {
+    // The obstacles' faces where they are at the substep's start and end.
+    const std::vector<Obstacle>& obstacles = problem_->obstacles;
+    Points X1 = with_contact_faces(s.R, obstacles, s.t), V1 = with_contact_faces(s.V, obstacles, s.t, false);
+    r = self_contact_->filter(with_contact_faces(before.R, obstacles, before.t), X1, V1, h,
+                              contact_face_steps(obstacles, before.t, s.t));
+    s.R = X1.topRows(s.R.rows());
+    s.V = V1.topRows(s.V.rows());
+  } else {
+    r = self_contact_->filter(before.R, s.R, s.V, h);
+  }
   StepReport& step = last_step_;
   step.close_pairs = std::max(step.close_pairs, r.close_pairs);
   step.impulses += r.impulses;

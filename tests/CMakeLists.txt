@@ -25,7 +25,8 @@ target_compile_definitions(io_tests PRIVATE MALHA_DATA_DIR="${PROJECT_SOURCE_DIR
 gtest_discover_tests(io_tests DISCOVERY_TIMEOUT 60)
 
 find_package(CGAL REQUIRED)
-add_executable(cgal_oracle_tests topology/cgal_oracle_test.cpp solver/contact/self_contact_cgal_test.cpp)
+add_executable(cgal_oracle_tests topology/cgal_oracle_test.cpp solver/contact/self_contact_cgal_test.cpp
+  solver/contact/obstacle_faces_cgal_test.cpp)
 target_link_libraries(cgal_oracle_tests PRIVATE Malha::io CGAL::CGAL GTest::gtest_main)
 target_compile_definitions(cgal_oracle_tests PRIVATE MALHA_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 gtest_discover_tests(cgal_oracle_tests DISCOVERY_TIMEOUT 60)
@@ -79,6 +80,7 @@ add_executable(solver_tests
   solver/contact/obstacle_drawing_test.cpp
   solver/contact/sampled_obstacle_test.cpp
   solver/contact/self_contact_test.cpp
+  solver/contact/obstacle_faces_test.cpp
   solver/step_watch_test.cpp
   solver/energy_balance_test.cpp
   io/scene_test.cpp)

@@ -178,7 +178,8 @@ std::string frame_data(const RunFrames& run, const PolygonSoup& f, long k, const
     for (const double d : io::FrameFields::contact_distance(f, run.problem->obstacles, run.times[static_cast<std::size_t>(k)]))
       values.push_back(static_cast<float>(d));
   if (fields && fields->problem().self_contact)
-    for (const double d : fields->self_contact_distance(f)) values.push_back(static_cast<float>(d));
+    for (const double d : fields->self_contact_distance(f, run.times[static_cast<std::size_t>(k)]))
+      values.push_back(static_cast<float>(d));
   return "\"" + base64(values) + "\"";
 }
 

@@ -402,6 +402,7 @@ Obstacle Obstacle::mesh(const HalfedgeMesh& mesh, const Points& positions, const
                   " > sqrt(2) * epsilon; sample the faces (\"sampling\": \"faces\") or raise epsilon");
     Obstacle o = from_samples(to_points(pts), to_points(nrm), p);
     o.closed_ = closed;
+    o.from_mesh_ = true;
     o.drawing_ = std::move(drawing);
     return o;
   }
@@ -428,6 +429,7 @@ Obstacle Obstacle::mesh(const HalfedgeMesh& mesh, const Points& positions, const
   }
   Obstacle o = from_samples(to_points(pts), to_points(nrm), p);
   o.closed_ = closed;
+  o.from_mesh_ = true;
   o.drawing_ = std::move(drawing);
   return o;
 }

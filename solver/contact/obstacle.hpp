@@ -78,6 +78,9 @@ class Obstacle {
   /// Whether the obstacle encloses a solid (sphere, box, closed mesh): its inside is never a
   /// place for a node, from whichever side the node came. A plane plate has two sides.
   bool closed() const { return closed_; }
+  /// Whether it was built from a mesh, whose faces are then its shape exactly (a sphere's
+  /// drawing is only inscribed in it): with self-contact on, they join its pass.
+  bool from_mesh() const { return from_mesh_; }
   /// Samples in the search tree (after thinning to one per (epsilon/4)^3 cell) and before.
   std::size_t num_samples() const;
   std::size_t num_input_samples() const;
@@ -130,6 +133,7 @@ class Obstacle {
   Eigen::Vector3d center_{0, 0, 0}, normal_{0, 1, 0};
   double radius_ = 0;
   bool closed_ = true;
+  bool from_mesh_ = false;
 };
 
 }  // namespace malha

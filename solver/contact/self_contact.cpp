@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <sstream>
 #include <tuple>
 
 #include "malha/solver/state.hpp"
@@ -14,15 +13,6 @@ namespace malha {
 namespace {
 
 constexpr double kRepulsionRate = 0.1;
-
-std::string describe(const ElementPair& p) {
-  std::ostringstream s;
-  if (p.kind == PairKind::point_triangle)
-    s << "vertex " << p.nodes[0] << " and triangle (" << p.nodes[1] << ", " << p.nodes[2] << ", " << p.nodes[3] << ")";
-  else
-    s << "edge (" << p.nodes[0] << ", " << p.nodes[1] << ") and edge (" << p.nodes[2] << ", " << p.nodes[3] << ")";
-  return s.str();
-}
 
 // Contacts are applied one after another, so their order decides the bits: one order by the
 // pair's kind and nodes, whichever list or search found them (a resumed run has no list yet).
@@ -42,7 +32,17 @@ Vec3 combine(const ElementPair& p, const std::array<double, 4>& w, const Points&
 }  // namespace
 
 SelfContact::SelfContact(SurfaceElements elements, const SelfContactParameters& parameters, Eigen::VectorXd inverse_mass)
-    : elements_(std::move(elements)), parameters_(parameters), inverse_mass_(std::move(inverse_mass)) {}
+    : elements_(std::move(elements)), parameters_(parameters), inverse_mass_(std::move(inverse_mass)) {
+  for (std::uint32_t v = 0; v < elements_.num_nodes(); ++v)
+    if (elements_.solid_of(v) >= 0) inverse_mass_[v] = 0;
+}
+
+std::string SelfContact::describe(const ElementPair& p) const {
+  const auto name = [&](int i) { return elements_.node_name(p.nodes[static_cast<std::size_t>(i)]); };
+  if (p.kind == PairKind::point_triangle)
+    return name(0) + " and the triangle of " + name(1) + ", " + name(2) + ", " + name(3);
+  return "the edge of " + name(0) + ", " + name(1) + " and the edge of " + name(2) + ", " + name(3);
+}
 
 // Distances between elements change only with the nodes' motion relative to each other: the
 // list holds while every node is within h / 2 of where it was plus one common translation
@@ -111,7 +111,8 @@ bool SelfContact::apply_impulse(const Contact& c, Points& D, Points& V1, double 
   Vec3 change = normal_change * c.normal;
   const Vec3 tangential = u - un * c.normal;
   const double slip = tangential.norm();
-  if (slip > 0 && parameters_.friction > 0) change -= std::min(slip, parameters_.friction * normal_change) / slip * tangential;
+  const double mu = elements_.friction(p, parameters_.friction);
+  if (slip > 0 && mu > 0) change -= std::min(slip, mu * normal_change) / slip * tangential;
   for (int i = 0; i < 4; ++i) {
     const Eigen::RowVector3d dv = (w[i] * inverse_mass_[p.nodes[i]] / s) * change.transpose();
     D.row(p.nodes[i]) += dt * dv;
@@ -181,7 +182,7 @@ bool SelfContact::inside_free_zone(const ElementPair& p) {
 // Every zone of two or more nodes moves rigidly over the substep: its mean velocity becomes
 // the rigid velocity with the zone's momentum and angular momentum about its centre of mass.
 void SelfContact::rigid_zones(const std::vector<Contact>& hits, const Points& X0, Points& D, Points& V1, double dt,
-                              SelfContactReport& report) {
+                              const std::vector<SolidStep>& solids, SelfContactReport& report) {
   auto find = [&](std::uint32_t v) {
     while (zone_[v] != v) v = zone_[v] = zone_[zone_[v]];
     return v;
@@ -208,6 +209,7 @@ void SelfContact::rigid_zones(const std::vector<Contact>& hits, const Points& X0
       vc += mv * D.row(v).transpose() / dt;
     }
     Vec3 omega = Vec3::Zero();
+    const SolidStep carried = held ? carrier(z, solids) : SolidStep::Zero();
     if (!held) {
       xc /= m;
       vc /= m;
@@ -225,12 +227,29 @@ void SelfContact::rigid_zones(const std::vector<Contact>& hits, const Points& X0
     for (std::uint32_t v : z) {
       if (held && inverse_mass_[v] == 0) continue;
       const Vec3 r = X0.row(v).transpose() - xc;
-      const Eigen::RowVector3d d = held ? Eigen::RowVector3d::Zero() : Eigen::RowVector3d(dt * (vc + omega.cross(r)).transpose());
+      const Vec3 x = X0.row(v).transpose();
+      const Eigen::RowVector3d d = held ? Eigen::RowVector3d((carried.leftCols<3>() * x + carried.col(3)).transpose())
+                                        : Eigen::RowVector3d(dt * (vc + omega.cross(r)).transpose());
       V1.row(v) += (d - D.row(v)) / dt;
       D.row(v) = d;
     }
   }
   report.zone_nodes = nodes;
+}
+
+// A zone held by one solid's nodes moves as that solid does, so that contact with a moving
+// obstacle resolves; with a fixed point in it, or two solids, it stays where it was (and may
+// not resolve while what holds it moves).
+SolidStep SelfContact::carrier(const std::vector<std::uint32_t>& zone, const std::vector<SolidStep>& solids) const {
+  int solid = -1;
+  for (std::uint32_t v : zone) {
+    if (inverse_mass_[v] != 0) continue;
+    const int k = elements_.solid_of(v);
+    if (k < 0 || (solid >= 0 && k != solid)) return SolidStep::Zero();
+    solid = k;
+  }
+  return solid >= 0 && static_cast<std::size_t>(solid) < solids.size() ? solids[static_cast<std::size_t>(solid)]
+                                                                       : SolidStep::Zero();
 }
 
 // The close pairs at the pass's end and every listed pair's distance there: the next pass
@@ -250,7 +269,8 @@ void SelfContact::end_pass(const Points& X1) {
   last_end_ = X1;
 }
 
-SelfContactReport SelfContact::filter(const Points& X0, Points& X1, Points& V1_out, double dt) {
+SelfContactReport SelfContact::filter(const Points& X0, Points& X1, Points& V1_out, double dt,
+                                      const std::vector<SolidStep>& solids) {
   SelfContactReport report;
   broad_phases_ = 0;
   if (!X1.allFinite() || !V1_out.allFinite())
@@ -277,9 +297,9 @@ SelfContactReport SelfContact::filter(const Points& X0, Points& X1, Points& V1_o
         throw SolverError("self-contact: impact zones did not resolve in " + std::to_string(report.zone_rounds) +
                           " rounds; " + describe(hits.front().pair) + " still come within " +
                           std::to_string(SelfContactParameters::kGuarantee * parameters_.thickness) +
-                          " (a zone that holds moving fixed points cannot move rigidly: lower dt, or raise "
-                          "self_collision.max_zone_rounds)");
-      rigid_zones(hits, X0, D, V1, dt, report);
+                          " (a zone that holds moving fixed points, or two obstacles, cannot move rigidly: lower dt, "
+                          "or raise self_collision.max_zone_rounds)");
+      rigid_zones(hits, X0, D, V1, dt, solids, report);
       ++report.zone_rounds;
       hits = approaching(X0, D);
       // A pair inside one free zone moves rigidly, so it does not approach (advancement may

@@ -16,7 +16,9 @@
 //      stays where it was; where its fixed points move, the zones may not succeed within
 //      their bound, and then the step fails (SolverError naming the elements).
 // The velocity changes apply to both the substep's mean velocity (X1 - X0) / dt and the
-// integrator's end velocity; fixed points never move.
+// integrator's end velocity; fixed points never move. Rigid solids among the elements (mesh
+// obstacles' faces, surface_pairs.hpp) have no mass, their own friction, and follow their own
+// motion: a zone that holds one solid's nodes (and no fixed point) moves with that solid.
 //
 // The broad phase runs only when the surface has moved: the pass keeps the pairs closer than
 // 2 h at some configuration (a Verlet list), and while no node is more than h / 2 from where it
@@ -53,6 +55,9 @@ struct SelfContactReport {
   double min_separation = std::numeric_limits<double>::infinity();
 };
 
+/// A solid's displacement over a substep as [A | b]: x(t1) - x(t0) = A x(t0) + b.
+using SolidStep = Eigen::Matrix<double, 3, 4>;
+
 /// One pair in contact: its closest points and unit normal (from the second element toward
 /// the first) at the configuration it was found in.
 struct SelfContactContact {
@@ -64,15 +69,16 @@ struct SelfContactContact {
 class SelfContact {
  public:
   SelfContact() = default;
-  /// `inverse_mass` per DOF, 0 for fixed points.
+  /// `inverse_mass` per node, 0 for fixed points; a solid's nodes are given 0 whatever it says.
   SelfContact(SurfaceElements elements, const SelfContactParameters& parameters, Eigen::VectorXd inverse_mass);
 
   const SelfContactParameters& parameters() const { return parameters_; }
   const SurfaceElements& elements() const { return elements_; }
 
   /// Changes the substep's end positions X1 and velocities V1 (from X0, over dt) as the
-  /// header says. Throws SolverError when the impact zones do not resolve.
-  SelfContactReport filter(const Points& X0, Points& X1, Points& V1_out, double dt);
+  /// header says; `solids` holds each solid's step (none: they stay). Throws SolverError when
+  /// the impact zones do not resolve.
+  SelfContactReport filter(const Points& X0, Points& X1, Points& V1_out, double dt, const std::vector<SolidStep>& solids = {});
 
   /// Smallest distance at X between elements sharing no node, among those within `reach`
   /// (+inf when none is), with the pair's nodes.
@@ -96,7 +102,10 @@ class SelfContact {
   void end_pass(const Points& X1);
   bool inside_free_zone(const ElementPair& p);  // all four nodes in one zone without fixed points
   void rigid_zones(const std::vector<Contact>& hits, const Points& X0, Points& D, Points& V1, double dt,
-                   SelfContactReport& report);
+                   const std::vector<SolidStep>& solids, SelfContactReport& report);
+  /// A held zone's motion: its one solid's step, or none (zero) with a fixed point or two solids.
+  SolidStep carrier(const std::vector<std::uint32_t>& zone, const std::vector<SolidStep>& solids) const;
+  std::string describe(const ElementPair& p) const;
 
   SurfaceElements elements_;
   SelfContactParameters parameters_;

@@ -44,18 +44,25 @@ struct CellGrid {
 CellGrid make_grid(const std::vector<Box>& boxes) {
   CellGrid g;
   Eigen::Array3d lo = Eigen::Array3d::Constant(HUGE_VAL), hi = -lo;
-  double mean = 0, largest = 0;
+  double mean = 0;
   for (const Box& b : boxes) {
     lo = lo.min(b.lo);
     hi = hi.max(b.hi);
-    const double e = (b.hi - b.lo).maxCoeff();
-    mean += e;
-    largest = std::max(largest, e);
+    mean += (b.hi - b.lo).maxCoeff();
   }
   mean /= static_cast<double>(boxes.size());
-  // Cells as large as a typical element, and no element over more than about 4 per axis.
-  g.size = std::max({mean, largest / 4, (hi - lo).maxCoeff() / ((1 << CellGrid::kBits) - 2), 1e-300});
   g.origin = lo;
+  // Cells as large as a typical element, doubled until the elements fill at most 27 cells
+  // each on average: one large triangle (a coarse obstacle's face) then spans many small
+  // cells instead of making every cell as large as itself.
+  g.size = std::max({mean, (hi - lo).maxCoeff() / ((1 << CellGrid::kBits) - 2), 1e-300});
+  const double budget = 27.0 * static_cast<double>(boxes.size());
+  for (;;) {
+    double cells = 0;
+    for (const Box& b : boxes) cells += ((g.cell(b.hi) - g.cell(b.lo)).cast<double>() + 1).prod();
+    if (cells <= budget) break;
+    g.size *= 2;
+  }
   return g;
 }
 
@@ -144,8 +151,46 @@ SurfaceElements::SurfaceElements(const FaceList& faces, std::size_t num_dofs,
   for (std::uint32_t v = 0; v < node_class_.size(); ++v) node_class_[v] = find(v);
 }
 
-bool SurfaceElements::shares_node(const ElementPair& p) const {
+void SurfaceElements::add_solid(const std::vector<std::uint32_t>& triangles, std::size_t num_vertices, std::string name,
+                                double friction) {
+  const auto first = static_cast<std::uint32_t>(node_class_.size());
+  solids_.push_back({first, std::move(name), friction});
+  for (std::size_t v = 0; v < num_vertices; ++v) node_class_.push_back(first + static_cast<std::uint32_t>(v));
+  std::vector<std::array<std::uint32_t, 2>> edges;
+  for (std::size_t k = 0; k + 2 < triangles.size(); k += 3) {
+    const std::array<std::uint32_t, 3> t{first + triangles[k], first + triangles[k + 1], first + triangles[k + 2]};
+    triangles_.push_back(t);
+    for (int i = 0; i < 3; ++i) edges.push_back({std::min(t[i], t[(i + 1) % 3]), std::max(t[i], t[(i + 1) % 3])});
+  }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  edges_.insert(edges_.end(), edges.begin(), edges.end());
+}
+
+int SurfaceElements::solid_of(std::uint32_t v) const {
+  int k = -1;
+  for (std::size_t i = 0; i < solids_.size() && solids_[i].first <= v; ++i) k = static_cast<int>(i);
+  return k;
+}
+
+std::string SurfaceElements::node_name(std::uint32_t v) const {
+  const int k = solid_of(v);
+  if (k < 0) return "DOF " + std::to_string(v);
+  const Solid& s = solids_[static_cast<std::size_t>(k)];
+  return "vertex " + std::to_string(v - s.first) + " of " + s.name;
+}
+
+double SurfaceElements::friction(const ElementPair& p, double own) const {
+  if (solids_.empty()) return own;
+  // A pair holds at most one solid's element, the first or the second.
+  const int k = std::max(solid_of(p.nodes[0]), solid_of(p.nodes[3]));
+  return k < 0 ? own : solids_[static_cast<std::size_t>(k)].friction;
+}
+
+bool SurfaceElements::excluded(const ElementPair& p) const {
   const int split = p.kind == PairKind::point_triangle ? 1 : 2;
+  // An element is all the surface's or all one solid's: its first node tells which.
+  if (!solids_.empty() && p.nodes[0] >= solids_.front().first && p.nodes[split] >= solids_.front().first) return true;
   for (int i = 0; i < split; ++i)
     for (int j = split; j < 4; ++j)
       if (node_class_[p.nodes[i]] == node_class_[p.nodes[j]]) return true;
@@ -167,7 +212,7 @@ std::vector<ElementPair> SurfaceElements::candidates(const Points& X0, const Poi
   for (std::uint32_t v = 0; v < point_boxes.size(); ++v)
     overlapping(grid, tri_cells, tri_boxes, point_boxes[v], [&](std::uint32_t t) {
       const ElementPair p{PairKind::point_triangle, {v, triangles_[t][0], triangles_[t][1], triangles_[t][2]}};
-      if (!shares_node(p)) out.push_back(p);
+      if (!excluded(p)) out.push_back(p);
     });
   // Edges against edges: each box grown by half the margin, each pair once (first < second).
   for (Box& b : edge_boxes) {
@@ -180,7 +225,7 @@ std::vector<ElementPair> SurfaceElements::candidates(const Points& X0, const Poi
     overlapping(edge_grid, edge_cells, edge_boxes, edge_boxes[e], [&](std::uint32_t f) {
       if (f <= e) return;
       const ElementPair p{PairKind::edge_edge, {edges_[e][0], edges_[e][1], edges_[f][0], edges_[f][1]}};
-      if (!shares_node(p)) out.push_back(p);
+      if (!excluded(p)) out.push_back(p);
     });
   return out;
 }

@@ -6,8 +6,12 @@
 //
 // Pairs whose elements share a node are never candidates (they touch by construction), and
 // the two DOFs of an unwelded seam pair count as one node for this (they coincide at rest).
+// Rigid solids (mesh obstacles' faces) may join after the surface: their vertices are numbered
+// after its DOFs, and a pair of two solids' elements is never a candidate (their motion is
+// prescribed; only the surface is changed).
 #include <array>
 #include <cstdint>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -34,6 +38,18 @@ class SurfaceElements {
   const std::vector<std::array<std::uint32_t, 2>>& edges() const { return edges_; }
   std::size_t num_nodes() const { return node_class_.size(); }
 
+  /// Appends a rigid solid: `triangles` (three indices each) over `num_vertices` new nodes,
+  /// numbered from num_nodes(); `name` names it in messages ("obstacles[1]"); `friction` is
+  /// the Coulomb coefficient of contact with it.
+  void add_solid(const std::vector<std::uint32_t>& triangles, std::size_t num_vertices, std::string name, double friction = 0);
+  std::size_t num_solids() const { return solids_.size(); }
+  /// The solid that node v belongs to, -1 for the surface's own nodes.
+  int solid_of(std::uint32_t v) const;
+  /// "DOF 12", or "vertex 3 of obstacles[1]".
+  std::string node_name(std::uint32_t v) const;
+  /// The Coulomb coefficient of a pair: its solid's, or `own` (the surface's with itself).
+  double friction(const ElementPair& p, double own) const;
+
   /// Point-triangle and edge-edge pairs, no two sharing a node, whose elements' boxes over
   /// the motion from X0 to X1, each grown by `margin`, overlap. In a fixed order (points and
   /// first edges ascending, their partners in the order of the cells), the same on every
@@ -44,11 +60,18 @@ class SurfaceElements {
   static bool boxes_meet(const ElementPair& p, const Points& X0, const Points& X1, double margin);
 
  private:
-  bool shares_node(const ElementPair& p) const;
+  /// Whether the pair is never a candidate: its elements share a node, or both are solids'.
+  bool excluded(const ElementPair& p) const;
 
+  struct Solid {
+    std::uint32_t first;  // its first node
+    std::string name;
+    double friction;
+  };
   std::vector<std::array<std::uint32_t, 3>> triangles_;
   std::vector<std::array<std::uint32_t, 2>> edges_;
   std::vector<std::uint32_t> node_class_;  // a DOF's seam partner's class is its own
+  std::vector<Solid> solids_;
 };
 
 /// The pair's four positions in `X`.

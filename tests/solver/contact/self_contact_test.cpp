@@ -160,7 +160,57 @@ TEST(SelfContact, AMotionNothingCanChangeFailsTheStepNamingThePair) {
     ADD_FAILURE() << "no error";
   } catch (const SolverError& e) {
     EXPECT_NE(std::string(e.what()).find("impact zones did not resolve in 5 rounds"), std::string::npos) << e.what();
-    EXPECT_TRUE(std::string(e.what()).find("vertex ") != std::string::npos || std::string(e.what()).find("edge (") != std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("; DOF "), std::string::npos) << e.what();
+  }
+}
+
+TEST(SelfContact, AZoneHeldByARigidSolidMovesWithIt) {
+  // A sheet's node right above a solid triangle that rises through it in one substep, with
+  // no impulse rounds: the impact zone holds the solid's (massless) nodes, so it moves as the
+  // solid does, and the node is carried up by the solid's displacement exactly.
+  const std::string file = testing::two_sheets(3, 0.2, 0.05, 0.02);
+  const auto p = testing::problem_from_json(R"({"surface": {"mesh": ")" + file + R"("}})");
+  SurfaceElements e(p->faces, p->num_dofs(), p->seam_pairs);
+  e.add_solid({0, 1, 2}, 3, "obstacles[0]");
+  const auto n = static_cast<Eigen::Index>(p->num_dofs());
+  ASSERT_EQ(e.num_nodes(), static_cast<std::size_t>(n + 3));
+  EXPECT_EQ(e.node_name(static_cast<std::uint32_t>(n + 1)), "vertex 1 of obstacles[0]");
+  EXPECT_EQ(e.solid_of(static_cast<std::uint32_t>(n - 1)), -1);
+  SelfContactParameters c;
+  c.thickness = 0.01;
+  c.impulse_rounds = 0;
+  Eigen::VectorXd inverse_mass = Eigen::VectorXd::Ones(n + 3);  // the solid's are set to 0
+  SelfContact contact(std::move(e), c, inverse_mass);
+  Points X0(n + 3, 3);
+  X0.topRows(n) = p->rest;
+  X0.bottomRows(3) << -0.3, -0.1, -0.3, 0.3, -0.1, -0.3, 0, -0.1, 0.3;  // under the whole lower sheet
+  SolidStep up = SolidStep::Zero();
+  up.col(3) << 0.01, 0.2, 0;  // up through both sheets, and sideways
+  const double dt = 0.01;
+  Points X1 = X0, V = Points::Zero(n + 3, 3);
+  X1.bottomRows(3).rowwise() += up.col(3).transpose();
+  const SelfContactReport r = contact.filter(X0, X1, V, dt, {up});
+  EXPECT_GT(r.zone_rounds, 0);
+  EXPECT_GT(r.zone_nodes, 3);
+  for (Eigen::Index v = 0; v < n + 3; ++v) {
+    const double lift = X1(v, 1) - X0(v, 1);
+    // Both sheets ride on the solid (the upper one through the lower, in one zone).
+    EXPECT_NEAR(lift, 0.2, 1e-15) << "node " << v;
+    EXPECT_NEAR(X1(v, 0) - X0(v, 0), 0.01, 1e-15) << "node " << v;
+  }
+  // Without the solid's step the zone would stay put while the solid moves: no resolution.
+  Points X1b = X0, Vb = Points::Zero(n + 3, 3);
+  X1b.bottomRows(3).rowwise() += up.col(3).transpose();
+  SelfContactParameters few = c;
+  few.max_zone_rounds = 3;
+  SurfaceElements e2(p->faces, p->num_dofs(), p->seam_pairs);
+  e2.add_solid({0, 1, 2}, 3, "obstacles[0]");
+  SelfContact still(std::move(e2), few, inverse_mass);
+  try {
+    still.filter(X0, X1b, Vb, dt);
+    ADD_FAILURE() << "no error";
+  } catch (const SolverError& err) {
+    EXPECT_NE(std::string(err.what()).find("of obstacles[0]"), std::string::npos) << err.what();
   }
 }
 

@@ -1,0 +1,127 @@
+// Mesh obstacles' faces in the self-contact pass: a sheet on a mesh slab whose samples never
+// reach it rests at the thickness with every integrator and creates no energy, and slides on
+// it by Coulomb's law with the obstacle's own friction. (obstacle_faces_cgal_test.cpp checks a
+// thin blade against CGAL.)
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "malha/solver/contact/obstacle_faces.hpp"
+#include "malha/solver/simulation.hpp"
+#include "tests/solver/contact/box_mesh.hpp"
+#include "tests/solver/problems.hpp"
+
+namespace malha {
+namespace {
+
+constexpr double kTop = -0.0105;  // the slab's top face, just over h below the sheet
+
+struct Slide {
+  State state;
+  double min_separation = HUGE_VAL;
+  double residual_and_contact = 0;  // the ledger's residual plus contact work
+  long close_pairs = 0;
+};
+
+// An 11 x 11 sheet 30 cm wide dropped onto a 50 cm slab whose samples (epsilon 4 mm, reach
+// 7.2 mm) stop short of h = 1 cm: only the slab's faces hold the sheet. Gravity tilted by
+// `degrees` about z; the slab's `friction`; the surface's own friction 0.
+std::shared_ptr<const Problem> slab_scene(const std::string& integrator, double dt, double degrees, double friction) {
+  const double a = degrees * M_PI / 180, g = 9.8;
+  const std::string slab = testing::box_obj({-0.25, -0.05, -0.25}, {0.25, kTop, 0.25}, "obstacle_faces_slab");
+  return testing::problem_from_json(
+      R"({"surface": {"kind": "plane", "rows": 11, "cols": 11, "width": 0.3, "length": 0.3},
+      "material": {"metric": "physical", "eta": 1, "xi": 0.0005, "density": 0.1, "damping": 0},
+      "integrator": ")" + integrator + R"(", "dt": )" + std::to_string(dt) + R"(,
+      "gravity": [)" + std::to_string(g * std::sin(a)) + ", " + std::to_string(-g * std::cos(a)) + R"(, 0],
+      "obstacles": [{"kind": "mesh", "file": ")" + slab + R"(", "epsilon": 0.004, "friction": )" + std::to_string(friction) + R"(}],
+      "self_collision": {"thickness": 0.01, "friction": 0}})");
+}
+
+Slide slide(const std::string& integrator, double dt, double T, double degrees, double friction) {
+  const auto p = slab_scene(integrator, dt, degrees, friction);
+  Simulation sim(p);
+  Slide s;
+  s.state = p->initial_state();
+  for (long k = 0; k < std::lround(T / dt); ++k) {
+    sim.advance(s.state);
+    s.min_separation = std::min(s.min_separation, sim.last_step().min_separation);
+    s.close_pairs = std::max(s.close_pairs, sim.last_step().close_pairs);
+  }
+  const EnergyLedger& e = sim.energy().ledger();
+  s.residual_and_contact = e.residual + e.contact_work;
+  return s;
+}
+
+TEST(ObstacleFaces, ASheetRestsOnAMeshSlabAtTheThicknessWithEveryIntegrator) {
+  for (const auto& [integrator, dt] : {std::pair{"explicit", 0.0005}, {"paper", 0.002}, {"quasi_newton", 0.002},
+                                       {"implicit", 0.002}}) {
+    SCOPED_TRACE(integrator);
+    const Slide s = slide(integrator, dt, 0.4, 0, 0);
+    const double gap = s.state.R.col(1).mean() - kTop;
+    std::printf("%-12s gap %.5f m (h 0.01), least separation %.5f, residual + contact work %.2e J\n", integrator, gap,
+                s.min_separation, s.residual_and_contact);
+    EXPECT_GT(s.close_pairs, 100) << "the sheet touches the slab";
+    EXPECT_GE(s.min_separation, 0.005) << "the guarantee, h / 2";
+    EXPECT_NEAR(gap, 0.01, 5e-5);
+    EXPECT_LE(s.residual_and_contact, 1e-9) << "no energy created";
+  }
+}
+
+TEST(ObstacleFaces, ASheetHoldsOnAMeshSlabBelowItsFrictionAngleAndSlidesAbove) {
+  // The obstacle's friction 0.3, not self-contact's 0: held at 10 degrees (tan 10 = 0.18),
+  // sliding at 25 degrees at g (sin a - mu cos a), and at g sin a without friction.
+  const double g = 9.8;
+  for (const auto& [degrees, friction] : {std::pair{10.0, 0.3}, {25.0, 0.3}, {10.0, 0.0}}) {
+    SCOPED_TRACE(std::to_string(degrees) + " degrees, mu " + std::to_string(friction));
+    const double a = degrees * M_PI / 180, expected = std::max(0.0, g * (std::sin(a) - friction * std::cos(a)));
+    const Slide early = slide("explicit", 0.0005, 0.1, degrees, friction), late = slide("explicit", 0.0005, 0.3, degrees, friction);
+    const double measured = (late.state.V.col(0).mean() - early.state.V.col(0).mean()) / 0.2;
+    const double slip = late.state.R.col(0).mean() - early.state.R.col(0).mean();
+    std::printf("%4.0f degrees, mu %.1f: acceleration %.4f m/s^2 (Coulomb %.4f), slip %.5f m\n", degrees, friction, measured,
+                expected, slip);
+    if (expected == 0) {
+      EXPECT_LT(std::abs(slip), 1e-5);
+    } else {
+      EXPECT_NEAR(measured, expected, 0.002);
+    }
+  }
+}
+
+TEST(ObstacleFaces, ARestoredSimulationSlidingOnASlabContinuesWithTheSameBits) {
+  // The pass's caches (its near list over the slab's vertices too) are not in a snapshot.
+  const auto p = slab_scene("explicit", 0.0005, 25, 0.3);
+  Simulation a(p);
+  State s = p->initial_state();
+  for (int k = 0; k < 200; ++k) a.advance(s);
+  ASSERT_GT(a.self_contact().most_close_pairs, 100) << "on the slab by then";
+  Simulation b(p);
+  b.restore(a.snapshot());
+  State t = s;
+  for (int k = 0; k < 200; ++k) {
+    a.advance(s);
+    b.advance(t);
+    ASSERT_TRUE(s.R == t.R && s.V == t.V) << "step " << k;
+  }
+  EXPECT_GT(s.V.col(0).mean(), 0.2) << "sliding";
+}
+
+TEST(ObstacleFaces, AThicknessLargerThanTheStartsGapToAMeshObstacleIsRefusedNamingIt) {
+  // The sheet starts 10.5 mm above the slab: h = 2 cm would push it off at the first step.
+  const std::string slab = testing::box_obj({-0.25, -0.05, -0.25}, {0.25, kTop, 0.25}, "obstacle_faces_slab");
+  try {
+    testing::problem_from_json(R"({"surface": {"kind": "plane", "rows": 5, "cols": 5, "width": 0.3, "length": 0.3},
+        "obstacles": [{"kind": "mesh", "file": ")" + slab + R"(", "epsilon": 0.004}],
+        "self_collision": {"thickness": 0.02}})");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("self_collision.thickness"), std::string::npos) << what;
+    EXPECT_NE(what.find("0.0105"), std::string::npos) << what;
+    EXPECT_NE(what.find(" of obstacles[0]"), std::string::npos) << what;
+  }
+}
+
+}  // namespace
+}  // namespace malha
