@@ -4,10 +4,16 @@
 // 51^2 is the 10^4-triangle point).
 // Counters: the pass's share of the step, its broad phases per step, and one broad phase's
 // cost (timed on the state the run reached).
+// BM_MeshObstacleFaces: a 64^2 sheet resting on a floor read from an OBJ file as a mesh
+// obstacle of 10^4 or 10^5 triangles, held by its samples alone (self-collision off) or by
+// its faces in the pass (on).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <filesystem>
 
+#include "malha/io/mesh_io.hpp"
+#include "malha/solver/contact/obstacle_faces.hpp"
 #include "malha/solver/simulation.hpp"
 
 namespace {
@@ -77,8 +83,80 @@ void BM_SelfContactStep(benchmark::State& state) {
   state.counters["broad_phase_ms"] = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - b).count() / 5;
 }
 
+// A k x k floor of side 1.2 centred under the sheet at y = top, as 2 (k - 1)^2 triangles, written to and read back
+// from an OBJ file (the path a user's mesh takes).
+PolygonSoup floor_from_file(int k, double top) {
+  PolygonSoup s;
+  s.positions.resize(k * k, 3);
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j < k; ++j) s.positions.row(i * k + j) << -0.6 + 1.2 * j / (k - 1), top, -0.6 + 1.2 * i / (k - 1);
+  for (int i = 0; i + 1 < k; ++i)
+    for (int j = 0; j + 1 < k; ++j) {
+      const auto a = static_cast<std::uint32_t>(i * k + j), m = static_cast<std::uint32_t>(k);
+      s.add_face({a, a + m, a + m + 1});
+      s.add_face({a, a + m + 1, a + 1});
+    }
+  const std::string path = (std::filesystem::temp_directory_path() / "malha_bench_floor.obj").string();
+  io::write_mesh(path, s);
+  PolygonSoup read = io::read_mesh(path);
+  std::filesystem::remove(path);
+  return read;
+}
+
+void BM_MeshObstacleFaces(benchmark::State& state) {
+  const int k = static_cast<int>(state.range(0)), n = 64;
+  const bool on = state.range(1) != 0;
+  const double h = 0.01;
+  ProblemOptions o;
+  o.surface = GridSpec{};
+  GridSpec& g = std::get<GridSpec>(o.surface);
+  g.rows = g.cols = n;
+  o.material.metric = Metric::physical;
+  o.material.density = 0.1;
+  o.material.damping = 0.05;
+  o.integrator = IntegratorKind::quasi_newton;
+  o.dt = 0.002;
+  ObstacleOptions floor;
+  floor.key_path = "obstacles[0]";
+  floor.shape = ObstacleShape::mesh;
+  floor.mesh = floor_from_file(k, -1.05 * h);
+  floor.mesh_file = "floor";
+  floor.contact.epsilon = 0.004;  // the samples reach 7.2 mm: with faces on, the faces hold the sheet
+  floor.contact.friction = 0.3;
+  o.obstacles.push_back(floor);
+  if (on) o.self_contact = SelfContactParameters{h, 0.3};
+  Simulation sim(build_problem(o));
+  State x = sim.problem().initial_state();
+  for (int s = 0; s < 20; ++s) sim.advance(x);  // onto the floor
+  const double c0 = sim.self_contact().seconds;
+  const long b0 = sim.self_contact().broad_phases;
+  long steps = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (auto _ : state) {
+    sim.advance(x);
+    ++steps;
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  state.counters["floor_triangles"] = 2.0 * (k - 1) * (k - 1);
+  state.counters["gap_mm"] = 1e3 * (x.R.col(1).mean() + 1.05 * h);
+  if (!on) return;
+  state.counters["close_pairs"] = static_cast<double>(sim.last_step().close_pairs);
+  state.counters["self_contact_share"] = (sim.self_contact().seconds - c0) / wall;
+  state.counters["broad_phases_per_step"] = static_cast<double>(sim.self_contact().broad_phases - b0) / static_cast<double>(steps);
+  const Problem& p = sim.problem();
+  const SurfaceElements elements = contact_elements(p.faces, p.num_dofs(), p.seam_pairs, p.obstacles);
+  const Points X = with_contact_faces(x.R, p.obstacles, x.t);
+  const auto b = std::chrono::steady_clock::now();
+  for (int r = 0; r < 5; ++r) benchmark::DoNotOptimize(elements.candidates(X, X, 2 * h));
+  state.counters["broad_phase_ms"] = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - b).count() / 5;
+}
+
 }  // namespace
 
+BENCHMARK(BM_MeshObstacleFaces)
+    ->ArgsProduct({{72, 225}, {0, 1}})
+    ->ArgNames({"floor_k", "self_contact"})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SelfContactStep)
     ->ArgsProduct({{32, 51, 64, 128, 160}, {0, 1}})
     ->ArgNames({"n", "self_contact"})
