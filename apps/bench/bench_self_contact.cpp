@@ -14,6 +14,7 @@
 
 #include "malha/io/mesh_io.hpp"
 #include "malha/solver/contact/obstacle_faces.hpp"
+#include "malha/solver/parallel.hpp"
 #include "malha/solver/simulation.hpp"
 
 namespace {
@@ -41,6 +42,7 @@ PolygonSoup two_sheets(int n, double h) {
 void BM_SelfContactStep(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const bool on = state.range(1) != 0;
+  set_threads(static_cast<int>(state.range(2)));
   const double h = 0.3 / (n - 1);  // below the sheet's in-plane distances (0.7 spacing)
   ProblemOptions o;
   MeshSurfaceOptions mesh;
@@ -81,6 +83,7 @@ void BM_SelfContactStep(benchmark::State& state) {
   const auto b = std::chrono::steady_clock::now();
   for (int k = 0; k < 5; ++k) benchmark::DoNotOptimize(elements.candidates(x.R, x.R, 2 * h));
   state.counters["broad_phase_ms"] = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - b).count() / 5;
+  set_threads(1);
 }
 
 // A k x k floor of side 1.2 centred under the sheet at y = top, as 2 (k - 1)^2 triangles, written to and read back
@@ -106,6 +109,7 @@ PolygonSoup floor_from_file(int k, double top) {
 void BM_MeshObstacleFaces(benchmark::State& state) {
   const int k = static_cast<int>(state.range(0)), n = 64;
   const bool on = state.range(1) != 0;
+  set_threads(static_cast<int>(state.range(2)));
   const double h = 0.01;
   ProblemOptions o;
   o.surface = GridSpec{};
@@ -149,16 +153,23 @@ void BM_MeshObstacleFaces(benchmark::State& state) {
   const auto b = std::chrono::steady_clock::now();
   for (int r = 0; r < 5; ++r) benchmark::DoNotOptimize(elements.candidates(X, X, 2 * h));
   state.counters["broad_phase_ms"] = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - b).count() / 5;
+  set_threads(1);
 }
 
 }  // namespace
 
+// The last argument is the kernels' and the pass's thread count (results are the same bits).
 BENCHMARK(BM_MeshObstacleFaces)
-    ->ArgsProduct({{72, 225}, {0, 1}})
-    ->ArgNames({"floor_k", "self_contact"})
+    ->ArgsProduct({{72, 225}, {0, 1}, {1}})
+    ->Args({72, 1, 2})
+    ->ArgNames({"floor_k", "self_contact", "threads"})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SelfContactStep)
-    ->ArgsProduct({{32, 51, 64, 128, 160}, {0, 1}})
-    ->ArgNames({"n", "self_contact"})
+    ->ArgsProduct({{32, 51, 64, 128, 160}, {0, 1}, {1}})
+    ->Args({64, 0, 2})
+    ->Args({64, 1, 2})
+    ->Args({128, 0, 2})
+    ->Args({128, 1, 2})
+    ->ArgNames({"n", "self_contact", "threads"})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -6,6 +6,7 @@
 #include <numeric>
 #include <tuple>
 
+#include "malha/solver/contact/collect_impl.hpp"
 #include "malha/solver/state.hpp"
 
 namespace malha {
@@ -13,6 +14,7 @@ namespace malha {
 namespace {
 
 constexpr double kRepulsionRate = 0.1;
+
 
 // Contacts are applied one after another, so their order decides the bits: one order by the
 // pair's kind and nodes, whichever list or search found them (a resumed run has no list yet).
@@ -58,24 +60,28 @@ bool SelfContact::near_list_holds(const Points& X) const {
 const std::vector<ElementPair>& SelfContact::near_pairs(const Points& X) {
   if (near_list_holds(X)) return near_;
   const double reach = 2 * parameters_.thickness;
-  near_.clear();
-  for (const ElementPair& p : elements_.candidates(X, X, reach))
-    if (malha::closest(p.kind, positions(p, X)).distance < reach) near_.push_back(p);
+  const std::vector<ElementPair> candidates = elements_.candidates(X, X, reach);
+  near_ = contact_detail::collect<ElementPair>(candidates.size(), [&](std::size_t i, std::vector<ElementPair>& out) {
+    if (malha::closest(candidates[i].kind, positions(candidates[i], X)).distance < reach) out.push_back(candidates[i]);
+  });
   near_at_ = X;
   ++broad_phases_;
   return near_;
 }
 
 std::vector<SelfContact::Contact> SelfContact::close_pairs(const Points& X, double reach) const {
-  std::vector<Contact> out;
   // The list covers X only for reach <= h; a probe without one searches.
   const bool listed = reach <= parameters_.thickness && near_list_holds(X);
-  for (const ElementPair& p : listed ? near_ : elements_.candidates(X, X, reach)) {
+  std::vector<ElementPair> searched;
+  if (!listed) searched = elements_.candidates(X, X, reach);
+  const std::vector<ElementPair>& pairs = listed ? near_ : searched;
+  std::vector<Contact> out = contact_detail::collect<Contact>(pairs.size(), [&](std::size_t i, std::vector<Contact>& found) {
+    const ElementPair& p = pairs[i];
     const PairGeometry g = malha::closest(p.kind, positions(p, X));
-    if (!(g.distance < reach)) continue;
+    if (!(g.distance < reach)) return;
     const Vec3 separation = combine(p, g.weights, X);
-    out.push_back({p, g, g.distance > 0 ? Vec3(separation / g.distance) : Vec3::Zero()});
-  }
+    found.push_back({p, g, g.distance > 0 ? Vec3(separation / g.distance) : Vec3::Zero()});
+  });
   sort_canonically(out);
   return out;
 }
@@ -138,20 +144,21 @@ void SelfContact::repel(const Points& X0, Points& D, Points& V1, double dt, Self
 std::vector<SelfContact::Contact> SelfContact::approaching(const Points& X0, const Points& D) {
   const double delta = SelfContactParameters::kGuarantee * parameters_.thickness;
   const Points X1 = X0 + D;
-  std::vector<Contact> hits;
   const bool listed = near_list_holds(X0) && near_list_holds(X1);
   if (!listed) ++broad_phases_;
   // The listed pairs' distances at X0 are known when X0 is where the last pass ended.
   const bool known = listed && near_distances_.size() == near_.size() && last_end_.rows() == X0.rows() && last_end_ == X0;
-  const std::vector<ElementPair>& pairs = listed ? near_ : elements_.candidates(X0, X1, delta);
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
+  std::vector<ElementPair> searched;
+  if (!listed) searched = elements_.candidates(X0, X1, delta);
+  const std::vector<ElementPair>& pairs = listed ? near_ : searched;
+  std::vector<Contact> hits = contact_detail::collect<Contact>(pairs.size(), [&](std::size_t k, std::vector<Contact>& found) {
     const ElementPair& p = pairs[k];
     // The list holds more than the search would: the same box test keeps the same pairs, so
     // a resumed run (whose list is new) finds what an uninterrupted one does.
-    if (listed && !SurfaceElements::boxes_meet(p, X0, X1, delta)) continue;
+    if (listed && !SurfaceElements::boxes_meet(p, X0, X1, delta)) return;
     const std::array<Vec3, 4> x = positions(p, X0), dx = positions(p, D);
     const std::optional<double> t = approach_time(p.kind, x, dx, delta, 0.1, 1000, known ? near_distances_[k] : -1.0);
-    if (!t) continue;
+    if (!t) return;
     std::array<Vec3, 4> y;
     for (int i = 0; i < 4; ++i) y[i] = x[i] + *t * dx[i];
     const PairGeometry g = malha::closest(p.kind, y);
@@ -160,9 +167,9 @@ std::vector<SelfContact::Contact> SelfContact::approaching(const Points& X0, con
     const Vec3 normal = g.distance > 0 ? Vec3(separation / g.distance) : Vec3::Zero();
     // A pair already within h / 2 (advancement says 0) counts only while it approaches: one
     // leaving is what repulsion made it do.
-    if (*t == 0 && combine(p, g.weights, D).dot(normal) >= 0) continue;
-    hits.push_back({p, g, normal});
-  }
+    if (*t == 0 && combine(p, g.weights, D).dot(normal) >= 0) return;
+    found.push_back({p, g, normal});
+  });
   sort_canonically(hits);
   return hits;
 }
@@ -255,16 +262,15 @@ SolidStep SelfContact::carrier(const std::vector<std::uint32_t>& zone, const std
 // The close pairs at the pass's end and every listed pair's distance there: the next pass
 // starts at X1 and needs both.
 void SelfContact::end_pass(const Points& X1) {
-  last_close_.clear();
   near_distances_.resize(near_.size());
-  for (std::size_t i = 0; i < near_.size(); ++i) {
+  last_close_ = contact_detail::collect<Contact>(near_.size(), [&](std::size_t i, std::vector<Contact>& close) {
     const ElementPair& p = near_[i];
     const PairGeometry g = malha::closest(p.kind, positions(p, X1));
     near_distances_[i] = g.distance;
-    if (!(g.distance < parameters_.thickness)) continue;
+    if (!(g.distance < parameters_.thickness)) return;
     const Vec3 separation = combine(p, g.weights, X1);
-    last_close_.push_back({p, g, g.distance > 0 ? Vec3(separation / g.distance) : Vec3::Zero()});
-  }
+    close.push_back({p, g, g.distance > 0 ? Vec3(separation / g.distance) : Vec3::Zero()});
+  });
   sort_canonically(last_close_);
   last_end_ = X1;
 }

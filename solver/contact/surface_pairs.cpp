@@ -1,5 +1,7 @@
 #include "malha/solver/contact/surface_pairs.hpp"
 
+#include "malha/solver/contact/collect_impl.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -209,11 +211,13 @@ std::vector<ElementPair> SurfaceElements::candidates(const Points& X0, const Poi
   // of a triangle's box.
   const CellGrid grid = make_grid(tri_boxes);
   const auto tri_cells = cell_entries(grid, tri_boxes);
-  for (std::uint32_t v = 0; v < point_boxes.size(); ++v)
+  out = contact_detail::collect<ElementPair>(point_boxes.size(), [&](std::size_t i, std::vector<ElementPair>& found) {
+    const auto v = static_cast<std::uint32_t>(i);
     overlapping(grid, tri_cells, tri_boxes, point_boxes[v], [&](std::uint32_t t) {
       const ElementPair p{PairKind::point_triangle, {v, triangles_[t][0], triangles_[t][1], triangles_[t][2]}};
-      if (!excluded(p)) out.push_back(p);
+      if (!excluded(p)) found.push_back(p);
     });
+  });
   // Edges against edges: each box grown by half the margin, each pair once (first < second).
   for (Box& b : edge_boxes) {
     b.lo -= margin / 2;
@@ -221,12 +225,16 @@ std::vector<ElementPair> SurfaceElements::candidates(const Points& X0, const Poi
   }
   const CellGrid edge_grid = make_grid(edge_boxes);
   const auto edge_cells = cell_entries(edge_grid, edge_boxes);
-  for (std::uint32_t e = 0; e < edge_boxes.size(); ++e)
-    overlapping(edge_grid, edge_cells, edge_boxes, edge_boxes[e], [&](std::uint32_t f) {
-      if (f <= e) return;
-      const ElementPair p{PairKind::edge_edge, {edges_[e][0], edges_[e][1], edges_[f][0], edges_[f][1]}};
-      if (!excluded(p)) out.push_back(p);
-    });
+  const std::vector<ElementPair> edge_pairs =
+      contact_detail::collect<ElementPair>(edge_boxes.size(), [&](std::size_t i, std::vector<ElementPair>& found) {
+        const auto e = static_cast<std::uint32_t>(i);
+        overlapping(edge_grid, edge_cells, edge_boxes, edge_boxes[e], [&](std::uint32_t f) {
+          if (f <= e) return;
+          const ElementPair p{PairKind::edge_edge, {edges_[e][0], edges_[e][1], edges_[f][0], edges_[f][1]}};
+          if (!excluded(p)) found.push_back(p);
+        });
+      });
+  out.insert(out.end(), edge_pairs.begin(), edge_pairs.end());
   return out;
 }
 

@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "malha/solver/contact/obstacle_faces.hpp"
+#include "malha/solver/parallel.hpp"
 #include "malha/solver/simulation.hpp"
 #include "tests/solver/contact/box_mesh.hpp"
 #include "tests/solver/problems.hpp"
@@ -105,6 +106,36 @@ TEST(ObstacleFaces, ARestoredSimulationSlidingOnASlabContinuesWithTheSameBits) {
     ASSERT_TRUE(s.R == t.R && s.V == t.V) << "step " << k;
   }
   EXPECT_GT(s.V.col(0).mean(), 0.2) << "sliding";
+}
+
+TEST(ObstacleFaces, ThePassGivesTheSameBitsOnOneTwoAndFourThreads) {
+  // A 65 x 65 sheet on a slab whose samples (reach 5.4 mm) stop short of h = 6 mm: some 8k
+  // listed pairs, more than one thread takes alone, for the pass and its broad phase.
+  const std::string slab = testing::box_obj({-0.4, -0.05, -0.4}, {0.4, kTop, 0.4}, "obstacle_faces_wide_slab");
+  const auto p = testing::problem_from_json(
+      R"({"surface": {"kind": "plane", "rows": 65, "cols": 65, "width": 0.6, "length": 0.6},
+      "material": {"metric": "physical", "eta": 1, "xi": 0.0005, "density": 0.1, "damping": 0},
+      "integrator": "quasi_newton", "dt": 0.002, "gravity": [2, -9.8, 1],
+      "obstacles": [{"kind": "mesh", "file": ")" + slab + R"(", "epsilon": 0.003, "friction": 0.3}],
+      "self_collision": {"thickness": 0.006, "friction": 0.2}})");
+  auto run = [&](int threads) {
+    set_threads(threads);
+    Simulation sim(p);
+    State s = p->initial_state();
+    long pairs = 0;
+    for (int k = 0; k < 30; ++k) {
+      sim.advance(s);
+      pairs = std::max(pairs, sim.last_step().close_pairs);
+    }
+    set_threads(1);
+    EXPECT_GT(pairs, 4096) << "enough pairs to be split; the sheet at " << s.R.col(1).mean();
+    return s;
+  };
+  const State one = run(1);
+  for (int t : {2, 4}) {
+    const State many = run(t);
+    EXPECT_TRUE(one.R == many.R && one.V == many.V) << t << " threads";
+  }
 }
 
 TEST(ObstacleFaces, AThicknessLargerThanTheStartsGapToAMeshObstacleIsRefusedNamingIt) {
