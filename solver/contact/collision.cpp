@@ -99,10 +99,13 @@ long Collisions::substeps(const Points& R, const Points& V, double accel, double
       double gap = std::numeric_limits<double>::infinity();
       if (c.found) gap = c.gap;
       else if (travel > p.cutoff()) {
-        // A fast node: look farther. Behind a plate (an open obstacle) the signed distance is
-        // negative however far away the node is: its size counts, not its sign.
-        const double d = o.signed_distance(r, t);
-        gap = (o.closed() ? d : std::abs(d)) - p.epsilon;
+        // A fast node: look farther, by its distance to the nearest sample (the samples' spheres
+        // are what it can meet). Not the signed distance: that is the nearest sample's tangent
+        // plane, which beside a box's or a blade's edge puts a node 8 cm away within a
+        // millimetre (or behind it, inside), asking for the stiffest substeps there are; and
+        // behind a plate it is negative however far the node is. A node truly inside is the
+        // safety net's (project()).
+        gap = o.sample_distance(r, t) - p.epsilon;
       }
       if (!(gap < reach)) continue;
       double need = std::ceil(travel / (0.25 * p.epsilon));

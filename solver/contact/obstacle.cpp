@@ -234,12 +234,29 @@ double Obstacle::signed_distance(const Eigen::Vector3d& world, double t) const {
   double blended = 0;
   Eigen::Vector3d unused;
   if (params_.force == ContactForce::smooth && blend(p, blended, unused)) return blended;
+  // The highest of the nearest samples' tangent planes, no farther than the nearest sample:
+  // beside a convex edge (a box's, a blade's) the single nearest sample may lie on the face
+  // the point is not in front of, whose plane puts a point centimetres away within a
+  // millimetre of the surface, or behind it; the plane of the face it is in front of does
+  // not. Inside, every plane is negative and the highest is the nearest face's.
+  const Distance dist(impl_->points.point_map());
+  constexpr unsigned kPlanes = 8;
+  Neighbour search(*impl_->tree, Point3(p.x(), p.y(), p.z()), kPlanes, 0, true, dist);
+  double highest = -HUGE_VAL, nearest = HUGE_VAL;
+  for (const auto& [index, squared] : search) {
+    const Point3& s = impl_->points.point(index);
+    const Vector3& n = impl_->points.normal(index);
+    highest = std::max(highest, (p.x() - s.x()) * n.x() + (p.y() - s.y()) * n.y() + (p.z() - s.z()) * n.z());
+    nearest = std::min(nearest, std::sqrt(squared));
+  }
+  return std::min(highest, nearest);
+}
+
+double Obstacle::sample_distance(const Eigen::Vector3d& world, double t) const {
+  const Eigen::Vector3d p = motion_.to_local(world, t);
   const Distance dist(impl_->points.point_map());
   Neighbour search(*impl_->tree, Point3(p.x(), p.y(), p.z()), 1, 0, true, dist);
-  const auto it = search.begin();
-  const Point3& s = impl_->points.point(it->first);
-  const Vector3& n = impl_->points.normal(it->first);
-  return (p.x() - s.x()) * n.x() + (p.y() - s.y()) * n.y() + (p.z() - s.z()) * n.z();
+  return std::sqrt(search.begin()->second);
 }
 
 std::optional<double> Obstacle::implicit(const Eigen::Vector3d& world, double t) const {

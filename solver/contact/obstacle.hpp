@@ -112,6 +112,8 @@ class Obstacle {
   /// Signed distance (the blend's where samples are near enough, else the nearest sample's
   /// tangent plane; unbounded search), for reports.
   double signed_distance(const Eigen::Vector3d& p, double t) const;
+  /// Distance from p to the nearest sample (unbounded search).
+  double sample_distance(const Eigen::Vector3d& p, double t) const;
   /// The implicit function h (signed distance to the analytic surface); nullopt for meshes and boxes.
   std::optional<double> implicit(const Eigen::Vector3d& p, double t) const;
 

@@ -8,6 +8,7 @@
 
 #include "malha/io/mesh_io.hpp"
 #include "malha/solver/simulation.hpp"
+#include "tests/solver/contact/box_mesh.hpp"
 #include "tests/solver/problems.hpp"
 #include "malha/topology/surface.hpp"
 
@@ -227,6 +228,25 @@ TEST(Collision, BadObstacleInputIsAClearError) {
     return std::string();
   }();
   EXPECT_NE(msg.find("obstacles[0].epsilon"), std::string::npos) << msg;
+}
+
+TEST(Collision, ANodeBesideABoxEdgeIsAsFarAsItIs) {
+  // A box whose top face is 0.4 mm below the sheet's plane and whose side is 8 cm beside it:
+  // the sample nearest to a node is on the top face's edge, whose tangent plane alone puts the
+  // node within 0.4 mm of the box. Its distance is 8 cm, and a sheet sliding fast past the
+  // box needs no substeps (it used to be split into thousands).
+  const std::string box = testing::box_obj({-0.4, -0.2, -0.3}, {-0.18, -0.0004, 0.3}, "collision_box_beside");
+  const std::string json = R"({"surface": {"kind": "plane", "rows": 5, "cols": 5, "width": 0.2, "length": 0.2},
+    "gravity": [0, 0, 0], "dt": 0.01, "initial_velocity": [0, 0, 2],
+    "obstacles": [{"kind": "mesh", "file": ")" + box + R"(", "epsilon": 0.01}]})";
+  const auto problem = testing::problem_from_json(json);
+  const Obstacle& o = problem->obstacles[0];
+  // (Samples are thinned to one per (epsilon/4)^3 cell, so the nearest may be a millimetre off.)
+  EXPECT_NEAR(o.signed_distance({-0.1, 0, 0}, 0), 0.08, 1e-3);
+  EXPECT_NEAR(o.sample_distance({-0.1, 0, 0}, 0), 0.08, 1e-3);
+  EXPECT_NEAR(o.signed_distance({-0.2, -0.1, 0}, 0), -0.02, 1e-9) << "inside, the nearest face's plane";
+  const RunResult r = run_scene(json, 10);
+  EXPECT_EQ(r.extra_substeps, 0);
 }
 
 }  // namespace
