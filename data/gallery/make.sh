@@ -11,7 +11,7 @@ trap 'rm -rf "$work"' EXIT
 for scene in figure1_two_fixed_points figure2_cylinder_opens figure3_sphere_unrolls figure3_sphere_welded \
              figure4_sphere_stays_closed figure5_plane_onto_sphere figure6_constant_beta \
              mesh_hang_irregular_sphere mesh_drop_genus2 mesh_inflate_uv_sphere mesh_drape_uv_sheet \
-             self_strip_piles_up self_sheet_folds_over_sphere self_sphere_crushed self_cylinder_twists; do
+             self_strip_piles_up self_sheet_folds_over_sphere self_sphere_crushed self_cylinder_twists self_sheet_on_blade; do
   "$malha" simulate "data/scenes/$scene.json" --out "$work/$scene" --quiet
   last=$(( $(sed -n 's/^ *"frames": \([0-9]*\),$/\1/p' "$work/$scene/summary.json") - 1 ))
   "$malha" render "$work/$scene" --frame "$last" --width 480 --height 360 --out "data/gallery/$scene.png" > /dev/null
