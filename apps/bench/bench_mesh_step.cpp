@@ -1,5 +1,6 @@
 // One time step on imported closed meshes of 10^3 to 10^6 vertices (the irregular sphere of
-// malha generate, valences 3 to 11+), stretch only and with hinge bending, for the paper's
+// malha generate, valences 3 to 11+), stretch only, with hinge bending and with the energy
+// form on second differences (the default, Morley's shared edge slopes), for the paper's
 // scheme, the quasi-Newton integrator and the explicit one, split into assembly, factorization
 // and solve. The sphere is inflated by a pressure and hung from its top vertex, and taken a few
 // steps into the run before timing so that every step sees a loaded, moving surface.
@@ -19,7 +20,8 @@ using namespace malha;
 // Rings of the irregular sphere for about `vertices` vertices (it has about 4 (rings + 1)^2 / pi).
 int rings_for(long vertices) { return static_cast<int>(std::lround(std::sqrt(3.14159265 * static_cast<double>(vertices) / 4.0))) - 1; }
 
-std::shared_ptr<const Problem> sphere(long vertices, bool bending, IntegratorKind kind) {
+// bending: 0 none, 1 hinges, 2 the energy form on second differences.
+std::shared_ptr<const Problem> sphere(long vertices, int bending, IntegratorKind kind) {
   ProblemOptions o;
   MeshSurfaceOptions m;
   m.soup = irregular_sphere(rings_for(vertices), 0.5, 1);
@@ -28,9 +30,8 @@ std::shared_ptr<const Problem> sphere(long vertices, bool bending, IntegratorKin
   o.material.eta = {1.0, 1.0, 1.0};
   o.material.density = 0.05;
   o.material.damping = 0.2;
-  // The README's table was measured with the hinges; the energy form on second differences
-  // (the default since) is not in it yet.
-  if (bending) o.material.xi = {0.001, 0.001, 0.001}, o.material.bending = BendingForm::hinges;
+  if (bending) o.material.xi = {0.001, 0.001, 0.001};
+  if (bending == 1) o.material.bending = BendingForm::hinges;
   o.pressure = 0.5;
   FixedOptions top;
   top.at.by = NodeRef::By::nearest;
@@ -46,13 +47,16 @@ std::shared_ptr<const Problem> sphere(long vertices, bool bending, IntegratorKin
   const double h = std::sqrt(8 * 3.14159265 * 0.25 / (std::sqrt(3.0) * static_cast<double>(vertices)));
   o.dt = 0.1 * h * std::sqrt(o.material.density / o.material.eta[0]);
   if (kind == IntegratorKind::explicit_euler && bending) o.dt = std::min(o.dt, 0.01 * h * h * std::sqrt(o.material.density / o.material.xi[0]));
+  // The energy form's stiffest mode is stiffer on an irregular mesh (short edges, a stencil
+  // of about 12 nodes): half that.
+  if (kind == IntegratorKind::explicit_euler && bending == 2) o.dt *= 0.5;
   if (kind == IntegratorKind::quasi_newton) o.dt = 0.005;
   return build_problem(o);
 }
 
 void BM_MeshStep(benchmark::State& state) {
   const long vertices = state.range(0);
-  const bool bending = state.range(1) != 0;
+  const int bending = static_cast<int>(state.range(1));
   const auto kind = static_cast<IntegratorKind>(state.range(2));
   const std::shared_ptr<const Problem> p = sphere(vertices, bending, kind);
   Simulation sim(p);
@@ -77,7 +81,7 @@ void BM_MeshStep(benchmark::State& state) {
 // integrator: IntegratorKind (0 paper, 1 implicit, 2 quasi_newton, 3 explicit).
 void sizes(benchmark::internal::Benchmark* b) {
   for (long v : {1000L, 10000L, 100000L, 1000000L})
-    for (int bending : {0, 1})
+    for (int bending : {0, 1, 2})
       for (int kind : {static_cast<int>(IntegratorKind::paper), static_cast<int>(IntegratorKind::quasi_newton),
                        static_cast<int>(IntegratorKind::explicit_euler)})
         b->Args({v, bending, kind});

@@ -75,7 +75,10 @@ void BM_SelfContactStep(benchmark::State& state) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   state.counters["triangles"] = 4.0 * (n - 1) * (n - 1);
   state.counters["close_pairs"] = static_cast<double>(sim.last_step().close_pairs);
-  if (!on) return;
+  if (!on) {
+    set_threads(1);
+    return;
+  }
   const double self = sim.self_contact().seconds - c0;
   state.counters["self_contact_share"] = self / wall;
   state.counters["broad_phases_per_step"] = static_cast<double>(sim.self_contact().broad_phases - b0) / static_cast<double>(steps);
@@ -143,7 +146,10 @@ void BM_MeshObstacleFaces(benchmark::State& state) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   state.counters["floor_triangles"] = 2.0 * (k - 1) * (k - 1);
   state.counters["gap_mm"] = 1e3 * (x.R.col(1).mean() + 1.05 * h);
-  if (!on) return;
+  if (!on) {
+    set_threads(1);
+    return;
+  }
   state.counters["close_pairs"] = static_cast<double>(sim.last_step().close_pairs);
   state.counters["self_contact_share"] = (sim.self_contact().seconds - c0) / wall;
   state.counters["broad_phases_per_step"] = static_cast<double>(sim.self_contact().broad_phases - b0) / static_cast<double>(steps);

@@ -100,11 +100,11 @@ long Collisions::substeps(const Points& R, const Points& V, double accel, double
       if (c.found) gap = c.gap;
       else if (travel > p.cutoff()) {
         // A fast node: look farther, by its distance to the nearest sample (the samples' spheres
-        // are what it can meet). Not the signed distance: that is the nearest sample's tangent
-        // plane, which beside a box's or a blade's edge puts a node 8 cm away within a
-        // millimetre (or behind it, inside), asking for the stiffest substeps there are; and
-        // behind a plate it is negative however far the node is. A node truly inside is the
-        // safety net's (project()).
+        // are what it can meet). Not a tangent plane's distance: beside a box's or a blade's
+        // edge the nearest sample's plane puts a node 8 cm away within a millimetre (or behind
+        // it, inside), asking for the stiffest substeps there are; and behind a plate a plane
+        // says negative however far the node is. A node truly inside is the safety net's
+        // (project()).
         gap = o.sample_distance(r, t) - p.epsilon;
       }
       if (!(gap < reach)) continue;

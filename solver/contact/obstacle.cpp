@@ -238,7 +238,9 @@ double Obstacle::signed_distance(const Eigen::Vector3d& world, double t) const {
   // beside a convex edge (a box's, a blade's) the single nearest sample may lie on the face
   // the point is not in front of, whose plane puts a point centimetres away within a
   // millimetre of the surface, or behind it; the plane of the face it is in front of does
-  // not. Inside, every plane is negative and the highest is the nearest face's.
+  // not. Inside a convex part every plane is negative and the highest is the nearest face's
+  // (near an inward corner a neighbouring face's plane may say a little more, within the
+  // 8 samples' reach).
   const Distance dist(impl_->points.point_map());
   constexpr unsigned kPlanes = 8;
   Neighbour search(*impl_->tree, Point3(p.x(), p.y(), p.z()), kPlanes, 0, true, dist);

@@ -109,8 +109,9 @@ class Obstacle {
   /// Visits only tree nodes near p; a point outside the bounding box grown by the radius
   /// returns at once.
   SampleContact nearest(const Eigen::Vector3d& p, double t) const;
-  /// Signed distance (the blend's where samples are near enough, else the nearest sample's
-  /// tangent plane; unbounded search), for reports.
+  /// Signed distance (the blend's where samples are near enough, else the highest tangent
+  /// plane of the 8 nearest samples, no farther than the nearest; unbounded search), for
+  /// reports and the start's check.
   double signed_distance(const Eigen::Vector3d& p, double t) const;
   /// Distance from p to the nearest sample (unbounded search).
   double sample_distance(const Eigen::Vector3d& p, double t) const;

@@ -35,6 +35,9 @@ Vec3 combine(const ElementPair& p, const std::array<double, 4>& w, const Points&
 
 SelfContact::SelfContact(SurfaceElements elements, const SelfContactParameters& parameters, Eigen::VectorXd inverse_mass)
     : elements_(std::move(elements)), parameters_(parameters), inverse_mass_(std::move(inverse_mass)) {
+  if (static_cast<std::size_t>(inverse_mass_.size()) != elements_.num_nodes())
+    throw Error("self-contact: " + std::to_string(inverse_mass_.size()) + " inverse masses for " +
+                std::to_string(elements_.num_nodes()) + " nodes (the surface's DOFs and the solids' vertices)");
   for (std::uint32_t v = 0; v < elements_.num_nodes(); ++v)
     if (elements_.solid_of(v) >= 0) inverse_mass_[v] = 0;
 }
@@ -314,7 +317,10 @@ SelfContactReport SelfContact::filter(const Points& X0, Points& X1, Points& V1_o
                  hits.end());
     }
   }
-  X1 = X0 + D;
+  // The solids' rows stay as given (their D is never changed): X0 + (X1 - X0) need not be X1
+  // to the bit, and the next pass's start, placed from the obstacle's pose, must match.
+  const auto first_solid = static_cast<Eigen::Index>(elements_.first_solid_node());
+  X1.topRows(first_solid) = X0.topRows(first_solid) + D.topRows(first_solid);
   V1_out = V1;
   near_pairs(X1);  // the next pass starts here
   end_pass(X1);

@@ -1,6 +1,7 @@
 #include "malha/solver/contact/surface_pairs.hpp"
 
 #include "malha/solver/contact/collect_impl.hpp"
+#include "malha/solver/state.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -57,9 +58,11 @@ CellGrid make_grid(const std::vector<Box>& boxes) {
   // Cells as large as a typical element, doubled until the elements fill at most 27 cells
   // each on average: one large triangle (a coarse obstacle's face) then spans many small
   // cells instead of making every cell as large as itself.
-  g.size = std::max({mean, (hi - lo).maxCoeff() / ((1 << CellGrid::kBits) - 2), 1e-300});
+  const double extent = (hi - lo).maxCoeff();
+  if (!std::isfinite(extent) || !std::isfinite(mean)) throw SolverError("self-contact: positions that are not finite");
+  g.size = std::max({mean, extent / ((1 << CellGrid::kBits) - 2), 1e-300});
   const double budget = 27.0 * static_cast<double>(boxes.size());
-  for (;;) {
+  while (g.size < extent) {  // one cell over everything holds every box once
     double cells = 0;
     for (const Box& b : boxes) cells += ((g.cell(b.hi) - g.cell(b.lo)).cast<double>() + 1).prod();
     if (cells <= budget) break;
@@ -156,6 +159,8 @@ SurfaceElements::SurfaceElements(const FaceList& faces, std::size_t num_dofs,
 void SurfaceElements::add_solid(const std::vector<std::uint32_t>& triangles, std::size_t num_vertices, std::string name,
                                 double friction) {
   const auto first = static_cast<std::uint32_t>(node_class_.size());
+  for (std::uint32_t v : triangles)
+    if (v >= num_vertices) throw Error(name + ": a triangle names vertex " + std::to_string(v) + " of " + std::to_string(num_vertices));
   solids_.push_back({first, std::move(name), friction});
   for (std::size_t v = 0; v < num_vertices; ++v) node_class_.push_back(first + static_cast<std::uint32_t>(v));
   std::vector<std::array<std::uint32_t, 2>> edges;

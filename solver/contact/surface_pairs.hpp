@@ -43,6 +43,8 @@ class SurfaceElements {
   /// the Coulomb coefficient of contact with it.
   void add_solid(const std::vector<std::uint32_t>& triangles, std::size_t num_vertices, std::string name, double friction = 0);
   std::size_t num_solids() const { return solids_.size(); }
+  /// The first solid's first node: num_nodes() without solids.
+  std::size_t first_solid_node() const { return solids_.empty() ? node_class_.size() : solids_.front().first; }
   /// The solid that node v belongs to, -1 for the surface's own nodes.
   int solid_of(std::uint32_t v) const;
   /// "DOF 12", or "vertex 3 of obstacles[1]".

@@ -109,6 +109,7 @@ TEST(ObstacleFaces, ARestoredSimulationSlidingOnASlabContinuesWithTheSameBits) {
 }
 
 TEST(ObstacleFaces, ThePassGivesTheSameBitsOnOneTwoAndFourThreads) {
+  if (!threaded_build()) GTEST_SKIP() << "built without OpenMP: one thread only";
   // A 65 x 65 sheet on a slab whose samples (reach 5.4 mm) stop short of h = 6 mm: some 8k
   // listed pairs, more than one thread takes alone, for the pass and its broad phase.
   const std::string slab = testing::box_obj({-0.4, -0.05, -0.4}, {0.4, kTop, 0.4}, "obstacle_faces_wide_slab");
@@ -135,6 +136,30 @@ TEST(ObstacleFaces, ThePassGivesTheSameBitsOnOneTwoAndFourThreads) {
   for (int t : {2, 4}) {
     const State many = run(t);
     EXPECT_TRUE(one.R == many.R && one.V == many.V) << t << " threads";
+  }
+}
+
+TEST(ObstacleFaces, ASolidsStepCarriesItsVerticesWhereItsPathPutsThem) {
+  // A slab that turns 0.5 rad about y and moves 10 cm along x in one second: over any interval
+  // its step [A | b] takes each vertex from where the path puts it at the start to where it
+  // puts it at the end (a zone it holds moves by the same map).
+  const std::string slab = testing::box_obj({-0.25, -0.05, -0.25}, {0.25, kTop, 0.25}, "obstacle_faces_slab");
+  const auto p = testing::problem_from_json(R"({"surface": {"kind": "plane", "rows": 3, "cols": 3, "width": 0.3, "length": 0.3},
+      "obstacles": [{"kind": "mesh", "file": ")" + slab + R"(", "epsilon": 0.004,
+                     "path": [[0, 0, 0, 0, 0, 0, 0], [1, 0.1, 0, 0, 0, 0.5, 0]]}]})");
+  const Points R = p->rest;
+  for (const auto& [t0, t1] : {std::pair{0.0, 0.05}, {0.3, 0.35}, {0.2, 0.9}}) {
+    const Points X0 = with_contact_faces(R, p->obstacles, t0), X1 = with_contact_faces(R, p->obstacles, t1);
+    ASSERT_EQ(X0.rows(), R.rows() + 8);
+    const std::vector<SolidStep> steps = contact_face_steps(p->obstacles, t0, t1);
+    ASSERT_EQ(steps.size(), 1u);
+    EXPECT_GT((X1 - X0).bottomRows(8).cwiseAbs().maxCoeff(), 0.005) << "it moves";
+    for (Eigen::Index v = R.rows(); v < X0.rows(); ++v) {
+      const Vec3 x0 = X0.row(v).transpose();
+      const Vec3 moved = x0 + steps[0].leftCols<3>() * x0 + steps[0].col(3);
+      EXPECT_LT((moved - X1.row(v).transpose()).norm(), 1e-14) << "vertex " << v - R.rows() << " from " << t0 << " to " << t1;
+    }
+    EXPECT_EQ(X0.topRows(R.rows()), R) << "the surface's rows are R";
   }
 }
 
