@@ -149,8 +149,6 @@ std::vector<SelfContact::Contact> SelfContact::approaching(const Points& X0, con
   const Points X1 = X0 + D;
   const bool listed = near_list_holds(X0) && near_list_holds(X1);
   if (!listed) ++broad_phases_;
-  // The listed pairs' distances at X0 are known when X0 is where the last pass ended.
-  const bool known = listed && near_distances_.size() == near_.size() && last_end_.rows() == X0.rows() && last_end_ == X0;
   std::vector<ElementPair> searched;
   if (!listed) searched = elements_.candidates(X0, X1, delta);
   const std::vector<ElementPair>& pairs = listed ? near_ : searched;
@@ -160,7 +158,7 @@ std::vector<SelfContact::Contact> SelfContact::approaching(const Points& X0, con
     // a resumed run (whose list is new) finds what an uninterrupted one does.
     if (listed && !SurfaceElements::boxes_meet(p, X0, X1, delta)) return;
     const std::array<Vec3, 4> x = positions(p, X0), dx = positions(p, D);
-    const std::optional<double> t = approach_time(p.kind, x, dx, delta, 0.1, 1000, known ? near_distances_[k] : -1.0);
+    const std::optional<double> t = approach_time(p.kind, x, dx, delta);
     if (!t) return;
     std::array<Vec3, 4> y;
     for (int i = 0; i < 4; ++i) y[i] = x[i] + *t * dx[i];
@@ -262,14 +260,13 @@ SolidStep SelfContact::carrier(const std::vector<std::uint32_t>& zone, const std
                                                                        : SolidStep::Zero();
 }
 
-// The close pairs at the pass's end and every listed pair's distance there: the next pass
-// starts at X1 and needs both.
+// The close pairs at the pass's end, where the next pass starts. (Passing the listed pairs'
+// distances there on to the next pass's times of approach saved nothing measurable: 37.5
+// against 37.9 ms a step on bench_self_contact's mesh floor.)
 void SelfContact::end_pass(const Points& X1) {
-  near_distances_.resize(near_.size());
   last_close_ = contact_detail::collect<Contact>(near_.size(), [&](std::size_t i, std::vector<Contact>& close) {
     const ElementPair& p = near_[i];
     const PairGeometry g = malha::closest(p.kind, positions(p, X1));
-    near_distances_[i] = g.distance;
     if (!(g.distance < parameters_.thickness)) return;
     const Vec3 separation = combine(p, g.weights, X1);
     close.push_back({p, g, g.distance > 0 ? Vec3(separation / g.distance) : Vec3::Zero()});

@@ -114,7 +114,6 @@ class SelfContact {
   std::vector<ElementPair> near_;    // pairs closer than 2 h at near_at_
   Points near_at_;
   std::vector<Contact> last_close_;  // close_pairs(last_end_, h): the next pass's start
-  std::vector<double> near_distances_;  // each near_ pair's distance at last_end_
   Points last_end_;
   long broad_phases_ = 0;  // this pass's
 };
