@@ -89,17 +89,21 @@ Obstacle build_obstacle(const ObstacleOptions& o) {
 // Memory a run needs, estimated before anything is allocated: measured peak resident memory per
 // DOF of a grid sheet, operators, pattern, factorization and frames included (6.3, 6.1 and
 // 5.7 KB at 128^2, 256^2, 512^2 with stretch only; 19, 16 and 15.4 KB with bending), taken at
-// its largest, plus 50 MB for the program.
-double estimated_bytes(double dofs, bool bending) { return 5e7 + dofs * (bending ? 19.5e3 : 6.5e3); }
+// its largest, plus 50 MB for the program. A mesh's bending rows reach about 12 nodes where a
+// grid's reach 9 (Morley's shared edge slopes): 20.7 KB per vertex was measured on the irregular
+// sphere with the implicit scheme, so meshes take 22 KB.
+double estimated_bytes(double dofs, bool bending, bool mesh) {
+  return 5e7 + dofs * (bending ? (mesh ? 22e3 : 19.5e3) : 6.5e3);
+}
 
-void check_memory(double dofs, bool bending, const std::string& key) {
+void check_memory(double dofs, bool bending, bool mesh, const std::string& key) {
   double limit = 0;
   try {
     limit = memory_limit();
   } catch (const Error& e) {
     throw OptionError("", e.what());
   }
-  const double need = estimated_bytes(dofs, bending);
+  const double need = estimated_bytes(dofs, bending, mesh);
   if (need > limit) {
     char msg[256];
     std::snprintf(msg, sizeof msg, "%.0f DOFs%s need about %.1f GB, more than the %.1f GB available", dofs,
@@ -298,7 +302,7 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
   const bool hinges = mo.bending == BendingForm::hinges;
   if (const GridSpec* spec = std::get_if<GridSpec>(&o.surface)) {
     // Closing rows and columns included: at most (rows + 1) x (cols + 1) nodes.
-    check_memory(static_cast<double>(spec->rows + 1) * static_cast<double>(spec->cols + 1), bending, "surface");
+    check_memory(static_cast<double>(spec->rows + 1) * static_cast<double>(spec->cols + 1), bending, false, "surface");
     if (hinges) throw OptionError("material.bending", "hinges belong to imported meshes; a grid bends by \"energy\" or \"paper\"");
     try {
       s.grid = make_grid(*spec);
@@ -331,7 +335,7 @@ std::shared_ptr<const Problem> build_problem(const ProblemOptions& o) {
                                        "for all components, or use \"uv\" (its texture coordinates)");
     if ((mo.xi[0] != mo.xi[1] || mo.xi[1] != mo.xi[2]) && !mo.xi_per_node.empty())
       throw OptionError("material.xi", "per-node xi is isotropic: give one xi for all components with it");
-    check_memory(static_cast<double>(m.soup.num_vertices()), bending, "surface");
+    check_memory(static_cast<double>(m.soup.num_vertices()), bending, true, "surface");
     BuildOptions bo;
     bo.weld_tolerance = m.weld;
     Surface surf;
