@@ -15,7 +15,6 @@ namespace {
 
 constexpr double kRepulsionRate = 0.1;
 
-
 // Contacts are applied one after another, so their order decides the bits: one order by the
 // pair's kind and nodes, whichever list or search found them (a resumed run has no list yet).
 void sort_canonically(std::vector<SelfContactContact>& contacts) {
