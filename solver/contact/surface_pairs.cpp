@@ -1,11 +1,11 @@
 #include "malha/solver/contact/surface_pairs.hpp"
 
-#include "malha/solver/contact/collect_impl.hpp"
-#include "malha/solver/state.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+
+#include "malha/solver/contact/collect_impl.hpp"
+#include "malha/solver/state.hpp"
 
 namespace malha {
 

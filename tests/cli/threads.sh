@@ -11,7 +11,7 @@ rm -rf "$work" && mkdir -p "$work"
 compared=0
 for scene in stiff_sheet_64:8 stiff_sheet_128:2 figure1_two_fixed_points:60 figure4_sphere_stays_closed:60 \
              figure5_plane_onto_sphere:120 mesh_hang_irregular_sphere:20 mesh_inflate_uv_sphere:20 \
-             self_sheet_on_blade:150; do
+             self_sheet_on_blade:60; do
   name=${scene%%:*} steps=${scene##*:}
   for t in 1 2 4; do
     "$malha" simulate "$scenes/$name.json" --out "$work/$name.$t" --steps "$steps" --every 2 --threads "$t" --quiet

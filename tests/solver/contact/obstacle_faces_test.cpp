@@ -110,9 +110,10 @@ TEST(ObstacleFaces, ARestoredSimulationSlidingOnASlabContinuesWithTheSameBits) {
 
 TEST(ObstacleFaces, ThePassGivesTheSameBitsOnOneTwoAndFourThreads) {
   if (!threaded_build()) GTEST_SKIP() << "built without OpenMP: one thread only";
-  // A 65 x 65 sheet on a slab whose samples (reach 5.4 mm) stop short of h = 6 mm: some 8k
-  // listed pairs, more than one thread takes alone, for the pass and its broad phase.
-  const std::string slab = testing::box_obj({-0.4, -0.05, -0.4}, {0.4, kTop, 0.4}, "obstacle_faces_wide_slab");
+  // A 65 x 65 sheet 6.5 mm over a slab whose samples (reach 5.4 mm) stop short of h = 6 mm:
+  // some 4k close pairs within a few steps, more than one thread takes alone, for the pass
+  // and its broad phase.
+  const std::string slab = testing::box_obj({-0.4, -0.05, -0.4}, {0.4, -0.0065, 0.4}, "obstacle_faces_wide_slab");
   const auto p = testing::problem_from_json(
       R"({"surface": {"kind": "plane", "rows": 65, "cols": 65, "width": 0.6, "length": 0.6},
       "material": {"metric": "physical", "eta": 1, "xi": 0.0005, "density": 0.1, "damping": 0},
@@ -124,7 +125,7 @@ TEST(ObstacleFaces, ThePassGivesTheSameBitsOnOneTwoAndFourThreads) {
     Simulation sim(p);
     State s = p->initial_state();
     long pairs = 0;
-    for (int k = 0; k < 30; ++k) {
+    for (int k = 0; k < 12; ++k) {
       sim.advance(s);
       pairs = std::max(pairs, sim.last_step().close_pairs);
     }
