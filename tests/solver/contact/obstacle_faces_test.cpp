@@ -11,6 +11,7 @@
 #include "malha/solver/parallel.hpp"
 #include "malha/solver/simulation.hpp"
 #include "tests/solver/contact/box_mesh.hpp"
+#include "tests/solver/contact/restore_check.hpp"
 #include "tests/solver/problems.hpp"
 
 namespace malha {
@@ -92,19 +93,7 @@ TEST(ObstacleFaces, ASheetHoldsOnAMeshSlabBelowItsFrictionAngleAndSlidesAbove) {
 
 TEST(ObstacleFaces, ARestoredSimulationSlidingOnASlabContinuesWithTheSameBits) {
   // The pass's caches (its near list over the slab's vertices too) are not in a snapshot.
-  const auto p = slab_scene("explicit", 0.0005, 25, 0.3);
-  Simulation a(p);
-  State s = p->initial_state();
-  for (int k = 0; k < 200; ++k) a.advance(s);
-  ASSERT_GT(a.self_contact().most_close_pairs, 100) << "on the slab by then";
-  Simulation b(p);
-  b.restore(a.snapshot());
-  State t = s;
-  for (int k = 0; k < 200; ++k) {
-    a.advance(s);
-    b.advance(t);
-    ASSERT_TRUE(s.R == t.R && s.V == t.V) << "step " << k;
-  }
+  const State s = testing::expect_restored_run_matches(slab_scene("explicit", 0.0005, 25, 0.3), 200, 200, 100);
   EXPECT_GT(s.V.col(0).mean(), 0.2) << "sliding";
 }
 

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "malha/solver/contact/self_contact.hpp"
+#include "tests/solver/contact/restore_check.hpp"
 #include "tests/solver/contact/two_sheets.hpp"
 #include "tests/solver/problems.hpp"
 
@@ -326,19 +327,7 @@ TEST(SelfContactScenes, ARestoredSimulationContinuesWithTheSameBits) {
       "eta": 1, "density": 0.1, "damping": 0.05}, "integrator": "explicit", "dt": 0.001,
       "fixed": [{"vertex": 0}, {"vertex": 10}, {"vertex": 110}, {"vertex": 120}],
       "self_collision": {"thickness": 0.01, "friction": 0.3}})");
-  Simulation a(p);
-  State s = p->initial_state();
-  for (int k = 0; k < 260; ++k) a.advance(s);
-  ASSERT_GT(a.self_contact().most_close_pairs, 50) << "in contact by then";
-  Simulation b(p);
-  b.restore(a.snapshot());
-  State t = s;
-  for (int k = 0; k < 200; ++k) {
-    a.advance(s);
-    b.advance(t);
-    ASSERT_TRUE(s.R == t.R && s.V == t.V) << "step " << k;
-  }
-  EXPECT_GT(a.self_contact().impulses + a.self_contact().most_close_pairs, 0);
+  testing::expect_restored_run_matches(p, 260, 200, 50);
 }
 
 TEST(SelfContactScenes, BadThicknessIsAClearError) {
