@@ -145,6 +145,10 @@ target_link_libraries(malha_solver PUBLIC Malha::topology
 # Their staging copies stay vector loops: as memcpy calls (rep movsq) they cost 13% of bending.
 set_source_files_properties(solver/terms/grid_kernels.cpp PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=off;$<$<CXX_COMPILER_ID:GNU>:-fno-tree-loop-distribute-patterns>")
+# The normals' square roots run on SIMD lanes only where they need not set errno nor honour
+# a changed rounding mode (CGAL's -frounding-math; this file uses no interval arithmetic).
+set_source_files_properties(solver/discretization/geometry.cpp PROPERTIES COMPILE_OPTIONS
+  "-ffp-contract=off;-fno-math-errno;-fno-rounding-math")
 # The kernels' threads (solver/parallel.hpp): OpenMP's persistent team and static schedules
 # cost a few microseconds a loop, which a 0.1 ms kernel can afford; results do not depend on
 # the thread count (solver/terms/block_scatter.hpp, grid_kernels.hpp).

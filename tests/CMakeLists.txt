@@ -70,6 +70,7 @@ add_executable(solver_tests
   solver/terms/row_blocks_test.cpp
   solver/terms/uv_parameters_test.cpp
   solver/terms/mesh_surfaces_test.cpp
+  solver/discretization/geometry_test.cpp
   solver/integrators/dof_map_test.cpp
   solver/integrators/lbfgs_pairs_test.cpp
   solver/integrators/paper_scheme_test.cpp

@@ -122,7 +122,8 @@ void BM_Bending(benchmark::State& state) {
 void BM_VertexNormals(benchmark::State& state) {
   const auto p = sheet(static_cast<int>(state.range(0)), 0, IntegratorKind::paper);
   const Points R = perturbed(p->rest, 1e-3);
-  for (auto _ : state) benchmark::DoNotOptimize(vertex_normals(p->faces, R).data());
+  const VertexFaces incident = vertex_faces(p->faces, static_cast<std::size_t>(R.rows()));
+  for (auto _ : state) benchmark::DoNotOptimize(vertex_normals(p->faces, incident, R).data());
 }
 
 // One scene step of each integrator (IntegratorKind: 0 paper, 1 implicit, 2 quasi_newton,

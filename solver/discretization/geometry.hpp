@@ -16,6 +16,18 @@ Points vertex_area_vectors(const FaceList& faces, const Points& R);
 /// Unit area-weighted vertex normals (zero where a vertex has no area).
 Points vertex_normals(const FaceList& faces, const Points& R);
 
+/// Each vertex's faces in ascending order (a face once per corner it has there), so that
+/// per-vertex sums can gather in the order a scatter over the faces would add them.
+struct VertexFaces {
+  std::vector<std::uint32_t> start;  // per vertex, then the total
+  std::vector<std::uint32_t> face;
+};
+VertexFaces vertex_faces(const FaceList& faces, std::size_t num_vertices);
+
+/// vertex_normals(faces, R), bit for bit, by a gather over `incident` = vertex_faces(faces,
+/// R.rows()): the scatter's additions into one vertex wait on each other, a gather's do not.
+Points vertex_normals(const FaceList& faces, const VertexFaces& incident, const Points& R);
+
 /// Each vertex's share of the surface area: |face area| / corners summed over its faces.
 Eigen::VectorXd vertex_areas(const FaceList& faces, const Points& R);
 

@@ -31,22 +31,31 @@ void SymplecticEuler::step(State& s, const Points& F) {
   // One pass over the DOFs into the step's buffers: V = (m V + dt (F - e)) / (m + dt c),
   // R + dt V. The state changes only once the step is known to be finite.
   const Eigen::Index n = s.R.rows();
+  if (coefficients_dt_ != dt || keep_.size() != n) {
+    keep_.resize(n);
+    push_.resize(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double m = p.mass[i], denominator = m + dt * p.damping[i];
+      keep_[i] = m / denominator;
+      push_[i] = dt / denominator;
+    }
+    coefficients_dt_ = dt;
+  }
   R_.resize(n, 3);
   V_.resize(n, 3);
-  const double *r = s.R.data(), *v = s.V.data(), *f = F.data(), *el = e.data();
+  const double *r = s.R.data(), *v = s.V.data(), *f = F.data(), *el = e.data(), *keep = keep_.data(), *push = push_.data();
   double *r_new = R_.data(), *v_new = V_.data();
-  double largest_move = 0;
-  bool finite = true;
-  for (int j = 0; j < 3; ++j)
+  double largest_move = 0, non_finite = 0;  // the latter stays 0 unless some velocity is inf or NaN
+  for (Eigen::Index j = 0; j < 3; ++j)
     for (Eigen::Index i = 0; i < n; ++i) {
       const Eigen::Index k = i + j * n;
-      const double m = p.mass[i], denominator = m + dt * p.damping[i];
-      const double vk = (m / denominator) * v[k] + (dt / denominator) * (f[k] - el[k]);
+      const double vk = keep[i] * v[k] + push[i] * (f[k] - el[k]);
       v_new[k] = vk;
       r_new[k] = r[k] + dt * vk;
       largest_move = std::max(largest_move, std::abs(r_new[k] - r[k]));
-      finite = finite && std::isfinite(vk);
+      non_finite += vk * 0.0;
     }
+  const bool finite = non_finite == 0;
   // Fixed points on their paths; their velocity is the path's over the step.
   const std::vector<std::uint32_t>& fixed = dofs_.fixed_dofs();
   if (!fixed.empty()) {

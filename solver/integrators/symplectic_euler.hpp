@@ -29,6 +29,10 @@ class SymplecticEuler final : public Integrator {
   DofMap dofs_;
   double divergence_limit_ = 0;  // largest believable one-step move
   Points R_, V_;                 // the step's result before it is taken
+  // Per node m / (m + dt c) and dt / (m + dt c) for the step length they were made for, so
+  // that a step divides nothing.
+  Eigen::VectorXd keep_, push_;
+  double coefficients_dt_ = 0;
 };
 
 }  // namespace malha

@@ -37,7 +37,12 @@ Eigen::VectorXd normal_component(const RowSparseMatrix& H, const Points& R, cons
 
 BendingTerm::BendingTerm(std::shared_ptr<const DifferenceOperators> ops, Eigen::MatrixX3d xi,
                          std::optional<double> constant_beta, BendingForm form, const Points& rest, FaceList faces)
-    : ops_(std::move(ops)), xi_(std::move(xi)), constant_beta_(constant_beta), form_(form), faces_(std::move(faces)) {
+    : ops_(std::move(ops)),
+      xi_(std::move(xi)),
+      constant_beta_(constant_beta),
+      form_(form),
+      faces_(std::move(faces)),
+      incident_(vertex_faces(faces_, static_cast<std::size_t>(rest.rows()))) {
   if (!ops_->has_bending) throw Error("bending requested but the operators were built without it");
   if (form_ == BendingForm::hinges) throw Error("hinge bending is HingeBendingTerm's, not the second differences'");
   if (xi_.rows() != static_cast<Eigen::Index>(ops_->num_rows()))
@@ -55,7 +60,7 @@ BendingTerm::BendingTerm(std::shared_ptr<const DifferenceOperators> ops, Eigen::
 }
 
 Points BendingTerm::row_normals(const Points& R) const {
-  const Points vn = vertex_normals(faces_, R);
+  const Points vn = vertex_normals(faces_, incident_, R);
   Points n(static_cast<Eigen::Index>(ops_->num_rows()), 3);
   if (!ops_->row_triangle.empty()) {
     for (Eigen::Index q = 0; q < n.rows(); ++q) {
@@ -64,7 +69,13 @@ Points BendingTerm::row_normals(const Points& R) const {
     }
     return n;
   }
-  for (Eigen::Index q = 0; q < n.rows(); ++q) n.row(q) = vn.row(ops_->row_dof[static_cast<std::size_t>(q)]);
+  // A grid's row takes its node's normal: one column at a time (Eigen's row copies gather).
+  const std::uint32_t* dof = ops_->row_dof.data();
+  for (Eigen::Index c = 0; c < 3; ++c) {
+    const double* from = vn.col(c).data();
+    double* to = n.col(c).data();
+    for (Eigen::Index q = 0; q < n.rows(); ++q) to[q] = from[dof[q]];
+  }
   return n;
 }
 

@@ -17,6 +17,7 @@
 #include <memory>
 #include <optional>
 
+#include "malha/solver/discretization/geometry.hpp"
 #include "malha/solver/discretization/operators.hpp"
 #include "malha/solver/terms/operator_products.hpp"
 #include "malha/solver/terms/grid_kernels.hpp"
@@ -92,6 +93,7 @@ class BendingTerm final : public ElasticTerm {
   std::optional<double> constant_beta_;
   BendingForm form_;
   FaceList faces_;
+  VertexFaces incident_;  // faces_ per vertex, for the normals' gather
   OperatorProducts products_;
   Eigen::MatrixX3d s_;    // multiplicity w xi_ij per row, the energy form's row weights
   RowBlocks<3> blocks_;   // the fused energy and gradient over H11, H12, H22 (meshes)

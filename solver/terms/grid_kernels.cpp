@@ -4,20 +4,12 @@
 #include <limits>
 
 #include "malha/solver/parallel.hpp"
+#include "malha/solver/simd_clones.hpp"
 #include "malha/topology/error.hpp"
 
 namespace malha {
 
-// The cell and node passes are compiled for AVX2 beside the baseline and picked by the CPU at
-// load time (GCC's function multi-versioning; other compilers, the sanitizer build's clang
-// among them, build the baseline only): four lanes instead of two where the machine has them,
-// one binary for every x86-64 machine. Without FMA (the "avx2" target enables none, and
-// CMakeLists.txt builds this file with -ffp-contract=off), so that both versions round alike.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-#define MALHA_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define MALHA_SIMD_CLONES
-#endif
+// The cell and node passes run on AVX2 lanes where the CPU has them (solver/simd_clones.hpp).
 
 namespace {
 // The passes take kCellLanes cells (kNodeLanes nodes) at a time, and the rows' values are stored in
