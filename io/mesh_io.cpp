@@ -1,4 +1,5 @@
 #include "malha/io/mesh_io.hpp"
+#include "malha/io/number_text.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -342,16 +343,24 @@ PolygonSoup parse_obj(const std::string& text, const std::string& name) {
   return soup;
 }
 
+namespace {
+// One line "prefix x y z" of a vertex, each coordinate the shortest text that reads back.
+void append_point(std::string& out, const char* prefix, const Eigen::RowVector3d& p) {
+  out += prefix;
+  append_number(out, p[0]);
+  out += ' ';
+  append_number(out, p[1]);
+  out += ' ';
+  append_number(out, p[2]);
+  out += '\n';
+}
+}  // namespace
+
 std::string format_off(const PolygonSoup& soup) {
   std::string out;
   out.reserve(soup.num_vertices() * 40 + soup.face_vertices.size() * 8 + 64);
   out += "OFF\n" + std::to_string(soup.num_vertices()) + " " + std::to_string(soup.num_faces()) + " 0\n";
-  char buf[96];
-  for (Eigen::Index i = 0; i < soup.positions.rows(); ++i) {
-    const int n = std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g\n", soup.positions(i, 0),
-                                soup.positions(i, 1), soup.positions(i, 2));
-    out.append(buf, static_cast<std::size_t>(n));
-  }
+  for (Eigen::Index i = 0; i < soup.positions.rows(); ++i) append_point(out, "", soup.positions.row(i));
   for (std::size_t f = 0; f < soup.num_faces(); ++f) {
     out += std::to_string(soup.face_size(f));
     for (auto it = soup.face_begin(f); it != soup.face_end(f); ++it) out += " " + std::to_string(*it);
@@ -363,19 +372,17 @@ std::string format_off(const PolygonSoup& soup) {
 std::string format_obj(const PolygonSoup& soup) {
   std::string out;
   out.reserve(soup.num_vertices() * 40 + soup.face_vertices.size() * 8 + 64);
-  char buf[96];
-  for (Eigen::Index i = 0; i < soup.positions.rows(); ++i) {
-    const int n = std::snprintf(buf, sizeof buf, "v %.17g %.17g %.17g\n", soup.positions(i, 0),
-                                soup.positions(i, 1), soup.positions(i, 2));
-    out.append(buf, static_cast<std::size_t>(n));
-  }
+  for (Eigen::Index i = 0; i < soup.positions.rows(); ++i) append_point(out, "v ", soup.positions.row(i));
   // Texture coordinates when every corner has one (an OBJ face cannot mix v and v/vt corners).
   const bool uv = soup.uv.rows() > 0 && soup.corner_uv.size() == soup.face_vertices.size() &&
                   std::all_of(soup.corner_uv.begin(), soup.corner_uv.end(), [](std::int32_t t) { return t >= 0; });
   if (uv)
     for (Eigen::Index i = 0; i < soup.uv.rows(); ++i) {
-      const int n = std::snprintf(buf, sizeof buf, "vt %.17g %.17g\n", soup.uv(i, 0), soup.uv(i, 1));
-      out.append(buf, static_cast<std::size_t>(n));
+      out += "vt ";
+      append_number(out, soup.uv(i, 0));
+      out += ' ';
+      append_number(out, soup.uv(i, 1));
+      out += '\n';
     }
   for (std::size_t f = 0; f < soup.num_faces(); ++f) {
     out += 'f';

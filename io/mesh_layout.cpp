@@ -1,4 +1,5 @@
 #include "malha/io/mesh_layout.hpp"
+#include "malha/io/number_text.hpp"
 
 #include <Eigen/Geometry>
 #include <charconv>
@@ -175,14 +176,17 @@ std::string MeshLayout::format_with(const Eigen::MatrixX3d& positions) const {
     }
     const auto i = static_cast<Eigen::Index>(p.index);
     if (p.kind == Piece::Kind::vertex) {
-      std::snprintf(buf, sizeof buf, format_ == MeshFormat::obj ? "v %.17g %.17g %.17g" : "%.17g %.17g %.17g", positions(i, 0),
-                    positions(i, 1), positions(i, 2));
+      if (format_ == MeshFormat::obj) out += "v ";
+      for (Eigen::Index c = 0; c < 3; ++c) {
+        if (c) out += ' ';
+        append_number(out, positions(i, c));
+      }
     } else {
       const double len = normals.row(i).norm();
       const Eigen::RowVector3d n = len > 0 ? Eigen::RowVector3d(normals.row(i) / len) : Eigen::RowVector3d::Zero();
       std::snprintf(buf, sizeof buf, "vn %.9g %.9g %.9g", n[0], n[1], n[2]);
+      out += buf;
     }
-    out += buf;
     out += p.text;
   }
   return out;

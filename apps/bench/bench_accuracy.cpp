@@ -154,6 +154,8 @@ int main(int argc, char** argv) {
         for (double tol : {1e-6, 1e-5, 3e-5, 1e-4, 3e-4})
           methods.push_back({"quasi-Newton, BDF2", IntegratorKind::quasi_newton, TimeScheme::bdf2, dt, 1e-11, tol});
     } else methods = {
+        {"explicit", IntegratorKind::explicit_euler, TimeScheme::backward_euler, 0.0005},
+        {"explicit", IntegratorKind::explicit_euler, TimeScheme::backward_euler, 0.00025},
         {"paper, exact solve every step", IntegratorKind::paper, TimeScheme::backward_euler, 0.0005, 0},
         {"paper, reused factor", IntegratorKind::paper, TimeScheme::backward_euler, 0.0005},
         {"paper, reused factor", IntegratorKind::paper, TimeScheme::backward_euler, 0.00025},
