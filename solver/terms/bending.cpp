@@ -150,7 +150,8 @@ void BendingTerm::add_lagged_load(const Points& R, Points& b) const {
 
 Points BendingTerm::freeze(const Points& R) const {
   if (linear() || form_ == BendingForm::paper) return Points();
-  return row_normals(R);
+  // A grid row's normal is its DOF's: the grid kernel reads one per DOF.
+  return grid_.empty() ? row_normals(R) : vertex_normals(faces_, incident_, R);
 }
 
 namespace {
@@ -220,7 +221,7 @@ void BendingTerm::add_force(const Points& R, Points& F) const {
     F -= K * R;
     return;
   }
-  frozen_energy(R, row_normals(R), -1.0, &F);
+  frozen_energy(R, freeze(R), -1.0, &F);
 }
 
 void BendingTerm::add_hessian(const Points&, const Points& n, BlockHessian& H) const {
@@ -231,13 +232,15 @@ void BendingTerm::add_hessian(const Points&, const Points& n, BlockHessian& H) c
       if (constant_values_[k] != 0.0) H.add_identity(static_cast<int>(k), constant_values_[k]);
     return;
   }
-  // Energy form, normals frozen: sum_ij H_ij^T diag(c w xi_ij) H_ij (x) n n^T per row.
+  // Energy form, normals frozen: sum_ij H_ij^T diag(c w xi_ij) H_ij (x) n n^T per row (a grid
+  // row's normal is its DOF's, as freeze() keeps them).
   for (int c = 0; c < 3; ++c) {
     const RowEntries& r = rows_[c];
     for (std::size_t q = 0; q + 1 < r.start.size(); ++q) {
       const double s = kMultiplicity[c] * ops_->weight[static_cast<Eigen::Index>(q)] * xi_(static_cast<Eigen::Index>(q), c);
       if (s == 0.0) continue;
-      const Eigen::Vector3d nq = n.row(static_cast<Eigen::Index>(q)).transpose();
+      const auto at = static_cast<Eigen::Index>(grid_.empty() ? q : ops_->row_dof[q]);
+      const Eigen::Vector3d nq = n.row(at).transpose();
       const Eigen::Matrix3d nn = nq * nq.transpose();
       const int b = r.start[q], m = r.start[q + 1] - b;
       const int* pairs = r.pairs.data() + r.pair_start[q];
@@ -253,7 +256,7 @@ double BendingTerm::energy(const Points& R) const {
     const Eigen::VectorXd e = sq(ops_->H11) + 2 * sq(ops_->H12) + sq(ops_->H22);
     return 0.5 * *constant_beta_ * ops_->weight.dot(e);
   }
-  if (form_ == BendingForm::energy) return step_energy(R, row_normals(R));
+  if (form_ == BendingForm::energy) return step_energy(R, freeze(R));
   const Eigen::MatrixX3d d = curvature(R) - B0_;
   const Eigen::MatrixX3d e = xi_.cwiseProduct(d.cwiseProduct(d));
   return 0.25 * (ops_->weight.array() * (e.col(0) + 2 * e.col(1) + e.col(2)).array()).sum();

@@ -78,14 +78,16 @@ class BendingTerm final : public ElasticTerm {
   const Eigen::MatrixX3d& xi() const { return xi_; }
   std::optional<double> constant_beta() const { return constant_beta_; }
   BendingForm form() const { return form_; }
-  /// The unit normal at every row's vertex (the normals the energy form freezes).
+  /// The unit normal at every row's vertex (what the energy form freezes, which freeze() keeps
+  /// once per DOF on grids, where a row's normal is its DOF's, and per row on meshes, where it
+  /// is its triangle's).
   Points row_normals(const Points& R) const;
 
  private:
   bool linear() const { return constant_beta_.has_value(); }
   Eigen::MatrixX3d curvature(const Points& R, const Points& normals) const;
-  /// The energy form with the row normals n frozen; adds sign times its gradient to G (none:
-  /// energy only).
+  /// The energy form with the normals n (as freeze() keeps them) frozen; adds sign times its
+  /// gradient to G (none: energy only).
   double frozen_energy(const Points& R, const Points& n, double sign, Points* G) const;
 
   std::shared_ptr<const DifferenceOperators> ops_;

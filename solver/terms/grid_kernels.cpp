@@ -242,7 +242,8 @@ GridBendingKernel::GridBendingKernel(const GridLayout& layout, const Eigen::Matr
       cells_(layout.cell.size()),
       i11_(1 / (layout.h1 * layout.h1)),
       i22_(1 / (layout.h2 * layout.h2)),
-      i12_(1 / (layout.h1 * layout.h2)) {
+      i12_(1 / (layout.h1 * layout.h2)),
+      num_dofs_(num_dofs) {
   if (static_cast<std::size_t>(s.rows()) != 4 * cells_) throw Error("grid bending kernel: rows do not match the grid's cells");
   if (21 * nodes_ > std::numeric_limits<std::uint32_t>::max()) throw Error("grid bending kernel: too many nodes for its indices");
   const std::size_t N = nodes_, S = nodes_;  // the buffer's stride: nodes outnumber cells
@@ -279,12 +280,12 @@ GridBendingKernel::GridBendingKernel(const GridLayout& layout, const Eigen::Matr
         coef.push_back(c3[t]);
       }
     }
+    index_[kNodeIndices * p + 6] = center;
     for (std::size_t r = 0; r < 4; ++r) {
       const std::int32_t q = node.rows[r];
-      index_[kNodeIndices * p + 6 + r] = q >= 0 ? static_cast<std::uint32_t>(q) : some_row;
       // An absent slot reads the node's own cell: with its zero weights it adds nothing, and a
       // non-finite position elsewhere cannot reach this node through it.
-      index_[kNodeIndices * p + 10 + r] = (q >= 0 ? static_cast<std::uint32_t>(q) : some_row) / 4;
+      index_[kNodeIndices * p + 7 + r] = (q >= 0 ? static_cast<std::uint32_t>(q) : some_row) / 4;
       if (q < 0) continue;  // zero weights: the slot contributes exactly nothing
       const auto qi = static_cast<Eigen::Index>(q);
       const auto& m = layout.frame[static_cast<std::size_t>(q)];
@@ -306,10 +307,11 @@ GridBendingKernel::GridBendingKernel(const GridLayout& layout, const Eigen::Matr
   gather_ = make_gather(num_dofs, S, dof, entry, coef);
 }
 
-// Per node: two stencils 24; per slot the cross difference 12, projections 15, the frame 14,
-// energy 9, weights 14, forces 21; the cells' sums 9; the gather 6 per entry (6 a node, 4 a cell).
+// Per node: two stencils 24 and their normal components 10; per slot the cross difference 12,
+// its normal component 6, the frame 14, energy 9, weights 14, forces 21; the cells' sums 9; the
+// gather 6 per entry (6 a node, 4 a cell).
 double GridBendingKernel::flops() const {
-  return static_cast<double>(nodes_) * (24 + 4 * 85 + 36) + static_cast<double>(cells_) * (9 + 24);
+  return static_cast<double>(nodes_) * (24 + 10 + 4 * 76 + 36) + static_cast<double>(cells_) * (9 + 24);
 }
 
 namespace {
@@ -321,16 +323,15 @@ struct BendingArrays {
   std::size_t cells;
 };
 
-// Slot R of a node: its row's curvatures from the node's second differences a, b and its cell's
-// cross difference w (gathered, raw), in the row's frame; adds its energy to e and its forces
-// along the normal to ga and gb (the stencils'), and returns its cross force in v.
+// Slot R of a node: its row's curvatures from the normal components A, B of the node's second
+// differences and its cell's cross difference w (gathered, raw), in the row's frame; adds its
+// energy to e and its forces along the normal to ga and gb (the stencils'), and returns its
+// cross force in v.
 template <int R, bool Gradient>
 inline __attribute__((always_inline)) void bending_slot(const double* __restrict row, std::size_t l, double i12,
-                                                        const double (&nv)[3], const double (&w)[3], const double (&a)[3],
-                                                        const double (&b)[3], double (&ga)[3], double (&gb)[3], double (&v)[3],
-                                                        double& e) {
+                                                        const double (&nv)[3], const double (&w)[3], double A, double B,
+                                                        double (&ga)[3], double (&gb)[3], double (&v)[3], double& e) {
   auto at = [&](int k) { return row[static_cast<std::size_t>(9 * R + k) * kNodeLanes + l]; };
-  const double A = nv[0] * a[0] + nv[1] * a[1] + nv[2] * a[2], B = nv[0] * b[0] + nv[1] * b[1] + nv[2] * b[2];
   const double X = (nv[0] * w[0] + nv[1] * w[1] + nv[2] * w[2]) * i12;
   // The row's frame: H' = L^-1 [H11 H12; H12 H22] L^-T.
   const double m11 = at(0), m21 = at(1), m22 = at(2);
@@ -351,16 +352,16 @@ inline __attribute__((always_inline)) void bending_slot(const double* __restrict
 }
 
 // Nodes p0 .. p1 of bending, kNodeLanes at a time: a first loop gathers each node's second
-// differences, and per slot the normal and the cell's cross difference; a second runs the
-// slots over contiguous arrays on SIMD lanes.
+// differences and normal, and per slot its cell's cross difference; a second runs the slots
+// over contiguous arrays on SIMD lanes. The normal is the DOF's (nrm, one per DOF).
 template <bool Gradient>
 inline __attribute__((always_inline)) void bending_nodes(std::size_t p0, std::size_t p1, std::size_t N, const double* __restrict x,
-                                                         Eigen::Index n, const double* __restrict nrm, Eigen::Index rows,
-                                                         const BendingArrays& arr, double i11, double i22, double i12,
-                                                         double* __restrict force, double* __restrict energy) {
+                                                         Eigen::Index n, const double* __restrict nrm, const BendingArrays& arr,
+                                                         double i11, double i22, double i12, double* __restrict force,
+                                                         double* __restrict energy) {
   for (std::size_t s0 = p0; s0 < p1; s0 += kNodeLanes) {
     const std::size_t lanes = std::min(kNodeLanes, p1 - s0);
-    double in[30][kNodeLanes];  // a, b, then per slot the normal and the raw cross difference
+    double in[21][kNodeLanes];  // a, b, the normal, then per slot the raw cross difference
     for (std::size_t l = 0; l < lanes; ++l) {
       const std::size_t p = s0 + l;
       const std::uint32_t* ix = arr.index + kNodeIndices * p;
@@ -369,35 +370,32 @@ inline __attribute__((always_inline)) void bending_nodes(std::size_t p0, std::si
         in[t][l] = (x[ix[0] + o] + x[ix[2] + o] - 2 * x[ix[1] + o]) * i11;
         in[3 + t][l] = (x[ix[3] + o] + x[ix[5] + o] - 2 * x[ix[4] + o]) * i22;
       }
+      for (int t = 0; t < 3; ++t) in[6 + t][l] = nrm[ix[6] + t * n];
 #pragma GCC unroll 4
       for (std::size_t r = 0; r < 4; ++r) {
-        const std::uint32_t q = ix[6 + r], c = ix[10 + r];
+        const std::uint32_t c = ix[7 + r];
 #pragma GCC unroll 3
-        for (int t = 0; t < 3; ++t) {
-          in[6 + 6 * r + t][l] = nrm[q + t * rows];
-          in[9 + 6 * r + t][l] = arr.cross[c + static_cast<std::size_t>(t) * arr.cells];
-        }
+        for (int t = 0; t < 3; ++t) in[9 + 3 * r + t][l] = arr.cross[c + static_cast<std::size_t>(t) * arr.cells];
       }
     }
     double out[18][kNodeLanes], en[kNodeLanes];  // the stencils' forces, each slot's cross force; the energy
     const double* block = arr.row + (s0 / kNodeLanes) * kRowValues * kNodeLanes;
     for (std::size_t l = 0; l < lanes; ++l) {
-      double a[3], b[3], ga[3] = {0, 0, 0}, gb[3] = {0, 0, 0}, nv[4][3], w[4][3], v[4][3];
+      double a[3], b[3], nv[3], ga[3] = {0, 0, 0}, gb[3] = {0, 0, 0}, w[4][3], v[4][3];
 #pragma GCC unroll 3
       for (int t = 0; t < 3; ++t) {
         a[t] = in[t][l];
         b[t] = in[3 + t][l];
+        nv[t] = in[6 + t][l];
 #pragma GCC unroll 4
-        for (int r = 0; r < 4; ++r) {
-          nv[r][t] = in[6 + 6 * r + t][l];
-          w[r][t] = in[9 + 6 * r + t][l];
-        }
+        for (int r = 0; r < 4; ++r) w[r][t] = in[9 + 3 * r + t][l];
       }
+      const double A = nv[0] * a[0] + nv[1] * a[1] + nv[2] * a[2], B = nv[0] * b[0] + nv[1] * b[1] + nv[2] * b[2];
       double e = 0;
-      bending_slot<0, Gradient>(block, l, i12, nv[0], w[0], a, b, ga, gb, v[0], e);
-      bending_slot<1, Gradient>(block, l, i12, nv[1], w[1], a, b, ga, gb, v[1], e);
-      bending_slot<2, Gradient>(block, l, i12, nv[2], w[2], a, b, ga, gb, v[2], e);
-      bending_slot<3, Gradient>(block, l, i12, nv[3], w[3], a, b, ga, gb, v[3], e);
+      bending_slot<0, Gradient>(block, l, i12, nv, w[0], A, B, ga, gb, v[0], e);
+      bending_slot<1, Gradient>(block, l, i12, nv, w[1], A, B, ga, gb, v[1], e);
+      bending_slot<2, Gradient>(block, l, i12, nv, w[2], A, B, ga, gb, v[2], e);
+      bending_slot<3, Gradient>(block, l, i12, nv, w[3], A, B, ga, gb, v[3], e);
       en[l] = e;
       if (!Gradient) continue;
 #pragma GCC unroll 3
@@ -416,18 +414,20 @@ inline __attribute__((always_inline)) void bending_nodes(std::size_t p0, std::si
 }
 
 MALHA_SIMD_CLONES void bending_nodes_gradient(std::size_t p0, std::size_t p1, std::size_t N, const double* x, Eigen::Index n,
-                                              const double* nrm, Eigen::Index rows, const BendingArrays& arr, double i11, double i22,
-                                              double i12, double* force, double* energy) {
-  bending_nodes<true>(p0, p1, N, x, n, nrm, rows, arr, i11, i22, i12, force, energy);
+                                              const double* nrm, const BendingArrays& arr, double i11, double i22, double i12,
+                                              double* force, double* energy) {
+  bending_nodes<true>(p0, p1, N, x, n, nrm, arr, i11, i22, i12, force, energy);
 }
 MALHA_SIMD_CLONES void bending_nodes_energy(std::size_t p0, std::size_t p1, std::size_t N, const double* x, Eigen::Index n,
-                                            const double* nrm, Eigen::Index rows, const BendingArrays& arr, double i11, double i22,
-                                            double i12, double* force, double* energy) {
-  bending_nodes<false>(p0, p1, N, x, n, nrm, rows, arr, i11, i22, i12, force, energy);
+                                            const double* nrm, const BendingArrays& arr, double i11, double i22, double i12,
+                                            double* force, double* energy) {
+  bending_nodes<false>(p0, p1, N, x, n, nrm, arr, i11, i22, i12, force, energy);
 }
 }  // namespace
 
 double GridBendingKernel::evaluate(const Points& R, const Points& n, Points* G, double sign) const {
+  if (static_cast<std::size_t>(n.rows()) != num_dofs_ || R.rows() != n.rows())
+    throw Error("grid bending kernel: " + std::to_string(n.rows()) + " normals for " + std::to_string(num_dofs_) + " DOFs");
   double* force = scratch(kForce, 21 * nodes_);
   double* energy = scratch(kEnergy, nodes_);
   double* w = scratch(kCross, 3 * cells_);
@@ -450,9 +450,9 @@ double GridBendingKernel::evaluate(const Points& R, const Points& n, Points* G, 
   const std::size_t S = nodes_;
   for_each_chunk(nodes_, [&](std::size_t p0, std::size_t p1) {
     if (G)
-      bending_nodes_gradient(p0, p1, S, R.data(), R.rows(), n.data(), n.rows(), arr, i11_, i22_, i12_, force, energy);
+      bending_nodes_gradient(p0, p1, S, R.data(), R.rows(), n.data(), arr, i11_, i22_, i12_, force, energy);
     else
-      bending_nodes_energy(p0, p1, S, R.data(), R.rows(), n.data(), n.rows(), arr, i11_, i22_, i12_, force, energy);
+      bending_nodes_energy(p0, p1, S, R.data(), R.rows(), n.data(), arr, i11_, i22_, i12_, force, energy);
   });
   if (G) {
     // Each cell's four rows' cross forces, summed in corner order.

@@ -59,30 +59,32 @@ class GridStretchKernel {
 };
 
 /// Bending with the normals frozen, 1/2 sum_q sum_c s_c (n_q . (H_c' r)_q - B0_c)^2 over the
-/// components c = 11, 12, 22 in the rows' frames.
+/// components c = 11, 12, 22 in the rows' frames, n_q the normal of row q's DOF: a grid node's
+/// four rows share one normal, read once and dotted with the node's stencils once.
 class GridBendingKernel {
  public:
   /// Indices stored per node (index_ below).
-  static constexpr std::size_t kNodeIndices = 14;
+  static constexpr std::size_t kNodeIndices = 11;
 
   GridBendingKernel() = default;
   /// Per row: s (the multiplicity of each component times w xi) and B0; the layout's frames.
   GridBendingKernel(const GridLayout& layout, const Eigen::MatrixX3d& s, const Eigen::MatrixX3d& B0, std::size_t num_dofs);
 
   bool empty() const { return nodes_ == 0; }
-  /// The energy at R with normals n (one per row); with G, sign times its gradient in R (n
-  /// held) is added to G.
+  /// The energy at R with normals n (one per DOF); with G, sign times its gradient in R (n
+  /// held) is added to G. Throws Error when n is not one per DOF.
   double evaluate(const Points& R, const Points& n, Points* G, double sign) const;
   double flops() const;
 
  private:
   std::size_t nodes_ = 0, cells_ = 0;
   double i11_ = 0, i22_ = 0, i12_ = 0;
+  std::size_t num_dofs_ = 0;
   // Per node, kNodeIndices indices together, index_[kNodeIndices p + k]: k = 0..5 the stencils
   // along a1 and a2 (prev, center, next; the center three times where the stencil leaves the
-  // surface, which makes its second difference exactly 0); 6 + r the row in slot r (the node's
-  // corner of its cell, GridLayout::Node::rows; another of the node's rows, with zero weights,
-  // where there is none) and 10 + r its cell. The rows' values as a structure of arrays,
+  // surface, which makes its second difference exactly 0); 6 the node's DOF (its normal's);
+  // 7 + r the cell of the row in slot r (the node's corner of its cell, GridLayout::Node::rows;
+  // the cell of another of the node's rows, with zero weights, where there is none). The rows' values as a structure of arrays,
   // row_[(9 r + v) nodes + p]: m11, m21, m22, s11, s12, s22, B0 11, 12, 22. cell_corner_[4 c + v]
   // the corners of cell c, for its cross difference.
   std::vector<std::uint32_t> index_, cell_corner_;

@@ -109,20 +109,20 @@ TEST(RowBlocks, BendingEqualsTheSparseProductsOnEverySurfaceKind) {
     ++checked;
     const Points R = perturbed(p->rest, 0.02);
     // Normals frozen at another state than R, as BDF2 freezes them at its extrapolation.
-    const Points n = t->freeze(perturbed(p->rest, 0.01));
+    const Points frozen_at = perturbed(p->rest, 0.01), n = t->row_normals(frozen_at), frozen = t->freeze(frozen_at);
     const Eigen::MatrixX3d& xi = t->xi();
     const auto& ops = p->elastic->operators();
     Points G_ref, G = Points::Zero(R.rows(), 3);
     const double e_ref = bending_reference(*t, ops, xi, R, n, G_ref);
-    const double e = t->add_step_energy_and_gradient(R, n, G);
+    const double e = t->add_step_energy_and_gradient(R, frozen, G);
     ASSERT_GT(e_ref, 0);
     EXPECT_NEAR(e, e_ref, 1e-12 * e_ref);
-    EXPECT_NEAR(t->step_energy(R, n), e_ref, 1e-12 * e_ref);
+    EXPECT_NEAR(t->step_energy(R, frozen), e_ref, 1e-12 * e_ref);
     EXPECT_LT(relative(G, G_ref), 1e-12);
     // The force is the gradient with the normals frozen at R itself.
     Points F = Points::Zero(R.rows(), 3), G_at_R;
     t->add_force(R, F);
-    bending_reference(*t, ops, xi, R, t->freeze(R), G_at_R);
+    bending_reference(*t, ops, xi, R, t->row_normals(R), G_at_R);
     EXPECT_LT(relative(-F, G_at_R), 1e-12);
   }
   EXPECT_EQ(checked, 8);
