@@ -7,7 +7,37 @@ namespace malha {
 
 namespace {
 double kinetic(const Eigen::VectorXd& m, const Points& V) { return 0.5 * m.dot(V.rowwise().squaredNorm()); }
-double dot(const Points& a, const Points& b) { return (a.array() * b.array()).sum(); }
+
+// The works of one substep from its start and end: the loads' (F less gravity, whose work the
+// ledger books as potential), the contact's and the damping's (at the mean velocity), over the
+// displacement. One pass with no temporaries: in Eigen's expressions the six arrays of N made
+// these a twentieth of an explicit 64^2 step.
+struct SubstepWork {
+  double loads = 0, contact = 0, damping = 0;
+};
+SubstepWork substep_work(const Problem& p, const State& before, const State& after, const Points& F, const Points& C) {
+  SubstepWork w;
+  const Eigen::Index n = after.R.rows();
+  const bool contact = C.size() > 0;
+  for (Eigen::Index c = 0; c < 3; ++c) {
+    const double* r0 = before.R.col(c).data();
+    const double* r1 = after.R.col(c).data();
+    const double* v0 = before.V.col(c).data();
+    const double* v1 = after.V.col(c).data();
+    const double* f = F.col(c).data();
+    const double g = p.gravity[c];
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double dr = r1[i] - r0[i];
+      w.loads += (f[i] - p.mass[i] * g) * dr;
+      w.damping += p.damping[i] * (0.5 * (v0[i] + v1[i])) * dr;
+    }
+    if (contact) {
+      const double* cc = C.col(c).data();
+      for (Eigen::Index i = 0; i < n; ++i) w.contact += cc[i] * (r1[i] - r0[i]);
+    }
+  }
+  return w;
+}
 }  // namespace
 
 EnergyBalance::EnergyBalance(std::shared_ptr<const Problem> problem, const State& s, const Integrator& integrator)
@@ -31,18 +61,16 @@ void EnergyBalance::book_elastic(const ElasticEvaluation& e) {
 void EnergyBalance::substep(const State& before, const State& after, const Points& F, const Points& C,
                             const Integrator& integrator) {
   const Problem& p = *problem_;
-  const Points dR = after.R - before.R;
-  const Points v_mean = 0.5 * (before.V + after.V);
   const double old_mech = mechanical(), old_gravity = ledger_.gravity;
   ledger_.kinetic = kinetic(p.mass, after.V);
   const ElasticEvaluation& end = integrator.elastic_at(after.R, handles_move_);
   book_elastic(end);
   ledger_.gravity = -(p.mass.transpose() * after.R).dot(p.gravity);
-  const double loads = dot(F - p.mass * p.gravity, dR);
-  const double contact = C.size() ? dot(C, dR) : 0.0;
-  const double damping = dot(p.damping.asDiagonal() * v_mean, dR);
+  const auto [loads, contact, damping] = substep_work(p, before, after, F, C);
   double handles = 0;
   if (handles_move_) {
+    const Points dR = after.R - before.R;
+    const Points v_mean = 0.5 * (before.V + after.V);
     // What the handle must push with for its DOF to follow the path: m a + c v + e - F - C.
     // The elastic force at both ends: the end's just booked, the start's the one the explicit
     // scheme stepped with (the other integrators' is evaluated here).
