@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "malha/solver/integrators/symplectic_euler.hpp"
 #include "malha/solver/simulation.hpp"
 #include "tests/solver/problems.hpp"
 
@@ -49,6 +50,30 @@ TEST(SymplecticEuler, DivergesPastItsStepLimitAndIsReportedAsSuch) {
   } catch (const SolverError& e) {
     EXPECT_NE(std::string(e.what()).find("step "), std::string::npos) << e.what();
   }
+}
+
+TEST(SymplecticEuler, ANonFiniteLoadStopsTheStepAndLeavesTheState) {
+  // The step's finiteness is one accumulated v * 0 (0 unless some velocity is inf or NaN):
+  // either in one entry must stop the step, in any of the three columns, with the state as it was.
+  const auto p = testing::problem_from_json(
+      R"({"surface": {"kind": "plane", "rows": 9, "cols": 9}, "dt": 0.0005, "integrator": "explicit"})");
+  for (double bad : {std::nan(""), HUGE_VAL, -HUGE_VAL})
+    for (Eigen::Index c = 0; c < 3; ++c) {
+      SymplecticEuler explicit_step(p, p->integrator);
+      State x = p->initial_state();
+      const State before = x;
+      Points F = Points::Zero(x.R.rows(), 3);
+      F(40, c) = bad;
+      try {
+        explicit_step.step(x, F);
+        FAIL() << "a load of " << bad << " in column " << c << " went through";
+      } catch (const SolverError& e) {
+        EXPECT_NE(std::string(e.what()).find("not finite"), std::string::npos) << e.what();
+      }
+      EXPECT_EQ(x.R, before.R);
+      EXPECT_EQ(x.V, before.V);
+      EXPECT_EQ(x.t, before.t);
+    }
 }
 
 TEST(SymplecticEuler, UndampedMotionKeepsItsEnergyBounded) {
