@@ -1,5 +1,5 @@
 #include "malha/io/mesh_io.hpp"
-#include "malha/io/number_text.hpp"
+#include "malha/io/number_text_impl.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>

@@ -1,5 +1,5 @@
 #include "malha/io/mesh_layout.hpp"
-#include "malha/io/number_text.hpp"
+#include "malha/io/number_text_impl.hpp"
 
 #include <Eigen/Geometry>
 #include <charconv>

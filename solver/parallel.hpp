@@ -16,8 +16,9 @@ namespace malha {
 /// least `size` doubles of the calling thread's array number `which` (0 .. kScratchArrays - 1),
 /// kept from one call to the next, so a step allocates nothing after its first, and two
 /// simulations on two threads never share one. Its contents are whatever the last user left.
-/// One kernel evaluation at a time per thread may use a given array.
-constexpr int kScratchArrays = 4;
+/// One kernel evaluation at a time per thread may use a given array. Their users: the grid
+/// kernels 0 to 2, BlockScatter 3 (kBlockScatterScratch), the vertex normals' gather 4.
+constexpr int kScratchArrays = 5;
 double* scratch(int which, std::size_t size);
 
 /// Threads the kernels use from now on; 0 restores the default, 1. Not to be called while a

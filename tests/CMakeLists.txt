@@ -87,6 +87,9 @@ add_executable(solver_tests
   io/scene_test.cpp)
 target_link_libraries(solver_tests PRIVATE Malha::solver Malha::io GTest::gtest_main malha_warnings)
 target_compile_definitions(solver_tests PRIVATE MALHA_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+# The normals' Eigen-form reference must round as geometry.cpp does (no FMA contraction), or
+# its bit-for-bit comparison would depend on the compiler's target.
+set_source_files_properties(solver/discretization/geometry_test.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 gtest_discover_tests(solver_tests DISCOVERY_TIMEOUT 60)
 
 set(SCENES ${PROJECT_SOURCE_DIR}/data/scenes)

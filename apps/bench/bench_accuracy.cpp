@@ -3,7 +3,8 @@
 //
 // The reference is BDF2 (second order, measured 2.00) minimized to a tight tolerance at dt_ref
 // and dt_ref / 2, Richardson-extrapolated: R = (4 R(dt/2) - R(dt)) / 3. Both runs and their
-// difference are printed, so the reference's own uncertainty is on the page. Every method then
+// difference are printed, so the reference's own uncertainty is on the page, and so is its
+// distance from the explicit scheme's own extrapolation at 1e-4 and 5e-5 (no solver shared). Every method then
 // runs the same scene; the error is the RMS (and largest) node distance at the final time.
 // Ratios within one run only: the machine is shared.
 //
@@ -146,8 +147,27 @@ int main(int argc, char** argv) {
     const Points reference = (4.0 * b.R - a.R) / 3.0;
     std::printf("scene %s, %.3g s simulated\n", path.c_str(), duration);
     std::printf("reference: BDF2 at dt %g and %g (%.1f s and %.1f s wall), RMS difference %.3g m, largest %.3g m; "
-                "extrapolated\n\n",
+                "extrapolated\n",
                 coarse.dt, fine.dt, a.wall, b.wall, rms(a.R, b.R), largest(a.R, b.R));
+    // The cross-check by a scheme that shares no solver with it: explicit at 1e-4 and 5e-5,
+    // extrapolated for its first order, R = 2 R(dt/2) - R(dt) (where the scheme is stable there).
+    Points cross;  // empty: no cross-check
+    if (!tolerances) {
+      const Method e1{"explicit", IntegratorKind::explicit_euler, TimeScheme::backward_euler, 1e-4};
+      Method e2 = e1;
+      e2.dt = e1.dt / 2;
+      const Outcome c = run(scene, e1, duration), d = run(scene, e2, duration);
+      if (c.finite && d.finite) {
+        cross = 2.0 * d.R - c.R;
+        std::printf("cross-check: explicit at dt %g and %g (%.1f s and %.1f s wall), RMS difference %.3g m; extrapolated, "
+                    "it is %.3g m RMS (%.3g m largest) from the reference\n",
+                    e1.dt, e2.dt, c.wall, d.wall, rms(c.R, d.R), rms(cross, reference), largest(cross, reference));
+      } else {
+        std::printf("cross-check: explicit at dt %g or %g is unstable on this scene: %s%s\n", e1.dt, e2.dt, c.error.c_str(),
+                    d.error.c_str());
+      }
+    }
+    std::printf("\n");
     std::vector<Method> methods;
     if (tolerances) {
       for (double dt : {0.005, 0.0025})
@@ -167,19 +187,24 @@ int main(int argc, char** argv) {
         {"quasi-Newton, BDF2", IntegratorKind::quasi_newton, TimeScheme::bdf2, 0.004},
         {"quasi-Newton, BDF2", IntegratorKind::quasi_newton, TimeScheme::bdf2, 0.0025},
     };
+    // With the cross-check, each run's RMS distance from it too: where the two references differ
+    // by more than a run's error, neither column alone says that error.
+    const bool two = cross.size() > 0;
     std::printf("| method | dt | step_tolerance | steps | wall s | linear solves | factorizations | iterations | RMS error m | "
-                "largest m |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+                "largest m |%s\n", two ? " RMS from the explicit cross-check m |" : "");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|%s\n", two ? "---|" : "");
     for (const Method& m : methods) {
       const Outcome r = run(scene, m, duration);
       if (!r.finite) {
-        std::printf("| %s | %g | %g | | %.2f | | | | failed: %s | |\n", m.name, m.dt, m.step_tolerance, r.wall, r.error.c_str());
+        std::printf("| %s | %g | %g | | %.2f | | | | failed: %s | |%s\n", m.name, m.dt, m.step_tolerance, r.wall, r.error.c_str(),
+                    two ? " |" : "");
         continue;
       }
-      std::printf("| %s | %g | %g | %ld | %.2f | %ld | %ld | %ld | %.3g | %.3g |\n", m.name, m.dt, m.step_tolerance, r.stats.steps,
-                  r.wall,
-                  r.stats.linear_solves, r.stats.factorizations, r.stats.iterations, rms(r.R, reference),
+      std::printf("| %s | %g | %g | %ld | %.2f | %ld | %ld | %ld | %.3g | %.3g |", m.name, m.dt, m.step_tolerance, r.stats.steps,
+                  r.wall, r.stats.linear_solves, r.stats.factorizations, r.stats.iterations, rms(r.R, reference),
                   largest(r.R, reference));
+      if (two) std::printf(" %.3g |", rms(r.R, cross));
+      std::printf("\n");
       std::fflush(stdout);
     }
   } catch (const Error& e) {

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "malha/solver/parallel.hpp"
-#include "malha/solver/simd_clones.hpp"
+#include "malha/solver/simd_clones_impl.hpp"
 #include "malha/topology/error.hpp"
 
 namespace malha {
@@ -51,9 +51,13 @@ Points vertex_area_vectors(const FaceList& f, const Points& R) {
 }
 
 namespace {
+// The scratch array (malha::scratch) of the normals' per-face area vectors.
+constexpr int kNormalsScratch = 4;
+
 // Each row of A scaled to unit length, rows of zero length left zero. Branch-free, so that it
 // runs on SIMD lanes (a square root and three divisions a row were a tenth of an explicit
-// step); dividing by 1 where the length is 0 leaves the zeros as they were.
+// step); dividing by 1 where the length is 0 leaves the zeros as they were. A row holding a
+// NaN becomes all NaN (its length is NaN), where a branch on len > 0 left its other entries.
 MALHA_SIMD_CLONES void normalize_columns(Eigen::Index n, double* __restrict x, double* __restrict y, double* __restrict z) {
   for (Eigen::Index i = 0; i < n; ++i) {
     const double len = std::sqrt(x[i] * x[i] + (y[i] * y[i] + z[i] * z[i]));  // as Eigen sums a matrix row
@@ -90,10 +94,9 @@ VertexFaces vertex_faces(const FaceList& f, std::size_t num_vertices) {
 Points vertex_normals(const FaceList& f, const VertexFaces& incident, const Points& R) {
   const Eigen::Index n = R.rows();
   if (incident.start.size() != static_cast<std::size_t>(n) + 1) throw Error("vertex_normals: the incidence is for another vertex count");
-  // Each face's area vector over its corners, x y z arrays of F (scratch array 3: the grid
-  // kernels use 0 to 2, and the normals come before them).
+  // Each face's area vector over its corners, x y z arrays of F.
   const std::size_t F = f.num_faces();
-  double* share = scratch(3, 3 * F);
+  double* share = scratch(kNormalsScratch, 3 * F);
   for (std::size_t face = 0; face < F; ++face) {
     double a[3];
     area_vector(f, face, R.data(), n, a);

@@ -4,12 +4,12 @@
 #include <limits>
 
 #include "malha/solver/parallel.hpp"
-#include "malha/solver/simd_clones.hpp"
+#include "malha/solver/simd_clones_impl.hpp"
 #include "malha/topology/error.hpp"
 
 namespace malha {
 
-// The cell and node passes run on AVX2 lanes where the CPU has them (solver/simd_clones.hpp).
+// The cell and node passes run on AVX2 lanes where the CPU has them (solver/simd_clones_impl.hpp).
 
 namespace {
 // The passes take kCellLanes cells (kNodeLanes nodes) at a time, and the rows' values are stored in
@@ -426,8 +426,9 @@ MALHA_SIMD_CLONES void bending_nodes_energy(std::size_t p0, std::size_t p1, std:
 }  // namespace
 
 double GridBendingKernel::evaluate(const Points& R, const Points& n, Points* G, double sign) const {
-  if (static_cast<std::size_t>(n.rows()) != num_dofs_ || R.rows() != n.rows())
-    throw Error("grid bending kernel: " + std::to_string(n.rows()) + " normals for " + std::to_string(num_dofs_) + " DOFs");
+  if (static_cast<std::size_t>(n.rows()) != num_dofs_ || static_cast<std::size_t>(R.rows()) != num_dofs_)
+    throw Error("grid bending kernel: " + std::to_string(R.rows()) + " positions and " + std::to_string(n.rows()) +
+                " normals for " + std::to_string(num_dofs_) + " DOFs");
   double* force = scratch(kForce, 21 * nodes_);
   double* energy = scratch(kEnergy, nodes_);
   double* w = scratch(kCross, 3 * cells_);

@@ -49,7 +49,7 @@ TEST(MeshIO, RoundTripsExactly) {
       const std::string path = (dir / (std::string("rt") + ext)).string();
       write_mesh(path, a);
       const PolygonSoup b = read_mesh(path);
-      EXPECT_EQ(a.positions, b.positions) << name << " via " << ext;  // %.17g is exact
+      EXPECT_EQ(a.positions, b.positions) << name << " via " << ext;  // the shortest round-trip text is exact
       EXPECT_EQ(a.face_start, b.face_start);
       EXPECT_EQ(a.face_vertices, b.face_vertices);
       EXPECT_FALSE(std::filesystem::exists(path + ".tmp-malha"));
