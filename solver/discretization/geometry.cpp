@@ -80,20 +80,23 @@ VertexFaces vertex_faces(const FaceList& f, std::size_t num_vertices) {
   VertexFaces v;
   v.start.assign(num_vertices + 1, 0);
   for (std::uint32_t c : f.face_vertices) {
-    if (c >= num_vertices) throw Error("vertex_faces: a face names vertex " + std::to_string(c) + " of " + std::to_string(num_vertices));
+    if (c >= num_vertices)
+      throw Error("vertex_faces: a face names vertex " + std::to_string(c) + " of " + std::to_string(num_vertices));
     ++v.start[c + 1];
   }
   for (std::size_t i = 0; i < num_vertices; ++i) v.start[i + 1] += v.start[i];
   v.face.resize(f.face_vertices.size());
   std::vector<std::uint32_t> next(v.start.begin(), v.start.end() - 1);
   for (std::size_t face = 0; face < f.num_faces(); ++face)
-    for (std::uint32_t k = f.face_start[face]; k < f.face_start[face + 1]; ++k) v.face[next[f.face_vertices[k]]++] = static_cast<std::uint32_t>(face);
+    for (std::uint32_t k = f.face_start[face]; k < f.face_start[face + 1]; ++k)
+      v.face[next[f.face_vertices[k]]++] = static_cast<std::uint32_t>(face);
   return v;
 }
 
 Points vertex_normals(const FaceList& f, const VertexFaces& incident, const Points& R) {
   const Eigen::Index n = R.rows();
-  if (incident.start.size() != static_cast<std::size_t>(n) + 1) throw Error("vertex_normals: the incidence is for another vertex count");
+  if (incident.start.size() != static_cast<std::size_t>(n) + 1)
+    throw Error("vertex_normals: the incidence is for another vertex count");
   // Each face's area vector over its corners, x y z arrays of F.
   const std::size_t F = f.num_faces();
   double* share = scratch(kNormalsScratch, 3 * F);
